@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.21)
+project(vdbmarch VERSION 0.1.0 LANGUAGES CXX)
+
+# Volume ray-casting of OpenVDB grids with an explicit marching cache (Joensson et al. 2012).
+# Libraries follow the folders; dependencies point one way:
+#   cli -> render -> device -> (brick, filters) -> io
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(MC_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MC_WERROR "Treat warnings as errors" OFF)
+set(MC_SANITIZE "" CACHE STRING "Sanitizers, e.g. address;undefined")
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+# Debian ships OpenVDB's find module here rather than a config package.
+foreach(dir /usr/lib/x86_64-linux-gnu/cmake/OpenVDB /usr/lib/cmake/OpenVDB /usr/local/lib/cmake/OpenVDB)
+    if(EXISTS ${dir})
+        list(APPEND CMAKE_MODULE_PATH ${dir})
+    endif()
+endforeach()
+
+find_package(OpenVDB REQUIRED)
+find_package(TBB REQUIRED)
+find_package(OpenCL REQUIRED)
+find_package(OpenEXR REQUIRED)
+find_package(PNG REQUIRED)
+find_package(Boost REQUIRED COMPONENTS program_options)
+find_package(nlohmann_json REQUIRED)
+find_package(Threads REQUIRED)
+
+include(Warnings)
+include(Sanitizers)
+include(EmbedOpenCL)
+
+add_subdirectory(io)
+add_subdirectory(filters)
+add_subdirectory(brick)
+add_subdirectory(device)
+add_subdirectory(render)
+add_subdirectory(samples)
+add_subdirectory(cli)
+
+# Everything a test or tool may link.
+add_library(mc_all INTERFACE)
+target_link_libraries(mc_all INTERFACE mc_render mc_device mc_brick mc_filters mc_io mc_samples)
+
+if(MC_BUILD_TESTS)
+    enable_testing()
+    add_subdirectory(tests)
+endif()

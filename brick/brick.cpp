@@ -1,0 +1,110 @@
+#include "brick/brick.h"
+
+#include "io/errors.h"
+
+#include <openvdb/tools/Dense.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <limits>
+
+namespace vdbmarch::brick {
+
+void validateLayout(const BrickLayout& layout) {
+    if (layout.size < 8 || layout.size % 8 != 0 || layout.size > 512) {
+        MC_THROW(InputError, "brick size ", layout.size,
+                 " is not allowed (use a multiple of 8 from 8 to 512)");
+    }
+    if (layout.lo < 0 || layout.hi < 0 || layout.lo > layout.size || layout.hi > layout.size) {
+        MC_THROW(InputError, "halo ", layout.lo, "/", layout.hi, " does not fit brick size ",
+                 layout.size);
+    }
+}
+
+namespace {
+int floorDiv(int a, int b) {
+    const int q = a / b;
+    return (a % b != 0 && ((a < 0) != (b < 0))) ? q - 1 : q;
+}
+
+// Keys of the bricks whose dense block overlaps the index box `box`.
+openvdb::CoordBBox keysTouching(const openvdb::CoordBBox& box, const BrickLayout& layout) {
+    openvdb::Coord lo, hi;
+    for (int a = 0; a < 3; ++a) {
+        // Block of key K spans [K*B - lo, K*B + B - 1 + hi].
+        lo[a] = floorDiv(box.min()[a] - layout.hi, layout.size);
+        hi[a] = floorDiv(box.max()[a] + layout.lo, layout.size);
+    }
+    return openvdb::CoordBBox(lo, hi);
+}
+}  // namespace
+
+BrickSet coverActiveTopology(const openvdb::FloatGrid& grid, const BrickLayout& layout) {
+    validateLayout(layout);
+    BrickSet set;
+    set.layout = layout;
+    std::vector<openvdb::Coord>& keys = set.keys;
+    auto addBox = [&](const openvdb::CoordBBox& box) {
+        const openvdb::CoordBBox k = keysTouching(box, layout);
+        for (int z = k.min().z(); z <= k.max().z(); ++z) {
+            for (int y = k.min().y(); y <= k.max().y(); ++y) {
+                for (int x = k.min().x(); x <= k.max().x(); ++x) {
+                    keys.emplace_back(x, y, z);
+                }
+            }
+        }
+    };
+    const openvdb::FloatTree& tree = grid.tree();
+    for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf) {
+        addBox(leaf->getNodeBoundingBox());
+    }
+    for (auto it = tree.cbeginValueOn(); it; ++it) {
+        if (!it.isVoxelValue()) {
+            openvdb::CoordBBox box;
+            it.getBoundingBox(box);
+            addBox(box);
+        }
+    }
+    std::sort(keys.begin(), keys.end());
+    keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+    for (const openvdb::Coord& k : keys)
+        set.keyBounds.expand(k);
+    return set;
+}
+
+BrickRange extractBrick(const openvdb::FloatGrid& grid,
+                        const BrickLayout& layout,
+                        const openvdb::Coord& key,
+                        float* dst) {
+    const openvdb::CoordBBox box = layout.paddedBox(key);
+    // OpenVDB's LayoutXYZ has x as the fastest-moving index (the brick tests compare every
+    // voxel with the grid). Serial: the caller runs bricks in parallel.
+    openvdb::tools::Dense<float, openvdb::tools::LayoutXYZ> dense(box, dst);
+    openvdb::tools::copyToDense(grid, dense, /*serial=*/true);
+    BrickRange r{std::numeric_limits<float>::max(), std::numeric_limits<float>::lowest()};
+    const std::size_t n = layout.voxels();
+    for (std::size_t i = 0; i < n; ++i) {
+        r.min = std::min(r.min, dst[i]);
+        r.max = std::max(r.max, dst[i]);
+    }
+    return r;
+}
+
+std::vector<BrickRange> extractBricks(const openvdb::FloatGrid& grid,
+                                      const BrickSet& set,
+                                      const std::vector<std::uint32_t>& indices,
+                                      float* dst) {
+    std::vector<BrickRange> ranges(indices.size());
+    const std::size_t stride = set.layout.voxels();
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, indices.size()),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                              ranges[i] = extractBrick(grid, set.layout, set.keys[indices[i]],
+                                                       dst + i * stride);
+                          }
+                      });
+    return ranges;
+}
+
+}  // namespace vdbmarch::brick

@@ -1,0 +1,79 @@
+// Bricking: covering a grid's active topology with dense blocks of B^3 voxels plus a halo, and
+// extracting their voxels. Host-only (OpenVDB + oneTBB), no OpenCL.
+//
+// Bricks sit on a global lattice in index space: brick key K has the core [K*B, K*B + B) along
+// each axis (half-open). A sample belongs to the brick whose core contains it; the halo of `lo`
+// voxels before and `hi` after the core makes every filter tap of a core sample readable inside
+// the brick, so a kernel never reads a neighbour.
+#pragma once
+
+#include <openvdb/openvdb.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace vdbmarch::brick {
+
+struct BrickLayout {
+    int size = 32;  ///< core edge B in voxels (a multiple of 8)
+    int lo = 0;     ///< halo before the core (filter taps before the sample's cell)
+    int hi = 1;     ///< halo after the core (filter taps after the cell's base voxel)
+
+    /// Edge of the dense block, halo included.
+    int dim() const { return size + lo + hi; }
+    std::size_t voxels() const {
+        const auto d = static_cast<std::size_t>(dim());
+        return d * d * d;
+    }
+    /// First voxel of the core of brick `key`.
+    openvdb::Coord coreOrigin(const openvdb::Coord& key) const {
+        return openvdb::Coord(key.x() * size, key.y() * size, key.z() * size);
+    }
+    /// Index-space box of the core of brick `key`.
+    openvdb::CoordBBox coreBox(const openvdb::Coord& key) const {
+        const openvdb::Coord lo3 = coreOrigin(key);
+        return openvdb::CoordBBox(lo3, lo3 + openvdb::Coord(size - 1));
+    }
+    /// Index-space box of the dense block (core and halo) of brick `key`.
+    openvdb::CoordBBox paddedBox(const openvdb::Coord& key) const {
+        const openvdb::Coord lo3 = coreOrigin(key);
+        return openvdb::CoordBBox(lo3 - openvdb::Coord(lo), lo3 + openvdb::Coord(size - 1 + hi));
+    }
+};
+
+/// The lattice keys of the bricks that can hold a sample with a non-background tap.
+struct BrickSet {
+    BrickLayout layout;
+    std::vector<openvdb::Coord> keys;  ///< sorted, unique
+    openvdb::CoordBBox keyBounds;      ///< bounding box of the keys (empty when no bricks)
+};
+
+/// Throws InputError unless B is a positive multiple of 8 no larger than 512 and the halo fits.
+void validateLayout(const BrickLayout& layout);
+
+/// Every brick whose dense block (core + halo) overlaps a leaf node or an active tile: exactly
+/// the bricks one of whose core samples can have a tap on the active topology. Bricks over empty
+/// space are never produced.
+BrickSet coverActiveTopology(const openvdb::FloatGrid& grid, const BrickLayout& layout);
+
+/// Value range of one extracted brick (core and halo).
+struct BrickRange {
+    float min = 0.0f;
+    float max = 0.0f;
+};
+
+/// Copies the dense block of brick `key` into dst (layout.voxels() floats, x fastest, then y,
+/// then z, starting at paddedBox(key).min()), and returns its value range.
+BrickRange extractBrick(const openvdb::FloatGrid& grid,
+                        const BrickLayout& layout,
+                        const openvdb::Coord& key,
+                        float* dst);
+
+/// Extracts bricks keys[indices[i]] into dst + i * layout.voxels() in parallel (oneTBB).
+std::vector<BrickRange> extractBricks(const openvdb::FloatGrid& grid,
+                                      const BrickSet& set,
+                                      const std::vector<std::uint32_t>& indices,
+                                      float* dst);
+
+}  // namespace vdbmarch::brick

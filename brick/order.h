@@ -1,0 +1,26 @@
+// Front-to-back order of bricks as layers: no ray crosses two bricks of one layer, and along
+// every ray the layers of the bricks it crosses increase. A layer can then be rendered in one
+// launch without two work-items compositing the same pixel, and layers run in increasing order.
+#pragma once
+
+#include "brick/brick.h"
+
+#include <openvdb/openvdb.h>
+
+#include <cstdint>
+#include <vector>
+
+namespace vdbmarch::brick {
+
+using Layers = std::vector<std::vector<std::uint32_t>>;  ///< brick indices per layer
+
+/// Perspective camera with the eye at `eyeIndex` (index space). With e the brick holding the
+/// eye, clamped to the key bounds, a brick's layer is |i - e.i| + |j - e.j| + |k - e.k|: a ray
+/// from the eye crosses one brick face at a time and each crossing raises that sum by one.
+Layers layersFromEye(const BrickSet& set, const openvdb::Vec3d& eyeIndex);
+
+/// Orthographic camera looking along `dirIndex` (index space): the layer is the sum over the
+/// axes of the brick's rank along the direction's sign on that axis (0 where it is zero).
+Layers layersAlongDirection(const BrickSet& set, const openvdb::Vec3d& dirIndex);
+
+}  // namespace vdbmarch::brick

@@ -1,0 +1,84 @@
+// vdbmarch info: what is in a .vdb file, and which OpenCL devices there are.
+#include "brick/brick.h"
+#include "cli/commands.h"
+#include "cli/exit_codes.h"
+#include "device/context.h"
+#include "filters/filter.h"
+#include "io/errors.h"
+#include "io/vdb_reader.h"
+
+#include <boost/program_options.hpp>
+
+#include <iomanip>
+#include <iostream>
+
+namespace po = boost::program_options;
+
+namespace vdbmarch::cli {
+
+int runInfo(int argc, char** argv) {
+    std::string input, filter;
+    int brickSize;
+    po::options_description opts(
+        "vdbmarch info [FILE.vdb] [options]\n\n"
+        "Lists the grids of FILE.vdb, or the OpenCL devices.\n\nOptions");
+    // clang-format off
+    opts.add_options()
+        ("help,h", "print this help and exit")
+        ("devices", "list the OpenCL platforms and devices")
+        ("brick", po::value(&brickSize)->default_value(32),
+            "brick core edge in voxels for the brick memory estimate")
+        ("filter", po::value(&filter)->default_value("trilinear"),
+            "filter whose halo the brick memory estimate includes");
+    // clang-format on
+    po::options_description hidden;
+    hidden.add_options()("input", po::value(&input));
+    po::options_description all;
+    all.add(opts).add(hidden);
+    po::positional_options_description positional;
+    positional.add("input", 1);
+    po::variables_map vm;
+    po::store(po::command_line_parser(argc, argv).options(all).positional(positional).run(), vm);
+    if (vm.count("help")) {
+        std::cout << opts;
+        return kExitOk;
+    }
+    po::notify(vm);
+    if (vm.count("devices")) {
+        const std::vector<device::DeviceInfo> devices = device::listDevices();
+        std::cout << "OpenCL devices:\n" << device::describeDevices(devices);
+        if (devices.empty())
+            return kExitNoDevice;
+        if (input.empty())
+            return kExitOk;
+    }
+    if (input.empty()) {
+        MC_THROW(InputError,
+                 "no input file (try 'vdbmarch info FILE.vdb' or 'vdbmarch info "
+                 "--devices')");
+    }
+    const filters::FilterInfo& f = filters::parseFilter(filter);
+    brick::BrickLayout layout{brickSize, f.lo, f.hi};
+    brick::validateLayout(layout);
+    for (const io::GridSummary& g : io::listGrids(input)) {
+        std::cout << "grid '" << g.name << "': " << g.valueType << ", " << g.gridClass << "\n";
+        std::cout << "  index bbox    " << g.indexBBox.min() << " .. " << g.indexBBox.max() << "\n";
+        std::cout << "  voxel size    " << g.voxelSize << (g.uniformVoxels ? "" : " (not cubic)")
+                  << "\n";
+        std::cout << "  active        " << g.activeVoxels << " voxels, " << g.activeTiles
+                  << " tiles, " << g.leafNodes << " leaves\n";
+        std::cout << "  memory        " << std::fixed << std::setprecision(1)
+                  << g.memoryBytes / 1048576.0 << " MiB as VDB\n";
+        if (g.valueType == "float") {
+            openvdb::FloatGrid::Ptr grid = io::readFloatGrid(input, g.name);
+            const brick::BrickSet set = brick::coverActiveTopology(*grid, layout);
+            std::cout << "  bricks        " << set.keys.size() << " of " << brickSize
+                      << "^3 + halo " << f.lo << "/" << f.hi << " (" << f.name
+                      << "): " << set.keys.size() * layout.voxels() * 4 / 1048576.0 << " MiB\n";
+        }
+        std::cout.unsetf(std::ios::fixed);
+    }
+    return kExitOk;
+}
+
+}  // namespace vdbmarch::cli

@@ -1,0 +1,77 @@
+// vdbmarch: one executable, one subcommand per job. Maps errors to the documented exit codes.
+#include "cli/commands.h"
+#include "cli/exit_codes.h"
+#include "io/errors.h"
+
+#include <boost/program_options/errors.hpp>
+
+#include <cstring>
+#include <iostream>
+#include <string>
+
+namespace {
+
+struct Command {
+    const char* name;
+    int (*run)(int, char**);
+    const char* summary;
+};
+
+const Command kCommands[] = {
+    {"render", vdbmarch::cli::runRender, "render a VDB grid (or a built-in scene) to an image"},
+    {"info", vdbmarch::cli::runInfo, "list the grids of a VDB file, or the OpenCL devices"},
+};
+
+void usage(std::ostream& out) {
+    out << "usage: vdbmarch <command> [options]\n\ncommands:\n";
+    for (const Command& c : kCommands)
+        out << "  " << c.name << "\t" << c.summary << "\n";
+    out << "\n'vdbmarch <command> --help' describes a command's options.\n"
+           "Exit codes: 0 success, 1 run-time failure (I/O, device), 2 bad usage or input,\n"
+           "3 no usable OpenCL device or kernel build failure.\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    using namespace vdbmarch::cli;
+    if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") ||
+        !std::strcmp(argv[1], "help")) {
+        usage(argc < 2 ? std::cerr : std::cout);
+        return argc < 2 ? kExitUsage : kExitOk;
+    }
+    const std::string name = argv[1];
+    for (const Command& c : kCommands) {
+        if (name != c.name)
+            continue;
+        const std::string prefix = "vdbmarch " + name + ": error: ";
+        const std::string hint = "\nTry 'vdbmarch " + name + " --help'.\n";
+        try {
+            return c.run(argc - 1, argv + 1);
+        } catch (const boost::program_options::error& e) {
+            std::cerr << prefix << e.what() << hint;
+            return kExitUsage;
+        } catch (const vdbmarch::InputError& e) {
+            std::cerr << prefix << e.what() << hint;
+            return kExitUsage;
+        } catch (const vdbmarch::NoDeviceError& e) {
+            std::cerr << prefix << e.what() << "\n";
+            return kExitNoDevice;
+        } catch (const vdbmarch::IoError& e) {
+            std::cerr << prefix << e.what() << "\n";
+            return kExitRuntime;
+        } catch (const vdbmarch::DeviceError& e) {
+            std::cerr << prefix << e.what() << "\n";
+            return kExitRuntime;
+        } catch (const std::bad_alloc&) {
+            std::cerr << prefix << "out of host memory\n";
+            return kExitRuntime;
+        } catch (const std::exception& e) {
+            std::cerr << prefix << e.what() << "\n";
+            return kExitRuntime;
+        }
+    }
+    std::cerr << "vdbmarch: unknown command '" << name << "'\n";
+    usage(std::cerr);
+    return kExitUsage;
+}

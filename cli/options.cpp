@@ -1,0 +1,63 @@
+#include "cli/options.h"
+
+#include "io/errors.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+#include <vector>
+
+namespace vdbmarch::cli {
+
+namespace {
+std::vector<double> parseNumbers(const std::string& option,
+                                 const std::string& text,
+                                 char sep,
+                                 std::size_t count,
+                                 const char* form) {
+    std::vector<double> out;
+    std::size_t start = 0;
+    while (true) {
+        const std::size_t end = text.find(sep, start);
+        const std::string part = text.substr(start, end == std::string::npos ? end : end - start);
+        char* stop = nullptr;
+        const double v = std::strtod(part.c_str(), &stop);
+        if (part.empty() || stop != part.c_str() + part.size() || !std::isfinite(v)) {
+            MC_THROW(InputError, "--", option, " '", text, "' is not of the form ", form);
+        }
+        out.push_back(v);
+        if (end == std::string::npos)
+            break;
+        start = end + 1;
+    }
+    if (out.size() != count) {
+        MC_THROW(InputError, "--", option, " '", text, "' is not of the form ", form);
+    }
+    return out;
+}
+}  // namespace
+
+openvdb::Vec3d parseVec3(const std::string& option, const std::string& text) {
+    const std::vector<double> v = parseNumbers(option, text, ',', 3, "X,Y,Z");
+    return openvdb::Vec3d(v[0], v[1], v[2]);
+}
+
+std::pair<int, int> parseResolution(const std::string& option, const std::string& text) {
+    const std::vector<double> v = parseNumbers(option, text, 'x', 2, "WxH (e.g. 1920x1080)");
+    for (double d : v) {
+        if (d != std::floor(d) || d < 1 || d > 65536) {
+            MC_THROW(InputError, "--", option, " '", text,
+                     "': width and height must be whole numbers from 1 to 65536");
+        }
+    }
+    return {static_cast<int>(v[0]), static_cast<int>(v[1])};
+}
+
+std::pair<double, double> parseRange(const std::string& option, const std::string& text) {
+    const std::vector<double> v = parseNumbers(option, text, ',', 2, "LO,HI");
+    if (!(v[1] > v[0]))
+        MC_THROW(InputError, "--", option, " '", text, "': needs LO < HI");
+    return {v[0], v[1]};
+}
+
+}  // namespace vdbmarch::cli

@@ -1,0 +1,200 @@
+// vdbmarch render: options -> render::RenderSettings -> render::renderFrame -> io::writeImage.
+#include "cli/commands.h"
+#include "cli/exit_codes.h"
+#include "cli/options.h"
+#include "device/context.h"
+#include "filters/filter.h"
+#include "io/atomic_file.h"
+#include "io/errors.h"
+#include "io/image.h"
+#include "io/vdb_reader.h"
+#include "render/renderer.h"
+#include "render/stats.h"
+#include "samples/synthetic.h"
+
+#include <boost/program_options.hpp>
+
+#include <chrono>
+#include <iostream>
+
+namespace po = boost::program_options;
+
+namespace vdbmarch::cli {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+const char* kScenes = "cloud, sphere, marschner-lobb, sparse";
+
+openvdb::FloatGrid::Ptr builtinScene(const std::string& name) {
+    if (name == "cloud")
+        return samples::makeNoiseCloud(128, 7);
+    if (name == "sphere")
+        return samples::makeFogSphere(48.0, 1.0);
+    if (name == "marschner-lobb")
+        return samples::makeMarschnerLobb(41);
+    if (name == "sparse")
+        return samples::makeSparseScene(512, 60, 3);
+    MC_THROW(InputError, "unknown --scene '", name, "' (accepted: ", kScenes, ")");
+}
+}  // namespace
+
+int runRender(int argc, char** argv) {
+    std::string input, output, grid, filter, transfer, tfRange, res, camera, translate, rotate,
+        lookat, up, deviceSel, path, scene, statsJson;
+    double densityScale, step, fov, frame, nearDepth, farDepth, cutoff;
+    int brick, tile;
+    po::options_description opts(
+        "vdbmarch render [FILE.vdb] [options]\n\n"
+        "Renders a float grid of FILE.vdb (or, with no file, a built-in "
+        "scene) by emission-absorption ray casting on an OpenCL "
+        "device.\n\nOptions");
+    // clang-format off
+    opts.add_options()
+        ("help,h", "print this help and exit")
+        ("output,o", po::value(&output)->default_value("vdbmarch.exr"),
+            "output image: .exr (RGBA float), .png (8-bit sRGB preview) or .ppm")
+        ("half", "write EXR colour channels as 16-bit half floats (default: 32-bit float)")
+        ("grid", po::value(&grid), "name of the grid to render (default: the first float grid)")
+        ("scene", po::value(&scene)->default_value("cloud"),
+            (std::string("built-in scene rendered when no FILE is given: ") + kScenes).c_str())
+        ("filter", po::value(&filter)->default_value("trilinear"),
+            ("reconstruction filter: " + filters::filterNames()).c_str())
+        ("transfer,t", po::value(&transfer)->default_value("density"),
+            "transfer function: a preset (density, heat, ct, mri) or a file "
+            "(lines 'value r g b sigma')")
+        ("tf-range", po::value(&tfRange),
+            "LO,HI value range of the transfer function (default: the grid's value range "
+            "[min(0, min), max])")
+        ("density-scale", po::value(&densityScale)->default_value(0.1),
+            "extinction per voxel of path length per unit of value (presets; multiplies file "
+            "sigmas)")
+        ("step", po::value(&step)->default_value(1.0), "distance between sample planes, in voxels")
+        ("cutoff", po::value(&cutoff)->default_value(1e-3),
+            "transmittance below which a ray stops (0: never)")
+        ("res", po::value(&res)->default_value("1920x1080"), "image size WxH in pixels")
+        ("camera", po::value(&camera)->default_value("persp"), "persp[ective] or ortho[graphic]")
+        ("translate", po::value(&translate),
+            "X,Y,Z camera position in world units (default: framing the volume)")
+        ("rotate", po::value(&rotate),
+            "X,Y,Z camera rotation in degrees, applied about x, then y, then z (default: look "
+            "at the centre of the volume)")
+        ("lookat", po::value(&lookat), "X,Y,Z world point the camera looks at")
+        ("up", po::value(&up)->default_value("0,1,0"), "X,Y,Z up vector used with --lookat")
+        ("fov", po::value(&fov)->default_value(44.8),
+            "horizontal field of view of the perspective camera, in degrees")
+        ("frame", po::value(&frame)->default_value(0.0),
+            "width of the orthographic camera's frame in world units (0: frame the volume)")
+        ("near", po::value(&nearDepth)->default_value(1e-3),
+            "near clipping depth along the view axis, world units")
+        ("far", po::value(&farDepth)->default_value(3.4e38),
+            "far clipping depth along the view axis, world units")
+        ("brick", po::value(&brick)->default_value(32),
+            "brick core edge in voxels (a multiple of 8, 8 to 512)")
+        ("tile", po::value(&tile)->default_value(8),
+            "work-group tile edge in pixels (1, 2, 4, 8 or 16)")
+        ("device", po::value(&deviceSel)->default_value(""),
+            "OpenCL device: index or name substring (default: first GPU, else first device; "
+            "see 'vdbmarch info --devices')")
+        ("path", po::value(&path)->default_value("auto"),
+            "kernel path: direct (a work-item per ray), lockstep (tile marches plane by plane), "
+            "march (lockstep + marching cache in local memory), auto (march where local memory "
+            "is on chip, else lockstep)")
+        ("stats", "print timings and counts to stderr")
+        ("stats-json", po::value(&statsJson), "write the statistics as JSON to this file")
+        ("quiet,q", "print nothing but errors");
+    // clang-format on
+    po::options_description hidden;
+    hidden.add_options()("input", po::value(&input));
+    po::options_description all;
+    all.add(opts).add(hidden);
+    po::positional_options_description positional;
+    positional.add("input", 1);
+    po::variables_map vm;
+    po::store(po::command_line_parser(argc, argv).options(all).positional(positional).run(), vm);
+    if (vm.count("help")) {
+        std::cout << opts
+                  << "\nExit codes: 0 success, 1 run-time failure (I/O, device), 2 bad "
+                     "usage or input, 3 no usable OpenCL device or kernel build failure.\n";
+        return kExitOk;
+    }
+    po::notify(vm);
+    const auto start = Clock::now();
+    const bool quiet = vm.count("quiet") > 0;
+
+    render::RenderSettings s;
+    s.filter = filters::parseFilter(filter).kind;
+    s.transfer = transfer;
+    if (vm.count("tf-range"))
+        s.tfRange = parseRange("tf-range", tfRange);
+    s.densityScale = densityScale;
+    s.step = step;
+    s.cutoff = cutoff;
+    s.brickSize = brick;
+    s.tile = tile;
+    const auto [w, h] = parseResolution("res", res);
+    s.camera.width = w;
+    s.camera.height = h;
+    if (camera == "persp" || camera == "perspective") {
+        s.camera.orthographic = false;
+    } else if (camera == "ortho" || camera == "orthographic") {
+        s.camera.orthographic = true;
+    } else {
+        MC_THROW(InputError, "--camera '", camera, "' is not persp or ortho");
+    }
+    if (vm.count("translate"))
+        s.camera.translate = parseVec3("translate", translate);
+    if (vm.count("rotate"))
+        s.camera.rotate = parseVec3("rotate", rotate);
+    if (vm.count("lookat"))
+        s.camera.lookat = parseVec3("lookat", lookat);
+    s.camera.up = parseVec3("up", up);
+    s.camera.fovDegrees = fov;
+    s.camera.frame = frame;
+    s.camera.nearDepth = nearDepth;
+    s.camera.farDepth = farDepth;
+    if (path != "auto")
+        s.path = device::parsePath(path);
+    render::validateSettings(s);
+
+    // Fail on an unwritable output before the work, not after it.
+    io::checkWritable(output);
+    if (vm.count("stats-json"))
+        io::checkCanCreate(statsJson);
+
+    render::OuterTimes outer;
+    const auto openStart = Clock::now();
+    openvdb::FloatGrid::Ptr volume;
+    if (input.empty()) {
+        volume = builtinScene(scene);
+    } else {
+        volume = io::readFloatGrid(input, grid);
+    }
+    outer.openSeconds = secondsSince(openStart);
+
+    device::Context context(deviceSel);
+    device::ProgramCache programs(context);
+    render::RenderStats stats;
+    io::Image image = render::renderFrame(*volume, s, context, programs, stats);
+    image.attributes["vdbmarch:input"] = input.empty() ? "built-in scene " + scene : input;
+
+    const auto writeStart = Clock::now();
+    io::writeImage(output, image,
+                   vm.count("half") ? io::ExrPixelType::Half : io::ExrPixelType::Float);
+    outer.writeSeconds = secondsSince(writeStart);
+    outer.totalSeconds = secondsSince(start);
+    if (vm.count("stats"))
+        std::cerr << render::statsText(stats, outer);
+    if (vm.count("stats-json"))
+        io::writeTextAtomically(statsJson, render::statsJson(stats, outer));
+    if (!quiet && !vm.count("stats")) {
+        std::cerr << "vdbmarch render: wrote " << output << " (" << w << "x" << h << ", "
+                  << stats.samples << " samples, " << outer.totalSeconds << " s)\n";
+    }
+    return kExitOk;
+}
+
+}  // namespace vdbmarch::cli

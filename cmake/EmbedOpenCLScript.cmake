@@ -1,0 +1,17 @@
+# Script mode helper of EmbedOpenCL.cmake (see there).
+string(REPLACE "|" ";" files "${SOURCES}")
+set(body "")
+foreach(f ${files})
+    file(READ "${f}" text)
+    file(RELATIVE_PATH rel "${ROOT}" "${f}")
+    # Project-local includes are inlined by the concatenation itself.
+    string(REGEX REPLACE "\n[ \t]*#[ \t]*include[ \t]+\"[^\"]*\"" "\n" text "\n${text}")
+    string(APPEND body "#line 1 \"${rel}\"${text}\n")
+endforeach()
+set(content "// Generated from OpenCL sources; do not edit.\n")
+string(APPEND content "namespace vdbmarch::kernels {\n")
+string(APPEND content "extern const char* const ${NAME};\n")
+string(APPEND content "const char* const ${NAME} = R\"mc_cl(${body})mc_cl\";\n}\n")
+file(WRITE "${OUT}.tmp" "${content}")
+file(COPY_FILE "${OUT}.tmp" "${OUT}" ONLY_IF_DIFFERENT)
+file(REMOVE "${OUT}.tmp")

@@ -1,0 +1,18 @@
+# mc_device: OpenCL devices, the embedded ray-casting program and the frame launcher.
+set(MC_RAYCAST_CL_SOURCES
+    ${PROJECT_SOURCE_DIR}/device/cl_compat.h
+    ${PROJECT_SOURCE_DIR}/device/frame_shared.h
+    ${PROJECT_SOURCE_DIR}/filters/filter_ids_shared.h
+    ${PROJECT_SOURCE_DIR}/filters/separable_shared.h
+    ${PROJECT_SOURCE_DIR}/filters/trilinear_shared.h
+    ${PROJECT_SOURCE_DIR}/filters/catmull_rom_shared.h
+    ${PROJECT_SOURCE_DIR}/filters/filter_select_shared.h
+    ${PROJECT_SOURCE_DIR}/device/kernels/raycast.cl)
+set(MC_RAYCAST_EMBEDDED ${CMAKE_CURRENT_BINARY_DIR}/raycast_cl.cpp)
+mc_embed_opencl(OUTPUT ${MC_RAYCAST_EMBEDDED} NAME kRaycastCl SOURCES ${MC_RAYCAST_CL_SOURCES})
+
+add_library(mc_device STATIC context.cpp program.cpp raycaster.cpp ${MC_RAYCAST_EMBEDDED})
+add_library(vdbmarch::device ALIAS mc_device)
+target_include_directories(mc_device PUBLIC ${PROJECT_SOURCE_DIR})
+target_compile_definitions(mc_device PUBLIC CL_TARGET_OPENCL_VERSION=120)
+target_link_libraries(mc_device PUBLIC mc_io mc_filters OpenCL::OpenCL PRIVATE mc_warnings mc_sanitizers)

@@ -1,0 +1,47 @@
+/* Portability layer between OpenCL C 1.2 and C++17 for the headers that both compilers read
+ * (filters/ *_shared.h, device/frame_shared.h). It is the only file that knows which compiler is
+ * reading. Shared headers use: MC_FN on functions, MC_GLOBAL / MC_LOCAL on pointers, mc_real for
+ * the arithmetic type of filter math (float on the device; float or double in C++, chosen by
+ * the includer), and the mc_* maths wrappers below. */
+#ifndef MC_CL_COMPAT_H
+#define MC_CL_COMPAT_H
+
+#if defined(__OPENCL_C_VERSION__) || defined(__OPENCL_VERSION__)
+#define MC_OPENCL 1
+#define MC_FN static inline
+#define MC_GLOBAL __global
+#define MC_LOCAL __local
+#define MC_CONST __constant
+#define MC_PRIVATE __private
+typedef int mc_i32;
+typedef uint mc_u32;
+typedef float mc_real;
+#define mc_floor floor
+#define mc_fabs fabs
+#define mc_sqrt sqrt
+#define mc_exp exp
+#define mc_expm1 expm1
+#define mc_fmin fmin
+#define mc_fmax fmax
+#define MC_REAL(x) x##f
+#else
+#include <cmath>
+#include <cstdint>
+#define MC_FN inline
+#define MC_GLOBAL
+#define MC_LOCAL
+#define MC_CONST
+#define MC_PRIVATE
+typedef std::int32_t mc_i32;
+typedef std::uint32_t mc_u32;
+#define mc_floor std::floor
+#define mc_fabs std::fabs
+#define mc_sqrt std::sqrt
+#define mc_exp std::exp
+#define mc_expm1 std::expm1
+#define mc_fmin std::fmin
+#define mc_fmax std::fmax
+#define MC_REAL(x) static_cast<mc_real>(x)
+#endif
+
+#endif /* MC_CL_COMPAT_H */

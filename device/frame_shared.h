@@ -1,0 +1,143 @@
+/* Structures shared by the host and the OpenCL program, and the per-sample maths every path
+ * uses (ray setup, sample positions, ownership, compositing). C subset of device/cl_compat.h;
+ * fixed-width fields, explicit padding, no float3 (16 bytes on the device). The host checks the
+ * sizes with static_assert and a device layout test compares offsets.
+ *
+ * Spaces: all positions are in index space relative to the frame origin O (an integer voxel
+ * near the grid's centre), so precision does not depend on where the volume sits. Rays are
+ *   origin(x, y) = o0 + x ou + y ov,  dir(x, y) = d0 + x du + y dv
+ * for the pixel-centre coordinates x = px + 0.5, y = py + 0.5. The direction is not unit
+ * length: its component along the camera's forward axis is 1 in world space, so the ray
+ * parameter t is the depth along the view axis and near/far clip on t directly.
+ *
+ * Slice-aligned sampling: sample k of a ray lies on the plane s = c0 + k dz perpendicular to
+ * the ray's sampling axis a (chosen per block of MC_AXIS_BLOCK x MC_AXIS_BLOCK pixels by the
+ * host), so the samples of a ray are the same whichever bricks hold them. */
+#ifndef MC_FRAME_SHARED_H
+#define MC_FRAME_SHARED_H
+
+#include "device/cl_compat.h"
+
+/* Pixels per side of the blocks that share a sampling axis; work-group tiles divide it. */
+#define MC_AXIS_BLOCK 16
+
+/* Slots of the device counters: a work-group adds its samples into slot group % this and its
+ * global voxel reads into slot MC_COUNTER_SLOTS + group % this, so that 32-bit slots do not
+ * overflow on large frames (up to about 1.7e13 reads a frame). */
+#define MC_COUNTER_SLOTS 4096
+
+typedef struct McFrame {
+    float o0[4], ou[4], ov[4]; /* ray origin model (index space rel. O), w unused */
+    float d0[4], du[4], dv[4]; /* ray direction model */
+    mc_i32 width, height;      /* image size in pixels */
+    mc_i32 tile;               /* work-group tile edge in pixels */
+    mc_i32 axisBlocksX;        /* axis blocks per image row */
+    float tnear, tfar;         /* clip range of t (depth along the view axis) */
+    float dz;                  /* plane spacing in voxels (--step) */
+    float c0;                  /* plane offset: plane k at c0 + k * dz */
+    float tauMax;              /* early termination: optical depth past which a ray stops */
+    float tfLo, tfScale;       /* TF lookup: u = (v - tfLo) * tfScale in [0, 1] */
+    mc_i32 tfSize;             /* entries in the TF table */
+    mc_i32 brickSize;          /* core edge B of every brick */
+    mc_i32 brickDim;           /* dense block edge B + lo + hi */
+    mc_i32 pad0, pad1;
+} McFrame;
+
+/* One brick of the device pool. */
+typedef struct McBrick {
+    mc_i32 coreMin[4]; /* index-space core origin relative to O; w unused */
+    mc_u32 slot;       /* slot in the pool: its voxels start at slot * dim^3 */
+    mc_i32 pad0, pad1, pad2;
+} McBrick;
+
+/* One work-group: a screen tile inside one brick. */
+typedef struct McWork {
+    mc_u32 brick;        /* index into the McBrick array of the launch */
+    mc_i32 tileX, tileY; /* first pixel of the tile */
+    mc_i32 march;        /* mc_work_march(sampling axis, direction of the tile's rays) */
+} McWork;
+
+/* The sampling axis (0 x, 1 y, 2 z) of a tile's axis block, and the direction its rays run
+ * along it (+1 or -1; the same for every ray of a tile routed to lockstep or march). */
+MC_FN mc_i32 mc_work_march(mc_i32 axis, mc_i32 step) {
+    return axis | (step < 0 ? 4 : 0);
+}
+MC_FN mc_i32 mc_work_axis(mc_i32 march) {
+    return march & 3;
+}
+MC_FN mc_i32 mc_work_step(mc_i32 march) {
+    return (march & 4) ? -1 : 1;
+}
+
+/* The ray of pixel (px, py); returns 0 when the ray cannot be sampled along `axis`. */
+MC_FN void mc_frame_ray(MC_CONST const McFrame* f, mc_i32 px, mc_i32 py, float* o, float* d) {
+    const float x = (float)px + 0.5f, y = (float)py + 0.5f;
+    for (mc_i32 a = 0; a < 3; ++a) {
+        o[a] = f->o0[a] + x * f->ou[a] + y * f->ov[a];
+        d[a] = f->d0[a] + x * f->du[a] + y * f->dv[a];
+    }
+}
+
+/* Position of sample k on a ray (o, d) along `axis`, and its t. The coordinate along the axis
+ * is the plane itself, exactly; the other two follow the ray. Every path calls this, so a
+ * sample has the same position bit for bit whichever brick or kernel evaluates it. */
+MC_FN float mc_sample_position(MC_CONST const McFrame* f,
+                               const float* o,
+                               const float* d,
+                               float invDa,
+                               mc_i32 axis,
+                               mc_i32 k,
+                               float* p) {
+    const float s = f->c0 + (float)k * f->dz;
+    const float t = (s - o[axis]) * invDa;
+    for (mc_i32 a = 0; a < 3; ++a) {
+        p[a] = o[a] + t * d[a];
+    }
+    p[axis] = s;
+    return t;
+}
+
+/* Whether position p lies in the half-open core [lo, lo + B) of a brick: the exact partition
+ * that gives every sample to one brick. */
+MC_FN mc_i32 mc_in_core(const float* p, const float* lo, float B) {
+    return p[0] >= lo[0] && p[0] < lo[0] + B && p[1] >= lo[1] && p[1] < lo[1] + B &&
+           p[2] >= lo[2] && p[2] < lo[2] + B;
+}
+
+/* Transfer function lookup: linear interpolation in a table of (r, g, b, sigma) entries over
+ * [tfLo, tfLo + 1 / tfScale]. Values outside (cubic overshoot, NaN) clamp into the domain.
+ * sigma is the extinction per voxel of index-space path length; rgb is the emitted colour. */
+MC_FN void mc_tf_lookup(MC_CONST const McFrame* f,
+                        MC_GLOBAL const float* table,
+                        float v,
+                        float* out) {
+    float u = (v - f->tfLo) * f->tfScale;
+    u = u > 0.0f ? u : 0.0f; /* also maps NaN to 0 */
+    u = u < 1.0f ? u : 1.0f;
+    const float x = u * (float)(f->tfSize - 1);
+    mc_i32 i = (mc_i32)x;
+    i = i < f->tfSize - 2 ? i : f->tfSize - 2;
+    const float w = x - (float)i;
+    for (mc_i32 c = 0; c < 4; ++c) {
+        out[c] = table[4 * i + c] + w * (table[4 * (i + 1) + c] - table[4 * i + c]);
+    }
+}
+
+/* Emission-absorption compositing of one segment: the accumulator holds premultiplied colour
+ * and the optical depth tau (not a product of (1 - alpha)), so transmittance T = exp(-tau)
+ * stays accurate over very many steps. The segment's opacity is 1 - exp(-sigma len), computed
+ * with expm1 so that tiny optical depths keep their precision and infinite ones give 1. */
+MC_FN void mc_composite(float* acc, const float* rgbs, float len) {
+    const float od = rgbs[3] * len;
+    if (od > 0.0f) {
+        const float T = mc_exp(-acc[3]);
+        const float alpha = -mc_expm1(-od);
+        const float w = T * alpha;
+        acc[0] += w * rgbs[0];
+        acc[1] += w * rgbs[1];
+        acc[2] += w * rgbs[2];
+        acc[3] += od;
+    }
+}
+
+#endif /* MC_FRAME_SHARED_H */

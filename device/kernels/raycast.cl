@@ -1,0 +1,433 @@
+/* Ray-casting kernels. Each launch renders one front-to-back layer of bricks: a work-group is
+ * one screen tile inside one brick (McWork), compositing into the per-pixel accumulators
+ * (premultiplied rgb, optical depth). Built with -D MC_FILTER_ID=... (see filters/).
+ *
+ * The host guarantees: no two bricks of a launch own samples of the same ray, so each pixel has
+ * at most one writer per launch; and launches run in layer order, so along a ray the bricks are
+ * composited front to back. */
+#include "device/cl_compat.h"
+#include "device/frame_shared.h"
+#include "filters/all_filters_shared.h"
+
+/* The same rounding everywhere: no contraction into fma, which a compiler may apply in one
+ * kernel and not another. */
+#pragma OPENCL FP_CONTRACT OFF
+
+/* Reconstructs the field at position p (index space relative to O) inside the brick whose core
+ * starts at lo (integer-valued), from taps read from global memory. The cell and the offset in
+ * it are taken from p itself (floor(p) and p - floor(p) are exact in float), never from a
+ * brick-local coordinate, so every brick computes the same taps and weights for a sample. */
+static inline float mc_sample_global(__global const float* restrict vox,
+                                     int dim,
+                                     const float* p,
+                                     const int* lo) {
+    const float bx = floor(p[0]), by = floor(p[1]), bz = floor(p[2]);
+    /* Block index of the first tap: voxel (cell - LO) sits at (cell - LO) - (lo - LO). */
+    const int ix = (int)bx - lo[0], iy = (int)by - lo[1], iz = (int)bz - lo[2];
+    float taps[MC_FILTER_N * MC_FILTER_N * MC_FILTER_N];
+    const int base = (iz * dim + iy) * dim + ix;
+    for (int z = 0; z < MC_FILTER_N; ++z) {
+        for (int y = 0; y < MC_FILTER_N; ++y) {
+            for (int x = 0; x < MC_FILTER_N; ++x) {
+                taps[(z * MC_FILTER_N + y) * MC_FILTER_N + x] = vox[base + (z * dim + y) * dim + x];
+            }
+        }
+    }
+    return mc_filter_eval(taps, p[0] - bx, p[1] - by, p[2] - bz);
+}
+
+/* Conservative range of planes [k0, k1] on which ray (o, d) can be inside the box
+ * [lo, lo + B)^3, from a slab test in t clipped to [tnear, tfar]; returns 0 when it misses. The
+ * box is grown by a hundredth of a voxel and the range by one plane, so rounding can only make
+ * the range too wide: the ownership test of each sample decides exactly. */
+static inline int mc_plane_range(__constant const McFrame* f,
+                                 const float* o,
+                                 const float* d,
+                                 int axis,
+                                 const float* lo,
+                                 float B,
+                                 int* k0,
+                                 int* k1) {
+    const float eps = 0.01f;
+    float t0 = f->tnear, t1 = f->tfar;
+    for (int a = 0; a < 3; ++a) {
+        if (d[a] != 0.0f) {
+            const float inv = 1.0f / d[a];
+            const float ta = (lo[a] - eps - o[a]) * inv, tb = (lo[a] + B + eps - o[a]) * inv;
+            t0 = fmax(t0, fmin(ta, tb));
+            t1 = fmin(t1, fmax(ta, tb));
+        } else if (o[a] < lo[a] || o[a] >= lo[a] + B) {
+            return 0;
+        }
+    }
+    if (!(t0 <= t1))
+        return 0;
+    const float s0 = o[axis] + t0 * d[axis], s1 = o[axis] + t1 * d[axis];
+    const float sMin = fmin(s0, s1), sMax = fmax(s0, s1);
+    /* Planes owned by the brick also satisfy lo <= s < lo + B along the axis. */
+    const float kLo = ceil((fmax(sMin, lo[axis]) - f->c0) / f->dz) - 1.0f;
+    const float kHi = floor((fmin(sMax, lo[axis] + B) - f->c0) / f->dz) + 1.0f;
+    *k0 = (int)kLo;
+    *k1 = (int)kHi;
+    return *k0 <= *k1;
+}
+
+/* Per-ray state shared by the three kernels. */
+typedef struct McRay {
+    float o[3], d[3];
+    float invDa; /* 1 / d[axis] */
+    float len;   /* index-space length of the segment between two planes */
+    int k0, k1;  /* planes that may hold samples of this ray in this brick */
+    int pixel;
+    int active; /* the ray still takes samples in this brick */
+    float acc[4];
+} McRay;
+
+/* Sets up the ray of pixel (px, py) for brick core [lo, lo + B): inactive when the pixel is
+ * outside the image, the ray misses the brick or is already opaque, or (lockstep and march)
+ * when it does not run in the group's direction `step` (the host routes such tiles to the
+ * direct kernel, so this never drops a sample). */
+static inline void mc_ray_begin(__constant const McFrame* f,
+                                __global const float4* accum,
+                                int px,
+                                int py,
+                                int axis,
+                                int step,
+                                const float* lo,
+                                float B,
+                                McRay* r) {
+    r->active = 0;
+    r->k0 = 0;
+    r->k1 = -1;
+    r->pixel = 0;
+    r->acc[0] = r->acc[1] = r->acc[2] = r->acc[3] = 0.0f;
+    const int inside = px < f->width && py < f->height;
+    mc_frame_ray(f, inside ? px : 0, inside ? py : 0, r->o, r->d);
+    r->invDa = 1.0f / r->d[axis];
+    r->len =
+        f->dz * sqrt(r->d[0] * r->d[0] + r->d[1] * r->d[1] + r->d[2] * r->d[2]) * fabs(r->invDa);
+    if (!inside || !(fabs(r->d[axis]) >= 1e-12f))
+        return;
+    if (step != 0 && (r->invDa > 0.0f) != (step > 0))
+        return;
+    if (!mc_plane_range(f, r->o, r->d, axis, lo, B, &r->k0, &r->k1))
+        return;
+    r->pixel = py * f->width + px;
+    const float4 a4 = accum[r->pixel];
+    r->acc[0] = a4.x;
+    r->acc[1] = a4.y;
+    r->acc[2] = a4.z;
+    r->acc[3] = a4.w;
+    r->active = r->acc[3] <= f->tauMax;
+}
+
+/* Classifies and composites one reconstructed value; stops the ray when it turns opaque. */
+static inline void mc_ray_shade(__constant const McFrame* f,
+                                __global const float* tf,
+                                float v,
+                                McRay* r) {
+    float rgbs[4];
+    mc_tf_lookup(f, tf, v, rgbs);
+    mc_composite(r->acc, rgbs, r->len);
+    if (r->acc[3] > f->tauMax)
+        r->active = 0;
+}
+
+/* Whether sample k of the ray exists and belongs to this brick; p and t are its position. */
+static inline int mc_ray_owns(__constant const McFrame* f,
+                              const McRay* r,
+                              int axis,
+                              int k,
+                              const float* lo,
+                              float B,
+                              float* p) {
+    const float t = mc_sample_position(f, r->o, r->d, r->invDa, axis, k, p);
+    return t >= f->tnear && t <= f->tfar && mc_in_core(p, lo, B);
+}
+
+static inline void mc_ray_end(
+    __global float4* accum, __global uint* counters, const McRay* r, int taken, uint reads) {
+    if (taken)
+        accum[r->pixel] = (float4)(r->acc[0], r->acc[1], r->acc[2], r->acc[3]);
+    const int slot = (int)(get_group_id(0) % MC_COUNTER_SLOTS);
+    if (taken)
+        atomic_add(&counters[slot], (uint)taken);
+    if (reads)
+        atomic_add(&counters[MC_COUNTER_SLOTS + slot], reads);
+}
+
+#define MC_TAPS (MC_FILTER_N * MC_FILTER_N * MC_FILTER_N)
+
+/* direct: one work-item per ray, every tap read from global memory. The baseline. */
+__kernel void mc_render_direct(__global const float* restrict pool,
+                               __global const McBrick* restrict bricks,
+                               __global const McWork* restrict work,
+                               __constant McFrame* frame,
+                               __global const float* restrict tf,
+                               __global float4* restrict accum,
+                               __global uint* restrict counters) {
+    const McWork w = work[get_group_id(0)];
+    const int lid = (int)get_local_id(0);
+    const int px = w.tileX + lid % frame->tile, py = w.tileY + lid / frame->tile;
+    const McBrick b = bricks[w.brick];
+    const int axis = mc_work_axis(w.march);
+    const float B = (float)frame->brickSize;
+    const float lo[3] = {(float)b.coreMin[0], (float)b.coreMin[1], (float)b.coreMin[2]};
+    McRay r;
+    mc_ray_begin(frame, accum, px, py, axis, 0, lo, B, &r);
+    if (!r.active)
+        return;
+
+    const int dim = frame->brickDim;
+    __global const float* vox = pool + (ulong)b.slot * (ulong)(dim * dim * dim);
+    const int step = r.invDa > 0.0f ? 1 : -1;
+    const int kFirst = step > 0 ? r.k0 : r.k1;
+    const int count = r.k1 - r.k0 + 1;
+    int taken = 0;
+    for (int i = 0; i < count && r.active; ++i) {
+        float p[3];
+        if (!mc_ray_owns(frame, &r, axis, kFirst + step * i, lo, B, p))
+            continue;
+        mc_ray_shade(frame, tf, mc_sample_global(vox, dim, p, b.coreMin), &r);
+        ++taken;
+    }
+    mc_ray_end(accum, counters, &r, taken, (uint)(taken * MC_TAPS));
+}
+
+/* Planes of the loop that every work-item of a group runs for brick core [lo, lo + B) along the
+ * axis: uniform, from the brick and the frame alone, with one plane of margin each side. */
+static inline void mc_group_planes(
+    __constant const McFrame* f, const float* lo, float B, int axis, int* kA, int* kB) {
+    *kA = (int)ceil((lo[axis] - f->c0) / f->dz) - 1;
+    *kB = (int)floor((lo[axis] + B - f->c0) / f->dz) + 1;
+}
+
+/* lockstep: the work-group of a tile marches plane by plane, with a barrier per step; taps from
+ * global memory. On a CPU device the barrier splits the kernel into regions whose innermost
+ * loop runs over the work-items, which the compiler vectorises across rays. */
+__kernel void mc_render_lockstep(__global const float* restrict pool,
+                                 __global const McBrick* restrict bricks,
+                                 __global const McWork* restrict work,
+                                 __constant McFrame* frame,
+                                 __global const float* restrict tf,
+                                 __global float4* restrict accum,
+                                 __global uint* restrict counters) {
+    const McWork w = work[get_group_id(0)];
+    const int lid = (int)get_local_id(0);
+    const int px = w.tileX + lid % frame->tile, py = w.tileY + lid / frame->tile;
+    const McBrick b = bricks[w.brick];
+    const int axis = mc_work_axis(w.march), step = mc_work_step(w.march);
+    const float B = (float)frame->brickSize;
+    const float lo[3] = {(float)b.coreMin[0], (float)b.coreMin[1], (float)b.coreMin[2]};
+    McRay r;
+    mc_ray_begin(frame, accum, px, py, axis, step, lo, B, &r);
+
+    const int dim = frame->brickDim;
+    __global const float* vox = pool + (ulong)b.slot * (ulong)(dim * dim * dim);
+    int kA, kB;
+    mc_group_planes(frame, lo, B, axis, &kA, &kB);
+    const int count = kB - kA + 1;
+    int taken = 0;
+    for (int i = 0; i < count; ++i) {
+        const int k = step > 0 ? kA + i : kB - i;
+        float p[3];
+        if (r.active && k >= r.k0 && k <= r.k1 && mc_ray_owns(frame, &r, axis, k, lo, B, p)) {
+            mc_ray_shade(frame, tf, mc_sample_global(vox, dim, p, b.coreMin), &r);
+            ++taken;
+        }
+        barrier(CLK_LOCAL_MEM_FENCE);
+    }
+    mc_ray_end(accum, counters, &r, taken, (uint)(taken * MC_TAPS));
+}
+
+/* march: lockstep plus the marching cache. A ring of MC_FILTER_N slices of the brick, each a
+ * window of W[0] x W[1] voxels of the two other axes (the lower-numbered one fastest), lives in
+ * __local memory and moves with the tile's ray front: each step loads only the slices that
+ * enter, cooperatively and contiguously, and every tap is read from the ring.
+ *
+ * The window of a slice covers the footprint of the tile's four corner rays (which bound all
+ * its rays) over the planes that use the slice, grown by the filter support; the host sizes W
+ * from the same bound. A sample whose taps still fall outside (only
+ * by rounding) reads them from global memory, so the image never depends on the bound. */
+__kernel void mc_render_march(__global const float* restrict pool,
+                              __global const McBrick* restrict bricks,
+                              __global const McWork* restrict work,
+                              __constant McFrame* frame,
+                              __global const float* restrict tf,
+                              __global float4* restrict accum,
+                              __global uint* restrict counters,
+                              __local float* restrict ring,
+                              int wFast,
+                              int wSlow) {
+    __local int origin[MC_FILTER_N][2]; /* window origin (fast, slow) of each slot, block coords */
+    __local int extent[MC_FILTER_N][2]; /* voxels loaded from the origin, <= (wFast, wSlow) */
+    __local int planeRange[2];          /* planes any ray of the tile samples in this brick */
+    const McWork w = work[get_group_id(0)];
+    const int lid = (int)get_local_id(0);
+    const int groupSize = frame->tile * frame->tile;
+    const int px = w.tileX + lid % frame->tile, py = w.tileY + lid / frame->tile;
+    const McBrick b = bricks[w.brick];
+    const int axis = mc_work_axis(w.march), step = mc_work_step(w.march);
+    const int fastAxis = axis == 0 ? 1 : 0, slowAxis = axis == 2 ? 1 : 2;
+    const float B = (float)frame->brickSize;
+    const float lo[3] = {(float)b.coreMin[0], (float)b.coreMin[1], (float)b.coreMin[2]};
+    McRay r;
+    mc_ray_begin(frame, accum, px, py, axis, step, lo, B, &r);
+
+    const int dim = frame->brickDim;
+    __global const float* vox = pool + (ulong)b.slot * (ulong)(dim * dim * dim);
+    int stride[3];
+    stride[0] = 1;
+    stride[1] = dim;
+    stride[2] = dim * dim;
+    const int sliceSize = wFast * wSlow;
+
+    /* Footprint of the tile on a plane s: p_b(s) = o_b + (s - o_a) * d_b / d_a for the four
+     * corner rays (uniform values; every work-item computes the same). */
+    float cornerO[4][2], cornerSlope[4][2], cornerOa[4];
+    for (int c = 0; c < 4; ++c) {
+        float co[3], cd[3];
+        mc_frame_ray(frame, w.tileX + (c & 1) * (frame->tile - 1),
+                     w.tileY + (c >> 1) * (frame->tile - 1), co, cd);
+        cornerOa[c] = co[axis];
+        cornerO[c][0] = co[fastAxis];
+        cornerO[c][1] = co[slowAxis];
+        cornerSlope[c][0] = cd[fastAxis] / cd[axis];
+        cornerSlope[c][1] = cd[slowAxis] / cd[axis];
+    }
+    /* Block coordinates: voxel v (relative to O) sits at v - (lo - LO). */
+    const int blockLo[3] = {b.coreMin[0] - MC_FILTER_LO, b.coreMin[1] - MC_FILTER_LO,
+                            b.coreMin[2] - MC_FILTER_LO};
+    const int wSize[2] = {wFast, wSlow};
+    const int ab[2] = {fastAxis, slowAxis};
+
+    /* The planes the group marches over: the union of its rays' ranges (a local reduction),
+     * so that no slice is loaded for planes where no ray of the tile is inside the brick. */
+    if (lid == 0) {
+        planeRange[0] = INT_MAX;
+        planeRange[1] = INT_MIN;
+    }
+    barrier(CLK_LOCAL_MEM_FENCE);
+    if (r.active) {
+        atomic_min(&planeRange[0], r.k0);
+        atomic_max(&planeRange[1], r.k1);
+    }
+    barrier(CLK_LOCAL_MEM_FENCE);
+    const int kA = planeRange[0], kB = planeRange[1];
+    const int count = kB >= kA ? kB - kA + 1 : 0;
+    /* Slices (block index along the axis) held by the ring: [ringLo, ringHi]. */
+    int ringLo = 1 << 30, ringHi = -(1 << 30);
+    int taken = 0;
+    uint reads = 0;
+    for (int i = 0; i < count; ++i) {
+        const int k = step > 0 ? kA + i : kB - i;
+        const float s = frame->c0 + (float)k * frame->dz;
+        /* Slices the plane's taps need, clamped to the block. */
+        const int j0 = (int)floor(s) - MC_FILTER_LO - blockLo[axis];
+        const int jLo = max(j0, 0), jHi = min(j0 + MC_FILTER_N - 1, dim - 1);
+        barrier(CLK_LOCAL_MEM_FENCE); /* everyone is done with the slots about to be refilled */
+        for (int j = jLo; j <= jHi; ++j) {
+            if (j >= ringLo && j <= ringHi)
+                continue; /* already in the ring */
+            const int slot = j % MC_FILTER_N;
+            /* Planes that use slice j: floor(s') in [j - HI, j + LO] (block coords along a). */
+            const float sLo = (float)(j + blockLo[axis] - MC_FILTER_HI);
+            const float sHi = (float)(j + blockLo[axis] + MC_FILTER_LO + 1);
+            /* The footprint of the corner rays over those planes, grown by the support and
+             * clipped to the block: only that part of the window is loaded. (A ray whose taps
+             * rounding puts a voxel outside reads them from global memory below.) */
+            int org[2], ext[2];
+            for (int q = 0; q < 2; ++q) {
+                float mn = INFINITY, mx = -INFINITY;
+                for (int c = 0; c < 4; ++c) {
+                    const float pLo = cornerO[c][q] + (sLo - cornerOa[c]) * cornerSlope[c][q];
+                    const float pHi = cornerO[c][q] + (sHi - cornerOa[c]) * cornerSlope[c][q];
+                    mn = fmin(mn, fmin(pLo, pHi));
+                    mx = fmax(mx, fmax(pLo, pHi));
+                }
+                const int first = max((int)floor(mn) - MC_FILTER_LO - blockLo[ab[q]], 0);
+                const int last = min((int)floor(mx) + MC_FILTER_HI - blockLo[ab[q]], dim - 1);
+                org[q] = min(first, max(dim - wSize[q], 0));
+                ext[q] = clamp(last - org[q] + 1, 0, wSize[q]);
+            }
+            if (lid == 0) {
+                origin[slot][0] = org[0];
+                origin[slot][1] = org[1];
+                extent[slot][0] = ext[0];
+                extent[slot][1] = ext[1];
+            }
+            __local float* dst = ring + slot * sliceSize;
+            const int base =
+                j * stride[axis] + org[0] * stride[fastAxis] + org[1] * stride[slowAxis];
+            const int loadSize = ext[0] * ext[1];
+            for (int e = lid; e < loadSize; e += groupSize) {
+                const int ef = e % ext[0], es = e / ext[0];
+                dst[es * wFast + ef] = vox[base + ef * stride[fastAxis] + es * stride[slowAxis]];
+            }
+            reads += (uint)((loadSize - lid + groupSize - 1) / groupSize);
+        }
+        if (jLo <= jHi) { /* the ring now holds exactly the slices this plane needs */
+            ringLo = jLo;
+            ringHi = jHi;
+        }
+        barrier(CLK_LOCAL_MEM_FENCE); /* the entering slices are in */
+
+        float p[3];
+        if (r.active && k >= r.k0 && k <= r.k1 && mc_ray_owns(frame, &r, axis, k, lo, B, p)) {
+            const float cell[3] = {floor(p[0]), floor(p[1]), floor(p[2])};
+            /* First tap in block coordinates along each axis. */
+            int first[3];
+            for (int a = 0; a < 3; ++a)
+                first[a] = (int)cell[a] - b.coreMin[a];
+            /* Address of tap t along each axis, so that a tap's address is the sum of three
+             * table entries (the slot and its window origin fold into the axis table). */
+            int table[3][MC_FILTER_N];
+            int inWindow = 1;
+            for (int t = 0; t < MC_FILTER_N; ++t) {
+                const int slot = (first[axis] + t) % MC_FILTER_N;
+                const int of = origin[slot][0], os = origin[slot][1];
+                inWindow &= first[fastAxis] >= of &&
+                            first[fastAxis] + MC_FILTER_N <= of + extent[slot][0] &&
+                            first[slowAxis] >= os &&
+                            first[slowAxis] + MC_FILTER_N <= os + extent[slot][1];
+                table[axis][t] = slot * sliceSize - of - os * wFast;
+                table[fastAxis][t] = first[fastAxis] + t;
+                table[slowAxis][t] = (first[slowAxis] + t) * wFast;
+            }
+            float v;
+            if (inWindow) {
+                float taps[MC_TAPS];
+                for (int z = 0; z < MC_FILTER_N; ++z) {
+                    for (int y = 0; y < MC_FILTER_N; ++y) {
+                        for (int x = 0; x < MC_FILTER_N; ++x) {
+                            taps[(z * MC_FILTER_N + y) * MC_FILTER_N + x] =
+                                ring[table[0][x] + table[1][y] + table[2][z]];
+                        }
+                    }
+                }
+                v = mc_filter_eval(taps, p[0] - cell[0], p[1] - cell[1], p[2] - cell[2]);
+            } else {
+                v = mc_sample_global(vox, dim, p, b.coreMin);
+                reads += MC_TAPS;
+            }
+            mc_ray_shade(frame, tf, v, &r);
+            ++taken;
+        }
+    }
+    mc_ray_end(accum, counters, &r, taken, reads);
+}
+
+/* Test probe: the selected filter evaluated by the device at local positions of one brick
+ * (positions as float4 xyz in block coordinates: voxel (i, j, k) of the block at (i, j, k)),
+ * exactly as the ray-casting kernels evaluate samples. */
+__kernel void mc_probe_filter(__global const float* restrict vox,
+                              int dim,
+                              __global const float4* restrict positions,
+                              __global float* restrict out) {
+    const int i = (int)get_global_id(0);
+    const float4 q = positions[i];
+    const float p[3] = {q.x, q.y, q.z};
+    /* Positions are block coordinates: a core starting at LO puts voxel v at block index v. */
+    const int lo[3] = {MC_FILTER_LO, MC_FILTER_LO, MC_FILTER_LO};
+    out[i] = mc_sample_global(vox, dim, p, lo);
+}

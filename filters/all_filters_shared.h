@@ -1,0 +1,12 @@
+/* Every filter's shared source, in dependency order. The OpenCL program embeds the same files
+ * in the same order (device/CMakeLists.txt); C++ includes this header once per mc_real inside a
+ * namespace (filters/filter.cpp). No include guard, on purpose. The order matters, so the
+ * formatter must not sort these includes. */
+// clang-format off
+#include "device/cl_compat.h"
+#include "filters/filter_ids_shared.h"
+#include "filters/separable_shared.h"
+#include "filters/trilinear_shared.h"
+#include "filters/catmull_rom_shared.h"
+#include "filters/filter_select_shared.h"
+// clang-format on

@@ -1,0 +1,33 @@
+/* Catmull-Rom reconstruction: the tricubic interpolating spline (C1, passes through the voxel
+ * values, reproduces quadratics), tensor product of the 1D cardinal spline with tension 1/2
+ * (Catmull & Rom 1974; Keys 1981 with a = -1/2).
+ *
+ * Support: one voxel before the cell and two after (lo 1, hi 2): 4 taps per axis. For the
+ * offset f in [0,1) of the sample inside its cell the weights of the taps at -1, 0, 1, 2 are
+ *   w0 = (-f^3 + 2f^2 - f) / 2,  w1 = (3f^3 - 5f^2 + 2) / 2,
+ *   w2 = (-3f^3 + 4f^2 + f) / 2, w3 = (f^3 - f^2) / 2,
+ * which sum to one. The spline is not bounded by the data: next to a step it overshoots, so
+ * the transfer function lookup clamps into its domain.
+ *
+ * Shared between the OpenCL program and the C++ reference; see trilinear_shared.h. */
+#define MC_CATMULL_ROM_LO 1
+#define MC_CATMULL_ROM_HI 2
+
+#if MC_FILTER_ENABLED(MC_FILTER_ID_CATMULL_ROM)
+MC_FN void mc_catmull_rom_weights(mc_real f, mc_real* w) {
+    const mc_real f2 = f * f;
+    const mc_real f3 = f2 * f;
+    w[0] = MC_REAL(0.5) * (-f3 + MC_REAL(2.0) * f2 - f);
+    w[1] = MC_REAL(0.5) * (MC_REAL(3.0) * f3 - MC_REAL(5.0) * f2 + MC_REAL(2.0));
+    w[2] = MC_REAL(0.5) * (MC_REAL(-3.0) * f3 + MC_REAL(4.0) * f2 + f);
+    w[3] = MC_REAL(0.5) * (f3 - f2);
+}
+
+MC_FN mc_real mc_catmull_rom_eval(const mc_real* taps, mc_real fx, mc_real fy, mc_real fz) {
+    mc_real wx[4], wy[4], wz[4];
+    mc_catmull_rom_weights(fx, wx);
+    mc_catmull_rom_weights(fy, wy);
+    mc_catmull_rom_weights(fz, wz);
+    return mc_separable_eval(taps, 4, wx, wy, wz);
+}
+#endif

@@ -1,0 +1,325 @@
+#include "io/image.h"
+
+#include "io/atomic_file.h"
+#include "io/errors.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <ImfChannelList.h>
+#include <ImfFrameBuffer.h>
+#include <ImfHeader.h>
+#include <ImfInputFile.h>
+#include <ImfOutputFile.h>
+#include <ImfStdIO.h>
+#include <ImfStringAttribute.h>
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
+#include <fstream>
+#include <png.h>
+#include <unistd.h>
+
+namespace vdbmarch::io {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+enum class Format { Exr, Png, Ppm };
+
+std::string lowerExtension(const std::string& path) {
+    std::string ext = fs::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return ext;
+}
+
+/// Format by extension (case-insensitive); InputError for anything else.
+Format formatOf(const std::string& path) {
+    const std::string ext = lowerExtension(path);
+    if (ext == ".exr")
+        return Format::Exr;
+    if (ext == ".png")
+        return Format::Png;
+    if (ext == ".ppm")
+        return Format::Ppm;
+    if (ext.empty()) {
+        MC_THROW(InputError, "no image format extension on '", path, "' (use .exr, .png or .ppm)");
+    }
+    MC_THROW(InputError, "unknown image format '", fs::path(path).extension().string(), "' for '",
+             path, "' (use .exr, .png or .ppm)");
+}
+
+[[noreturn]] void throwCannotWrite(const std::string& path, const std::string& reason) {
+    MC_THROW(IoError, "cannot write '", path, "': ", reason);
+}
+
+/// A name next to the target for the write probe, unique within and across processes.
+std::string probePathFor(const std::string& path) {
+    static std::atomic<unsigned> counter{0};
+    return detail::concat(path, ".probe-", ::getpid(), "-", counter.fetch_add(1));
+}
+
+/// The folder the target goes into and the target itself (if it exists) allow a write.
+void checkTarget(const std::string& path) {
+    std::error_code ec;
+    const fs::file_status st = fs::status(path, ec);
+    if (fs::is_directory(st))
+        throwCannotWrite(path, "is a directory");
+    fs::path parent = fs::path(path).parent_path();
+    if (parent.empty())
+        parent = ".";
+    const fs::file_status pst = fs::status(parent, ec);
+    if (!fs::exists(pst))
+        throwCannotWrite(path, std::strerror(ENOENT));
+    if (!fs::is_directory(pst))
+        throwCannotWrite(path, std::strerror(ENOTDIR));
+}
+
+float clamp01(float v) {
+    if (!(v > 0.0f))
+        return 0.0f;  // also NaN
+    return v < 1.0f ? v : 1.0f;
+}
+
+std::uint8_t toByte(float v01) {
+    return static_cast<std::uint8_t>(std::lround(v01 * 255.0f));
+}
+
+/// Linear to the sRGB transfer curve, 8 bits.
+std::uint8_t linearToSrgb8(float linear) {
+    const float c = clamp01(linear);
+    const float s = c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+    return toByte(clamp01(s));
+}
+
+/// 8-bit sRGB of the (premultiplied) colour, i.e. composited over black; alpha linear.
+std::vector<std::uint8_t> toSrgb8(const Image& image, int channels) {
+    const std::size_t n = static_cast<std::size_t>(image.width) * image.height;
+    std::vector<std::uint8_t> out(n * channels);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                              const float* p = &image.rgba[4 * i];
+                              std::uint8_t* o = &out[channels * i];
+                              for (int c = 0; c < 3; ++c)
+                                  o[c] = linearToSrgb8(p[c]);
+                              if (channels == 4)
+                                  o[3] = toByte(clamp01(p[3]));
+                          }
+                      });
+    return out;
+}
+
+void writeExrFile(const std::string& tmp, const Image& image, ExrPixelType type) {
+    const int w = image.width;
+    const int h = image.height;
+    const bool half = type == ExrPixelType::Half;
+    const Imf::PixelType rgbaType = half ? Imf::HALF : Imf::FLOAT;
+
+    // Our own stream, so that errors at the very end (closing, a full disk) are seen too.
+    std::ofstream os(tmp, std::ios::binary | std::ios::trunc);
+    if (!os)
+        throw std::runtime_error(std::strerror(errno));
+
+    Imf::Header header(w, h);
+    header.compression() = Imf::ZIP_COMPRESSION;
+    for (const char* c : {"R", "G", "B", "A"})
+        header.channels().insert(c, Imf::Channel(rgbaType));
+    const bool hasDepth = !image.depth.empty();
+    if (hasDepth)
+        header.channels().insert("Z", Imf::Channel(Imf::FLOAT));
+    for (const auto& [name, value] : image.attributes) {
+        header.insert(name, Imf::StringAttribute(value));
+    }
+
+    // Half data needs its own buffer; float data is taken as it is.
+    std::vector<Imath::half> halves;
+    Imf::FrameBuffer fb;
+    const std::size_t n = static_cast<std::size_t>(w) * h;
+    if (half) {
+        halves.resize(4 * n);
+        for (std::size_t i = 0; i < 4 * n; ++i)
+            halves[i] = Imath::half(image.rgba[i]);
+        char* base = reinterpret_cast<char*>(halves.data());
+        const std::size_t xs = 4 * sizeof(Imath::half);
+        const char* names[] = {"R", "G", "B", "A"};
+        for (int c = 0; c < 4; ++c) {
+            fb.insert(names[c], Imf::Slice(Imf::HALF, base + c * sizeof(Imath::half), xs, xs * w));
+        }
+    } else {
+        char* base = reinterpret_cast<char*>(const_cast<float*>(image.rgba.data()));
+        const std::size_t xs = 4 * sizeof(float);
+        const char* names[] = {"R", "G", "B", "A"};
+        for (int c = 0; c < 4; ++c) {
+            fb.insert(names[c], Imf::Slice(Imf::FLOAT, base + c * sizeof(float), xs, xs * w));
+        }
+    }
+    if (hasDepth) {
+        char* zbase = reinterpret_cast<char*>(const_cast<float*>(image.depth.data()));
+        fb.insert("Z", Imf::Slice(Imf::FLOAT, zbase, sizeof(float), sizeof(float) * w));
+    }
+
+    {
+        Imf::StdOFStream out(os, tmp.c_str());
+        Imf::OutputFile file(out, header);
+        file.setFrameBuffer(fb);
+        file.writePixels(h);
+    }
+    os.flush();
+    os.close();
+    if (!os)
+        throw std::runtime_error("write failed");
+}
+
+void closeChecked(std::FILE* f) {
+    const bool flushed = std::fflush(f) == 0;
+    const int flushErr = errno;
+    if (std::fclose(f) != 0 || !flushed) {
+        throw std::runtime_error(std::strerror(flushed ? errno : flushErr));
+    }
+}
+
+void writePngFile(const std::string& tmp, const Image& image) {
+    const std::vector<std::uint8_t> pixels = toSrgb8(image, 4);
+    std::FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (!f)
+        throw std::runtime_error(std::strerror(errno));
+    png_image png;
+    std::memset(&png, 0, sizeof(png));
+    png.version = PNG_IMAGE_VERSION;
+    png.width = static_cast<png_uint_32>(image.width);
+    png.height = static_cast<png_uint_32>(image.height);
+    png.format = PNG_FORMAT_RGBA;
+    const int ok = png_image_write_to_stdio(&png, f, 0, pixels.data(), 0, nullptr);
+    const std::string message = png.message;
+    png_image_free(&png);
+    if (!ok) {
+        std::fclose(f);
+        throw std::runtime_error("libpng: " + message);
+    }
+    closeChecked(f);
+}
+
+void writePpmFile(const std::string& tmp, const Image& image) {
+    const std::vector<std::uint8_t> pixels = toSrgb8(image, 3);
+    std::FILE* f = std::fopen(tmp.c_str(), "wb");
+    if (!f)
+        throw std::runtime_error(std::strerror(errno));
+    const bool ok = std::fprintf(f, "P6\n%d %d\n255\n", image.width, image.height) > 0 &&
+                    std::fwrite(pixels.data(), 1, pixels.size(), f) == pixels.size();
+    if (!ok) {
+        const int err = errno;
+        std::fclose(f);
+        throw std::runtime_error(std::strerror(err));
+    }
+    closeChecked(f);
+}
+
+}  // namespace
+
+void checkWritable(const std::string& path) {
+    formatOf(path);
+    checkTarget(path);
+    // Prove that the folder takes a new file: create one exclusively and remove it again.
+    const std::string probe = probePathFor(path);
+    const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fd < 0)
+        throwCannotWrite(path, std::strerror(errno));
+    ::close(fd);
+    if (::unlink(probe.c_str()) != 0)
+        throwCannotWrite(path, std::strerror(errno));
+}
+
+void writeImage(const std::string& path, const Image& image, ExrPixelType exrType) {
+    MC_CHECK(image.width > 0 && image.height > 0);
+    const std::size_t n = static_cast<std::size_t>(image.width) * image.height;
+    MC_CHECK(image.rgba.size() == 4 * n);
+    MC_CHECK(image.depth.empty() || image.depth.size() == n);
+
+    const Format format = formatOf(path);
+    checkTarget(path);
+    writeAtomically(path, [&](const std::string& tmp) {
+        try {
+            switch (format) {
+                case Format::Exr:
+                    writeExrFile(tmp, image, exrType);
+                    break;
+                case Format::Png:
+                    writePngFile(tmp, image);
+                    break;
+                case Format::Ppm:
+                    writePpmFile(tmp, image);
+                    break;
+            }
+        } catch (const std::exception& e) {
+            throwCannotWrite(path, e.what());
+        }
+    });
+}
+
+Image readExr(const std::string& path) {
+    std::error_code ec;
+    if (!fs::is_regular_file(path, ec)) {
+        MC_THROW(InputError, "cannot open '", path,
+                 "': ", fs::exists(path, ec) ? "not a regular file" : "no such file");
+    }
+    try {
+        Imf::InputFile file(path.c_str());
+        const Imf::Header& header = file.header();
+        const Imath::Box2i dw = header.dataWindow();
+        Image image;
+        image.width = dw.max.x - dw.min.x + 1;
+        image.height = dw.max.y - dw.min.y + 1;
+        if (image.width <= 0 || image.height <= 0) {
+            MC_THROW(InputError, "'", path, "' has an empty data window");
+        }
+        const std::size_t n = static_cast<std::size_t>(image.width) * image.height;
+        image.rgba.assign(4 * n, 0.0f);
+        const bool hasDepth = header.channels().findChannel("Z") != nullptr;
+        if (hasDepth)
+            image.depth.assign(n, 0.0f);
+
+        // Slices are addressed relative to the data window's origin.
+        const std::ptrdiff_t origin =
+            static_cast<std::ptrdiff_t>(dw.min.y) * image.width + dw.min.x;
+        Imf::FrameBuffer fb;
+        const std::size_t xs = 4 * sizeof(float);
+        const char* names[] = {"R", "G", "B", "A"};
+        for (int c = 0; c < 4; ++c) {
+            char* base = reinterpret_cast<char*>(image.rgba.data() + c) -
+                         origin * static_cast<std::ptrdiff_t>(xs);
+            // A missing alpha channel reads as opaque, missing colour as 0.
+            fb.insert(names[c],
+                      Imf::Slice(Imf::FLOAT, base, xs, xs * image.width, 1, 1, c == 3 ? 1.0 : 0.0));
+        }
+        if (hasDepth) {
+            char* zbase = reinterpret_cast<char*>(image.depth.data()) -
+                          origin * static_cast<std::ptrdiff_t>(sizeof(float));
+            fb.insert("Z",
+                      Imf::Slice(Imf::FLOAT, zbase, sizeof(float), sizeof(float) * image.width));
+        }
+        file.setFrameBuffer(fb);
+        file.readPixels(dw.min.y, dw.max.y);
+
+        for (auto it = header.begin(); it != header.end(); ++it) {
+            if (const auto* s = dynamic_cast<const Imf::StringAttribute*>(&it.attribute())) {
+                image.attributes[it.name()] = s->value();
+            }
+        }
+        return image;
+    } catch (const InputError&) {
+        throw;
+    } catch (const std::exception& e) {
+        MC_THROW(InputError, "'", path, "' is not a readable EXR file: ", e.what());
+    }
+}
+
+}  // namespace vdbmarch::io

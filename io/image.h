@@ -1,0 +1,41 @@
+// The rendered image and how it is written: OpenEXR (float or half), PNG preview, PPM.
+// Writes are atomic: a temporary file in the target's folder is renamed over the target only
+// once it is complete, so a failed run never truncates or destroys an existing file.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace vdbmarch::io {
+
+/// RGBA image, row-major, top row first; colour is premultiplied by alpha (as EXR expects).
+struct Image {
+    int width = 0;
+    int height = 0;
+    std::vector<float> rgba;   ///< 4 * width * height
+    std::vector<float> depth;  ///< optional, width * height; empty when not rendered
+    /// Written as string attributes into the EXR header (render settings).
+    std::map<std::string, std::string> attributes;
+
+    float* pixel(int x, int y) { return &rgba[4 * (static_cast<size_t>(y) * width + x)]; }
+    const float* pixel(int x, int y) const {
+        return &rgba[4 * (static_cast<size_t>(y) * width + x)];
+    }
+};
+
+enum class ExrPixelType { Float, Half };
+
+/// Throws InputError for an extension it does not know, IoError when the folder cannot be
+/// written (checked without leaving any file behind). Call before a long render.
+void checkWritable(const std::string& path);
+
+/// Writes by extension: .exr (RGBA [+ Z]), .png (8-bit sRGB of the colour over black, with
+/// alpha), .ppm (8-bit sRGB, no alpha). Throws IoError on failure; the target is then untouched.
+void writeImage(const std::string& path, const Image& image,
+                ExrPixelType exrType = ExrPixelType::Float);
+
+/// Reads an EXR written by writeImage (used by tests and the bench tool).
+Image readExr(const std::string& path);
+
+}  // namespace vdbmarch::io

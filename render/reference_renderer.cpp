@@ -1,0 +1,118 @@
+#include "render/reference_renderer.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <atomic>
+#include <cmath>
+#include <limits>
+
+namespace vdbmarch::render {
+
+using openvdb::Vec3d;
+
+io::Image renderReference(const openvdb::FloatGrid& grid,
+                          const FrameGeometry& g,
+                          filters::FilterKind filter,
+                          const TransferFunction& tf,
+                          double tauMax,
+                          ReferenceCounts* counts) {
+    io::Image image;
+    image.width = g.width;
+    image.height = g.height;
+    image.rgba.assign(static_cast<std::size_t>(g.width) * g.height * 4, 0.0f);
+    for (std::size_t i = 3; i < image.rgba.size(); i += 4)
+        image.rgba[i] = 0.0f;
+
+    const openvdb::CoordBBox active = grid.evalActiveVoxelBoundingBox();
+    if (active.empty())
+        return image;
+    const filters::FilterInfo& info = filters::filterInfo(filter);
+    // A sample can see a non-background tap only if its cell base lies in
+    // [min - hi, max + lo]: the region sampled, relative to the frame origin.
+    const Vec3d boxLo = (active.min() - openvdb::Coord(info.hi) - g.origin).asVec3d();
+    const Vec3d boxHi = (active.max() + openvdb::Coord(info.lo + 1) - g.origin).asVec3d();
+    std::atomic<std::uint64_t> sampleCount{0};
+
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, g.height), [&](const tbb::blocked_range<int>& rows) {
+            openvdb::FloatGrid::ConstAccessor acc = grid.getConstAccessor();
+            const openvdb::Coord O = g.origin;
+            auto fetch = [&](int i, int j, int k) {
+                return static_cast<double>(
+                    acc.getValue(openvdb::Coord(i + O.x(), j + O.y(), k + O.z())));
+            };
+            std::uint64_t localSamples = 0;
+            for (int py = rows.begin(); py != rows.end(); ++py) {
+                for (int px = 0; px < g.width; ++px) {
+                    Vec3d o, d;
+                    g.ray(px, py, o, d);
+                    const int axis = g.axisAt(px, py);
+                    if (std::abs(d[axis]) < 1e-12)
+                        continue;
+                    // Slab test against the sampled region.
+                    double t0 = g.tnear, t1 = g.tfar;
+                    bool miss = false;
+                    for (int a = 0; a < 3; ++a) {
+                        if (d[a] != 0.0) {
+                            const double ta = (boxLo[a] - o[a]) / d[a],
+                                         tb = (boxHi[a] - o[a]) / d[a];
+                            t0 = std::max(t0, std::min(ta, tb));
+                            t1 = std::min(t1, std::max(ta, tb));
+                        } else if (o[a] < boxLo[a] || o[a] >= boxHi[a]) {
+                            miss = true;
+                        }
+                    }
+                    if (miss || !(t0 <= t1))
+                        continue;
+                    const double s0 = o[axis] + t0 * d[axis], s1 = o[axis] + t1 * d[axis];
+                    const long kLo =
+                        static_cast<long>(std::floor((std::min(s0, s1) - g.c0) / g.dz)) - 1;
+                    const long kHi =
+                        static_cast<long>(std::ceil((std::max(s0, s1) - g.c0) / g.dz)) + 1;
+                    const long step = d[axis] > 0.0 ? 1 : -1;
+                    const double len = g.dz * d.length() / std::abs(d[axis]);
+                    double C[3] = {0.0, 0.0, 0.0};
+                    double tau = 0.0;
+                    for (long k = step > 0 ? kLo : kHi; k >= kLo && k <= kHi; k += step) {
+                        const double s = g.c0 + static_cast<double>(k) * g.dz;
+                        const double t = (s - o[axis]) / d[axis];
+                        if (t < g.tnear || t > g.tfar)
+                            continue;
+                        Vec3d p = o + d * t;
+                        p[axis] = s;
+                        if (p.x() < boxLo.x() || p.y() < boxLo.y() || p.z() < boxLo.z() ||
+                            p.x() >= boxHi.x() || p.y() >= boxHi.y() || p.z() >= boxHi.z()) {
+                            continue;
+                        }
+                        ++localSamples;
+                        const double v =
+                            filters::sampleAt<double>(filter, fetch, p.x(), p.y(), p.z());
+                        double rgbs[4];
+                        tf.lookup(v, rgbs);
+                        const double od = rgbs[3] * len;
+                        if (od > 0.0) {
+                            const double w = std::exp(-tau) * -std::expm1(-od);
+                            C[0] += w * rgbs[0];
+                            C[1] += w * rgbs[1];
+                            C[2] += w * rgbs[2];
+                            tau += od;
+                        }
+                        if (tau > tauMax)
+                            break;
+                    }
+                    float* out = image.pixel(px, py);
+                    out[0] = static_cast<float>(C[0]);
+                    out[1] = static_cast<float>(C[1]);
+                    out[2] = static_cast<float>(C[2]);
+                    out[3] = static_cast<float>(-std::expm1(-tau));
+                }
+            }
+            sampleCount += localSamples;
+        });
+    if (counts)
+        counts->samples = sampleCount.load();
+    return image;
+}
+
+}  // namespace vdbmarch::render

@@ -1,0 +1,29 @@
+// The C++ reference renderer: the same emission-absorption model and the same samples as the
+// device (slice-aligned planes of render/frame.h), in double precision, without bricks or
+// OpenCL, reading voxels straight from the VDB tree. Tests use it as the independent check of
+// the device path.
+#pragma once
+
+#include "filters/filter.h"
+#include "io/image.h"
+#include "render/frame.h"
+#include "render/transfer_function.h"
+
+#include <openvdb/openvdb.h>
+
+namespace vdbmarch::render {
+
+struct ReferenceCounts {
+    std::uint64_t samples = 0;  ///< samples that read the field (inside the active region)
+};
+
+/// Renders `grid` as seen by `geometry`. `tauMax` is the optical depth at which a ray stops
+/// (infinity: never). Multithreaded over rows (oneTBB).
+io::Image renderReference(const openvdb::FloatGrid& grid,
+                          const FrameGeometry& geometry,
+                          filters::FilterKind filter,
+                          const TransferFunction& tf,
+                          double tauMax,
+                          ReferenceCounts* counts = nullptr);
+
+}  // namespace vdbmarch::render

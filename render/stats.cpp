@@ -1,0 +1,81 @@
+#include "render/stats.h"
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+namespace vdbmarch::render {
+
+namespace {
+nlohmann::ordered_json toJson(const RenderStats& s, const OuterTimes& o) {
+    nlohmann::ordered_json j;
+    j["device"] = s.device;
+    j["path"] = s.path;
+    j["filter"] = s.filter;
+    j["brick_size"] = s.brickSize;
+    j["halo_lo"] = s.haloLo;
+    j["halo_hi"] = s.haloHi;
+    j["open_seconds"] = o.openSeconds;
+    j["brick_seconds"] = s.brickSeconds;
+    j["build_seconds"] = s.buildSeconds;
+    j["upload_seconds"] = s.uploadSeconds;
+    j["kernel_seconds"] = s.kernelSeconds;
+    j["read_seconds"] = s.readSeconds;
+    j["render_seconds"] = s.renderSeconds;
+    j["write_seconds"] = o.writeSeconds;
+    j["total_seconds"] = o.totalSeconds;
+    j["samples"] = s.samples;
+    j["bricks_total"] = s.bricksTotal;
+    j["bricks_culled_frustum"] = s.bricksCulledFrustum;
+    j["bricks_rendered"] = s.bricksRendered;
+    j["layers"] = s.layers;
+    j["launches"] = s.launches;
+    j["work_groups"] = s.workGroups;
+    j["bytes_uploaded"] = s.bytesUploaded;
+    j["global_voxel_reads"] = s.globalVoxelReads;
+    j["tiles"] = s.tiles;
+    j["tiles_fallback"] = s.tilesFallback;
+    j["local_bytes_per_group"] = s.localBytesPerGroup;
+    j["halo_overhead"] = s.haloOverhead;
+    return j;
+}
+}  // namespace
+
+std::string statsJson(const RenderStats& s, const OuterTimes& o) {
+    return toJson(s, o).dump(2) + "\n";
+}
+
+std::string statsText(const RenderStats& s, const OuterTimes& o) {
+    std::ostringstream out;
+    char line[160];
+    out << "device   " << s.device << "\n";
+    out << "path     " << s.path << ", filter " << s.filter << ", bricks " << s.brickSize
+        << "^3 + halo " << s.haloLo << "/" << s.haloHi << "\n";
+    std::snprintf(line, sizeof line,
+                  "time     open %.3f s, bricks %.3f s, build %.3f s, upload %.3f s, kernels "
+                  "%.3f s, read %.3f s, write %.3f s, total %.3f s\n",
+                  o.openSeconds, s.brickSeconds, s.buildSeconds, s.uploadSeconds, s.kernelSeconds,
+                  s.readSeconds, o.writeSeconds, o.totalSeconds);
+    out << line;
+    out << "bricks   " << s.bricksTotal << " total, " << s.bricksCulledFrustum
+        << " outside the view, " << s.bricksRendered << " rendered in " << s.layers << " layers\n";
+    std::snprintf(line, sizeof line,
+                  "work     %llu samples, %llu work-groups, %.1f MiB uploaded, "
+                  "halo overhead %.1f %%\n",
+                  static_cast<unsigned long long>(s.samples),
+                  static_cast<unsigned long long>(s.workGroups), s.bytesUploaded / 1048576.0,
+                  100.0 * s.haloOverhead);
+    out << line;
+    std::snprintf(line, sizeof line,
+                  "reads    %llu global voxel reads (%.2f a sample), %llu tiles, %llu fallback, "
+                  "%llu B local a group\n",
+                  static_cast<unsigned long long>(s.globalVoxelReads),
+                  s.samples ? static_cast<double>(s.globalVoxelReads) / s.samples : 0.0,
+                  static_cast<unsigned long long>(s.tiles),
+                  static_cast<unsigned long long>(s.tilesFallback),
+                  static_cast<unsigned long long>(s.localBytesPerGroup));
+    out << line;
+    return out.str();
+}
+
+}  // namespace vdbmarch::render

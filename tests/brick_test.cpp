@@ -1,0 +1,126 @@
+// Bricks: coverage of the active topology and voxel-exact extraction, halo included.
+#include "brick/brick.h"
+
+#include "io/vdb_reader.h"
+
+#include <gtest/gtest.h>
+#include <openvdb/openvdb.h>
+
+#include <algorithm>
+#include <random>
+#include <set>
+
+using vdbmarch::brick::BrickLayout;
+
+namespace {
+
+// A grid with leaves at negative and positive coordinates, an active tile, inactive non-zero
+// voxels and a non-zero background.
+openvdb::FloatGrid::Ptr mixedGrid() {
+    vdbmarch::io::initialize();
+    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.25f);
+    auto acc = g->getAccessor();
+    std::mt19937 rng(5);
+    std::uniform_int_distribution<int> c(-70, 60);
+    std::uniform_real_distribution<float> v(-1.0f, 3.0f);
+    for (int n = 0; n < 3000; ++n)
+        acc.setValue(openvdb::Coord(c(rng), c(rng), c(rng)), v(rng));
+    for (int n = 0; n < 200; ++n)
+        acc.setValueOff(openvdb::Coord(c(rng), c(rng), c(rng)), v(rng));
+    // An active tile of a level-1 internal node (128^3), constant 1.5.
+    g->tree().addTile(1, openvdb::Coord(256, 0, -128), 1.5f, true);
+    return g;
+}
+
+TEST(Bricks, EveryVoxelEqualsTheGrid) {
+    const openvdb::FloatGrid::Ptr g = mixedGrid();
+    for (const BrickLayout layout : {BrickLayout{8, 0, 1}, BrickLayout{16, 1, 2},
+                                     BrickLayout{24, 2, 3}, BrickLayout{64, 1, 2}}) {
+        const auto set = vdbmarch::brick::coverActiveTopology(*g, layout);
+        ASSERT_FALSE(set.keys.empty());
+        std::vector<float> data(layout.voxels());
+        auto acc = g->getConstAccessor();
+        // Every brick of small sizes; a sample of the many bricks of the 128^3 tile otherwise.
+        const std::size_t stride = std::max<std::size_t>(1, set.keys.size() / 300);
+        for (std::size_t b = 0; b < set.keys.size(); b += stride) {
+            const auto range = vdbmarch::brick::extractBrick(*g, layout, set.keys[b], data.data());
+            const openvdb::CoordBBox box = layout.paddedBox(set.keys[b]);
+            float lo = 1e30f, hi = -1e30f;
+            std::size_t i = 0;
+            for (int z = box.min().z(); z <= box.max().z(); ++z) {
+                for (int y = box.min().y(); y <= box.max().y(); ++y) {
+                    for (int x = box.min().x(); x <= box.max().x(); ++x, ++i) {
+                        const float want = acc.getValue(openvdb::Coord(x, y, z));
+                        ASSERT_EQ(data[i], want) << "brick " << set.keys[b] << " voxel " << x << ","
+                                                 << y << "," << z << " B=" << layout.size;
+                        lo = std::min(lo, want);
+                        hi = std::max(hi, want);
+                    }
+                }
+            }
+            EXPECT_EQ(range.min, lo);
+            EXPECT_EQ(range.max, hi);
+        }
+    }
+}
+
+TEST(Bricks, CoverExactlyTheBricksThatCanSeeActiveVoxels) {
+    const openvdb::FloatGrid::Ptr g = mixedGrid();
+    const BrickLayout layout{16, 1, 2};
+    const auto set = vdbmarch::brick::coverActiveTopology(*g, layout);
+    const std::set<openvdb::Coord> keys(set.keys.begin(), set.keys.end());
+    EXPECT_EQ(keys.size(), set.keys.size()) << "keys must be unique";
+    // Every active voxel must be inside the dense block of every brick whose core samples can
+    // tap it: cores whose cell bases lie in [v - hi, v + lo].
+    for (auto it = g->cbeginValueOn(); it; ++it) {
+        if (!it.isVoxelValue())
+            continue;
+        const openvdb::Coord v = it.getCoord();
+        for (int dz : {-layout.hi, layout.lo}) {
+            for (int dy : {-layout.hi, layout.lo}) {
+                for (int dx : {-layout.hi, layout.lo}) {
+                    const openvdb::Coord base = v + openvdb::Coord(dx, dy, dz);
+                    openvdb::Coord key;
+                    for (int a = 0; a < 3; ++a) {
+                        key[a] = static_cast<int>(std::floor(base[a] / double(layout.size)));
+                    }
+                    ASSERT_TRUE(keys.count(key)) << "voxel " << v << " needs brick " << key;
+                }
+            }
+        }
+    }
+    // No brick far from everything: every brick's block touches a leaf or a tile.
+    for (const openvdb::Coord& k : set.keys) {
+        const openvdb::CoordBBox block = layout.paddedBox(k);
+        bool touches = false;
+        for (auto leaf = g->tree().cbeginLeaf(); leaf && !touches; ++leaf) {
+            touches = block.hasOverlap(leaf->getNodeBoundingBox());
+        }
+        for (auto it = g->cbeginValueOn(); it && !touches; ++it) {
+            if (it.isVoxelValue())
+                continue;
+            openvdb::CoordBBox tb;
+            it.getBoundingBox(tb);
+            touches = block.hasOverlap(tb);
+        }
+        ASSERT_TRUE(touches) << "brick " << k << " covers empty space only";
+    }
+}
+
+TEST(Bricks, EmptyGridHasNoBricks) {
+    vdbmarch::io::initialize();
+    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
+    EXPECT_TRUE(vdbmarch::brick::coverActiveTopology(*g, BrickLayout{32, 1, 2}).keys.empty());
+}
+
+TEST(Bricks, BadSizesAreRefused) {
+    vdbmarch::io::initialize();
+    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
+    for (int b : {0, 4, 12, 1024, -8}) {
+        EXPECT_THROW(vdbmarch::brick::coverActiveTopology(*g, BrickLayout{b, 1, 2}),
+                     std::runtime_error)
+            << b;
+    }
+}
+
+}  // namespace

@@ -1,0 +1,177 @@
+// The device path against the C++ reference renderer, bricked against unbricked renders, and an
+// analytic slab.
+#include "io/vdb_reader.h"
+#include "render/renderer.h"
+#include "samples/synthetic.h"
+#include "tests/support/test_support.h"
+
+#include <gtest/gtest.h>
+#include <openvdb/openvdb.h>
+
+#include <cmath>
+#include <iostream>
+#include <random>
+
+using namespace vdbmarch;
+
+namespace {
+
+io::Image renderDevice(const openvdb::FloatGrid& grid,
+                       const render::RenderSettings& s,
+                       render::RenderStats* statsOut = nullptr) {
+    render::RenderStats stats;
+    io::Image img =
+        render::renderFrame(grid, s, *test::openclContext(), *test::programCache(), stats);
+    if (statsOut)
+        *statsOut = stats;
+    return img;
+}
+
+render::RenderSettings smallSettings() {
+    render::RenderSettings s;
+    s.camera.width = 77;  // not a multiple of the tile or the axis block
+    s.camera.height = 53;
+    s.densityScale = 0.2;
+    s.cutoff = 0.0;  // no early termination: the reference and the device stop at the same place
+    return s;
+}
+
+// A smooth blob inside [lo, lo + n)^3, away from the lattice origin.
+openvdb::FloatGrid::Ptr blobGrid(int lo, int n) {
+    io::initialize();
+    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
+    auto acc = g->getAccessor();
+    const double c = lo + 0.5 * n, r = 0.45 * n;
+    for (int z = lo; z < lo + n; ++z)
+        for (int y = lo; y < lo + n; ++y)
+            for (int x = lo; x < lo + n; ++x) {
+                const double d =
+                    std::sqrt((x - c) * (x - c) + (y - c) * (y - c) + (z - c) * (z - c)) / r;
+                if (d < 1.0) {
+                    acc.setValue(
+                        openvdb::Coord(x, y, z),
+                        static_cast<float>((1 - d * d) *
+                                           (0.6 + 0.4 * std::sin(0.4 * x + 0.3 * y - 0.2 * z))));
+                }
+            }
+    return g;
+}
+
+void expectClose(const io::Image& device,
+                 const io::Image& reference,
+                 double tol,
+                 const std::string& what) {
+    const test::ImageDiff d = test::compareImages(device, reference);
+    EXPECT_FALSE(d.nonFinite) << what;
+    EXPECT_LE(d.maxAbs, tol) << what << ": " << test::describe(d);
+}
+
+TEST(DeviceRender, MatchesReferenceForEveryFilterAndCamera) {
+    MC_REQUIRE_OPENCL();
+    const openvdb::FloatGrid::Ptr grids[] = {samples::makeMarschnerLobb(41),
+                                             samples::makeFogSphere(20.0, 1.0),
+                                             samples::makeNoiseCloud(48, 3)};
+    for (const auto& grid : grids) {
+        for (const auto& f : filters::allFilters()) {
+            for (bool ortho : {false, true}) {
+                render::RenderSettings s = smallSettings();
+                s.filter = f.kind;
+                s.camera.orthographic = ortho;
+                s.brickSize = 16;
+                const io::Image dev = renderDevice(*grid, s);
+                const io::Image ref = render::renderReferenceFrame(*grid, s);
+                expectClose(dev, ref, 2e-4,
+                            std::string(f.name) + (ortho ? " ortho" : " persp") + " grid " +
+                                grid->getName());
+            }
+        }
+    }
+}
+
+TEST(DeviceRender, MatchesReferenceFromRandomViews) {
+    MC_REQUIRE_OPENCL();
+    const unsigned seed = std::random_device{}();
+    std::cout << "seed " << seed << "\n";
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const openvdb::FloatGrid::Ptr grid = samples::makeNoiseCloud(40, 9);
+    for (int view = 0; view < 6; ++view) {
+        render::RenderSettings s = smallSettings();
+        s.filter = view % 2 ? filters::FilterKind::CatmullRom : filters::FilterKind::Trilinear;
+        s.camera.orthographic = view % 3 == 0;
+        const openvdb::Vec3d centre(20, 20, 20);
+        openvdb::Vec3d dir(u(rng), u(rng), u(rng));
+        dir.normalize();
+        s.camera.translate = centre + dir * 90.0;
+        s.camera.lookat = centre;
+        s.camera.frame = 60.0;
+        s.step = std::vector<double>{0.25, 0.5, 1.0, 1.5, 2.0, 0.75}[view];
+        s.brickSize = 8 * (1 + view % 4);
+        const io::Image dev = renderDevice(*grid, s);
+        const io::Image ref = render::renderReferenceFrame(*grid, s);
+        expectClose(dev, ref, 3e-4,
+                    "seed " + std::to_string(seed) + " view " + std::to_string(view));
+    }
+}
+
+TEST(DeviceRender, BrickedEqualsUnbrickedBitForBit) {
+    MC_REQUIRE_OPENCL();
+    // The grid lies inside one 256^3 brick: that render is the unbricked one.
+    const openvdb::FloatGrid::Ptr grid = blobGrid(90, 40);
+    for (const auto& f : filters::allFilters()) {
+        for (bool ortho : {false, true}) {
+            render::RenderSettings s = smallSettings();
+            s.filter = f.kind;
+            s.camera.orthographic = ortho;
+            s.camera.translate = openvdb::Vec3d(150, 160, 190);
+            s.camera.lookat = openvdb::Vec3d(110, 110, 110);
+            s.camera.frame = 50.0;
+            s.brickSize = 256;
+            render::RenderStats one;
+            const io::Image whole = renderDevice(*grid, s, &one);
+            ASSERT_EQ(one.bricksTotal, 1u);
+            for (int b : {8, 16, 24, 32, 40}) {
+                s.brickSize = b;
+                render::RenderStats st;
+                const io::Image bricked = renderDevice(*grid, s, &st);
+                EXPECT_GT(st.bricksTotal, 1u) << "B=" << b;
+                const test::ImageDiff d = test::compareImages(bricked, whole);
+                EXPECT_EQ(d.maxAbs, 0.0)
+                    << f.name << " B=" << b << (ortho ? " ortho " : " persp ") << test::describe(d);
+            }
+        }
+    }
+}
+
+TEST(DeviceRender, HomogeneousSlabTransmittanceIsExponential) {
+    MC_REQUIRE_OPENCL();
+    io::initialize();
+    // Density 1 on x, y in [-40, 40), z in [0, L): seen head-on along -z.
+    const int L = 20;
+    openvdb::FloatGrid::Ptr slab = openvdb::FloatGrid::create(0.0f);
+    slab->tree().fill(
+        openvdb::CoordBBox(openvdb::Coord(-40, -40, 0), openvdb::Coord(39, 39, L - 1)), 1.0f, true);
+    for (double sigma : {0.01, 0.05, 0.2}) {
+        for (double step : {1.0, 0.5, 0.25}) {
+            render::RenderSettings s = smallSettings();
+            s.camera.orthographic = true;
+            s.camera.translate = openvdb::Vec3d(0.3, -0.2, 100.0);
+            s.camera.rotate = openvdb::Vec3d(0.0);
+            s.camera.frame = 30.0;
+            s.tfRange = std::make_pair(0.0, 1.0);
+            s.densityScale = sigma;
+            s.step = step;
+            const io::Image img = renderDevice(*slab, s);
+            const double expected = 1.0 - std::exp(-sigma * L);
+            for (int y = 0; y < img.height; y += 7) {
+                for (int x = 0; x < img.width; x += 7) {
+                    const float* p = img.pixel(x, y);
+                    ASSERT_NEAR(p[3], expected, 2e-6 * L) << "sigma " << sigma << " step " << step;
+                    ASSERT_NEAR(p[0], expected, 2e-6 * L);
+                }
+            }
+        }
+    }
+}
+
+}  // namespace

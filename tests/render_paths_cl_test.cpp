@@ -1,0 +1,143 @@
+// The three kernel paths take the same samples in the same order: their images must be equal
+// bit for bit (direct == lockstep == march), for every filter, camera, brick size and step.
+#include "render/renderer.h"
+#include "samples/synthetic.h"
+#include "tests/support/test_support.h"
+
+#include <gtest/gtest.h>
+#include <openvdb/openvdb.h>
+
+#include <iostream>
+#include <random>
+
+using namespace vdbmarch;
+
+namespace {
+
+io::Image renderWith(const openvdb::FloatGrid& grid,
+                     render::RenderSettings s,
+                     device::Path path,
+                     render::RenderStats& stats) {
+    s.path = path;
+    return render::renderFrame(grid, s, *test::openclContext(), *test::programCache(), stats);
+}
+
+void expectIdentical(const io::Image& a, const io::Image& b, const std::string& what) {
+    const test::ImageDiff d = test::compareImages(a, b);
+    EXPECT_EQ(d.maxAbs, 0.0) << what << ": " << test::describe(d);
+    EXPECT_FALSE(d.nonFinite) << what;
+}
+
+TEST(KernelPaths, AgreeBitForBitFromRandomViews) {
+    MC_REQUIRE_OPENCL();
+    const unsigned seed = std::random_device{}();
+    std::cout << "seed " << seed << "\n";
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const openvdb::FloatGrid::Ptr grid = samples::makeNoiseCloud(48, 5);
+    const int bricks[] = {8, 16, 24, 32, 64};
+    const double steps[] = {0.25, 0.5, 1.0, 1.25, 2.0};
+    int view = 0;
+    for (const auto& f : filters::allFilters()) {
+        for (bool ortho : {false, true}) {
+            for (int rep = 0; rep < 3; ++rep, ++view) {
+                render::RenderSettings s;
+                s.filter = f.kind;
+                s.camera.width = 45 + view % 7;  // not tile multiples
+                s.camera.height = 38 + view % 5;
+                s.camera.orthographic = ortho;
+                openvdb::Vec3d dir(u(rng), u(rng), u(rng));
+                dir.normalize();
+                const openvdb::Vec3d centre(24, 24, 24);
+                s.camera.translate = centre + dir * (rep == 2 ? 30.0 : 80.0);  // rep 2: close up
+                s.camera.lookat = centre;
+                s.camera.frame = 50.0;
+                s.brickSize = bricks[view % 5];
+                s.step = steps[(view / 2) % 5];
+                s.tile = rep == 1 ? 4 : 8;
+                s.densityScale = 0.3;
+                s.cutoff = 1e-3;
+                const std::string what =
+                    "seed " + std::to_string(seed) + " " + f.name + (ortho ? " ortho" : " persp") +
+                    " B=" + std::to_string(s.brickSize) + " step " + std::to_string(s.step);
+                render::RenderStats sd, sl, sm;
+                const io::Image direct = renderWith(*grid, s, device::Path::Direct, sd);
+                const io::Image lockstep = renderWith(*grid, s, device::Path::Lockstep, sl);
+                const io::Image march = renderWith(*grid, s, device::Path::March, sm);
+                expectIdentical(lockstep, direct, what + " lockstep");
+                expectIdentical(march, direct, what + " march");
+                EXPECT_EQ(sl.samples, sd.samples) << what;
+                EXPECT_EQ(sm.samples, sd.samples) << what;
+                EXPECT_GT(sd.samples, 0u) << what;
+                EXPECT_EQ(sd.globalVoxelReads, sd.samples * f.taps() * f.taps() * f.taps()) << what;
+                if (f.taps() >= 4) {
+                    EXPECT_LT(sm.globalVoxelReads, sd.globalVoxelReads) << what;
+                }
+            }
+        }
+    }
+}
+
+TEST(KernelPaths, MarchCutsGlobalReadsForCubicFilters) {
+    MC_REQUIRE_OPENCL();
+    // About one voxel per pixel, head-on: the cache should serve most taps.
+    const openvdb::FloatGrid::Ptr grid = samples::makeMarschnerLobb(64);
+    render::RenderSettings s;
+    s.filter = filters::FilterKind::CatmullRom;
+    s.camera.width = 64;
+    s.camera.height = 64;
+    s.camera.orthographic = true;
+    s.camera.rotate = openvdb::Vec3d(20, 20, 0);
+    s.camera.translate = openvdb::Vec3d(0.6, -0.6, 3.0);
+    s.camera.frame = 2.0;
+    s.brickSize = 32;
+    s.cutoff = 0.0;
+    render::RenderStats sd, sm;
+    const io::Image direct = renderWith(*grid, s, device::Path::Direct, sd);
+    const io::Image march = renderWith(*grid, s, device::Path::March, sm);
+    expectIdentical(march, direct, "march");
+    const double ratio = static_cast<double>(sd.globalVoxelReads) / sm.globalVoxelReads;
+    std::cout << "reads direct " << sd.globalVoxelReads << " march " << sm.globalVoxelReads
+              << " ratio " << ratio << "\n";
+    EXPECT_GT(ratio, 8.0);
+    EXPECT_EQ(sm.tilesFallback, 0u);
+}
+
+TEST(KernelPaths, ZoomedOutMarchFallsBackAndStillMatches) {
+    MC_REQUIRE_OPENCL();
+    // Far away: each pixel covers many voxels, so a tile's footprint exceeds the local memory
+    // (limited here to 16 KiB, a GPU's order of magnitude); those tiles fall back to lockstep
+    // and the image is unchanged.
+    const openvdb::FloatGrid::Ptr grid = samples::makeNoiseCloud(128, 2);
+    render::RenderSettings s;
+    s.camera.width = 24;
+    s.camera.height = 24;
+    s.camera.orthographic = true;
+    s.camera.frame = 600.0;
+    s.brickSize = 128;
+    s.tile = 16;
+    s.filter = filters::FilterKind::CatmullRom;
+    s.localMemoryLimit = 16384;
+    render::RenderStats sd, sm;
+    const io::Image direct = renderWith(*grid, s, device::Path::Direct, sd);
+    const io::Image march = renderWith(*grid, s, device::Path::March, sm);
+    expectIdentical(march, direct, "zoomed-out march");
+    std::cout << "tiles " << sm.tiles << " fallback " << sm.tilesFallback << " local bytes "
+              << sm.localBytesPerGroup << "\n";
+    EXPECT_LE(sm.localBytesPerGroup, s.localMemoryLimit);
+    EXPECT_GT(sm.tilesFallback, 0u);
+    EXPECT_GT(sd.samples, 0u);
+
+    // Closer in, the same limit fits every tile: no fallback.
+    s.camera.frame = 200.0;
+    s.camera.width = s.camera.height = 128;
+    s.brickSize = 32;
+    s.tile = 8;
+    const io::Image direct2 = renderWith(*grid, s, device::Path::Direct, sd);
+    const io::Image march2 = renderWith(*grid, s, device::Path::March, sm);
+    expectIdentical(march2, direct2, "close march");
+    EXPECT_EQ(sm.tilesFallback, 0u);
+    EXPECT_GT(sm.localBytesPerGroup, 0u);
+}
+
+}  // namespace

@@ -1,0 +1,100 @@
+#include "tests/support/test_support.h"
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace vdbmarch::test {
+
+device::Context* openclContext() {
+    static std::unique_ptr<device::Context> context = []() -> std::unique_ptr<device::Context> {
+        const char* want = std::getenv("MC_TEST_DEVICE");
+        try {
+            return std::make_unique<device::Context>(want ? want : "");
+        } catch (const std::exception&) {
+            return nullptr;
+        }
+    }();
+    return context.get();
+}
+
+device::ProgramCache* programCache() {
+    static std::unique_ptr<device::ProgramCache> cache =
+        openclContext() ? std::make_unique<device::ProgramCache>(*openclContext()) : nullptr;
+    return cache.get();
+}
+
+ImageDiff compareImages(const io::Image& a, const io::Image& b) {
+    ImageDiff d;
+    EXPECT_EQ(a.width, b.width);
+    EXPECT_EQ(a.height, b.height);
+    if (a.rgba.size() != b.rgba.size()) {
+        d.maxAbs = INFINITY;
+        return d;
+    }
+    double sum = 0.0;
+    for (std::size_t i = 0; i < a.rgba.size(); ++i) {
+        if (!std::isfinite(a.rgba[i]) || !std::isfinite(b.rgba[i]))
+            d.nonFinite = true;
+        const double e = std::abs(static_cast<double>(a.rgba[i]) - b.rgba[i]);
+        sum += e;
+        if (e > d.maxAbs || std::isnan(e)) {
+            d.maxAbs = std::isnan(e) ? INFINITY : e;
+            const std::size_t px = i / 4;
+            d.worstX = static_cast<int>(px % a.width);
+            d.worstY = static_cast<int>(px / a.width);
+            d.worstChannel = static_cast<int>(i % 4);
+        }
+    }
+    d.meanAbs = a.rgba.empty() ? 0.0 : sum / a.rgba.size();
+    return d;
+}
+
+std::string describe(const ImageDiff& d) {
+    std::ostringstream s;
+    s << "max |diff| " << d.maxAbs << " at pixel (" << d.worstX << ", " << d.worstY << ") channel "
+      << d.worstChannel << ", mean |diff| " << d.meanAbs
+      << (d.nonFinite ? ", NON-FINITE values" : "");
+    return s.str();
+}
+
+TempDir::TempDir() {
+    std::string pattern =
+        (std::filesystem::temp_directory_path() / "vdbmarch-test-XXXXXX").string();
+    char* made = ::mkdtemp(pattern.data());
+    if (!made)
+        throw std::runtime_error("cannot create a temporary folder");
+    mPath = made;
+}
+
+TempDir::~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(mPath, ec);
+}
+
+std::string realDataFile(const std::string& name) {
+    const std::string path = std::string(MC_SOURCE_DIR) + "/../shared/data/real/" + name;
+    return std::filesystem::exists(path) ? path : std::string();
+}
+
+CommandResult runVdbmarch(const std::string& args) {
+    CommandResult r;
+    const std::string cmd = std::string("\"") + MC_VDBMARCH_EXE + "\" " + args + " 2>&1";
+    FILE* pipe = ::popen(cmd.c_str(), "r");
+    if (!pipe)
+        return r;
+    std::array<char, 4096> buf;
+    std::size_t n;
+    while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0)
+        r.output.append(buf.data(), n);
+    const int status = ::pclose(pipe);
+    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    return r;
+}
+
+}  // namespace vdbmarch::test
