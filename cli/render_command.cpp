@@ -44,9 +44,10 @@ openvdb::FloatGrid::Ptr builtinScene(const std::string& name) {
 
 int runRender(int argc, char** argv) {
     std::string input, output, grid, filter, transfer, tfRange, res, camera, translate, rotate,
-        lookat, up, deviceSel, path, scene, statsJson;
-    double densityScale, step, fov, frame, nearDepth, farDepth, cutoff;
-    int brick, tile;
+        lookat, up, deviceSel, path, scene, statsJson, shading, light;
+    double densityScale, step, fov, frame, nearDepth, farDepth, cutoff, aoStrength, ambient,
+        diffuse, specular, shininess, bilateralSigma;
+    int brick, tile, aoRadius;
     po::options_description opts(
         "vdbmarch render [FILE.vdb] [options]\n\n"
         "Renders a float grid of FILE.vdb (or, with no file, a built-in "
@@ -63,6 +64,23 @@ int runRender(int argc, char** argv) {
             (std::string("built-in scene rendered when no FILE is given: ") + kScenes).c_str())
         ("filter", po::value(&filter)->default_value("trilinear"),
             ("reconstruction filter: " + filters::filterNames()).c_str())
+        ("shading", po::value(&shading)->default_value("auto"),
+            "phong (Blinn-Phong on the gradient, one directional light), none, or auto (phong "
+            "for the gradient filters)")
+        ("ao", "add the ambient-occlusion term (any filter)")
+        ("ao-radius", po::value(&aoRadius)->default_value(2),
+            "ambient-occlusion neighbourhood radius in voxels (1 to 3)")
+        ("ao-strength", po::value(&aoStrength)->default_value(1.0),
+            "multiplies the local optical depth of the occlusion term")
+        ("light", po::value(&light),
+            "X,Y,Z world direction towards the light (default: from the upper left behind the "
+            "camera)")
+        ("ambient", po::value(&ambient)->default_value(0.3), "shading: ambient weight")
+        ("diffuse", po::value(&diffuse)->default_value(0.7), "shading: diffuse weight")
+        ("specular", po::value(&specular)->default_value(0.3), "shading: specular weight")
+        ("shininess", po::value(&shininess)->default_value(24.0), "shading: specular exponent")
+        ("bilateral-sigma", po::value(&bilateralSigma)->default_value(0.1),
+            "bilateral filter range sigma, as a fraction of the transfer function range")
         ("transfer,t", po::value(&transfer)->default_value("density"),
             "transfer function: a preset (density, heat, ct, mri) or a file "
             "(lines 'value r g b sigma')")
@@ -127,6 +145,26 @@ int runRender(int argc, char** argv) {
 
     render::RenderSettings s;
     s.filter = filters::parseFilter(filter).kind;
+    if (shading == "auto") {
+        s.shading = filters::Shading::Auto;
+    } else if (shading == "phong") {
+        s.shading = filters::Shading::Phong;
+    } else if (shading == "none") {
+        s.shading = filters::Shading::None;
+    } else {
+        MC_THROW(InputError, "--shading '", shading,
+                 "' is not known (accepted: auto, phong, none)");
+    }
+    s.ao = vm.count("ao") > 0;
+    s.aoRadius = aoRadius;
+    s.aoStrength = aoStrength;
+    if (vm.count("light"))
+        s.light = parseVec3("light", light);
+    s.ambient = ambient;
+    s.diffuse = diffuse;
+    s.specular = specular;
+    s.shininess = shininess;
+    s.bilateralSigma = bilateralSigma;
     s.transfer = transfer;
     if (vm.count("tf-range"))
         s.tfRange = parseRange("tf-range", tfRange);

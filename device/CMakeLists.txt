@@ -1,11 +1,19 @@
 # mc_device: OpenCL devices, the embedded ray-casting program and the frame launcher.
 set(MC_RAYCAST_CL_SOURCES
     ${PROJECT_SOURCE_DIR}/device/cl_compat.h
+    ${PROJECT_SOURCE_DIR}/filters/shading_params_shared.h
     ${PROJECT_SOURCE_DIR}/device/frame_shared.h
     ${PROJECT_SOURCE_DIR}/filters/filter_ids_shared.h
     ${PROJECT_SOURCE_DIR}/filters/separable_shared.h
     ${PROJECT_SOURCE_DIR}/filters/trilinear_shared.h
     ${PROJECT_SOURCE_DIR}/filters/catmull_rom_shared.h
+    ${PROJECT_SOURCE_DIR}/filters/bspline_shared.h
+    ${PROJECT_SOURCE_DIR}/filters/gradient_shared.h
+    ${PROJECT_SOURCE_DIR}/filters/bilateral_shared.h
+    ${PROJECT_SOURCE_DIR}/filters/transfer_shared.h
+    ${PROJECT_SOURCE_DIR}/filters/ambient_occlusion_shared.h
+    ${PROJECT_SOURCE_DIR}/filters/shading_shared.h
+    ${PROJECT_SOURCE_DIR}/filters/classify_shared.h
     ${PROJECT_SOURCE_DIR}/filters/filter_select_shared.h
     ${PROJECT_SOURCE_DIR}/device/kernels/raycast.cl)
 set(MC_RAYCAST_EMBEDDED ${CMAKE_CURRENT_BINARY_DIR}/raycast_cl.cpp)

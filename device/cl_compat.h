@@ -23,6 +23,7 @@ typedef float mc_real;
 #define mc_expm1 expm1
 #define mc_fmin fmin
 #define mc_fmax fmax
+#define mc_pow pow
 #define MC_REAL(x) x##f
 #else
 #include <cmath>
@@ -41,6 +42,7 @@ typedef std::uint32_t mc_u32;
 #define mc_expm1 std::expm1
 #define mc_fmin std::fmin
 #define mc_fmax std::fmax
+#define mc_pow std::pow
 #define MC_REAL(x) static_cast<mc_real>(x)
 #endif
 

@@ -17,6 +17,7 @@
 #define MC_FRAME_SHARED_H
 
 #include "device/cl_compat.h"
+#include "filters/shading_params_shared.h"
 
 /* Pixels per side of the blocks that share a sampling axis; work-group tiles divide it. */
 #define MC_AXIS_BLOCK 16
@@ -41,6 +42,8 @@ typedef struct McFrame {
     mc_i32 brickSize;          /* core edge B of every brick */
     mc_i32 brickDim;           /* dense block edge B + lo + hi */
     mc_i32 pad0, pad1;
+    float indexToWorld[12]; /* rows of the 3x3 linear part, padded to 4 (view directions) */
+    McShading shading;
 } McFrame;
 
 /* One brick of the device pool. */
@@ -102,25 +105,6 @@ MC_FN float mc_sample_position(MC_CONST const McFrame* f,
 MC_FN mc_i32 mc_in_core(const float* p, const float* lo, float B) {
     return p[0] >= lo[0] && p[0] < lo[0] + B && p[1] >= lo[1] && p[1] < lo[1] + B &&
            p[2] >= lo[2] && p[2] < lo[2] + B;
-}
-
-/* Transfer function lookup: linear interpolation in a table of (r, g, b, sigma) entries over
- * [tfLo, tfLo + 1 / tfScale]. Values outside (cubic overshoot, NaN) clamp into the domain.
- * sigma is the extinction per voxel of index-space path length; rgb is the emitted colour. */
-MC_FN void mc_tf_lookup(MC_CONST const McFrame* f,
-                        MC_GLOBAL const float* table,
-                        float v,
-                        float* out) {
-    float u = (v - f->tfLo) * f->tfScale;
-    u = u > 0.0f ? u : 0.0f; /* also maps NaN to 0 */
-    u = u < 1.0f ? u : 1.0f;
-    const float x = u * (float)(f->tfSize - 1);
-    mc_i32 i = (mc_i32)x;
-    i = i < f->tfSize - 2 ? i : f->tfSize - 2;
-    const float w = x - (float)i;
-    for (mc_i32 c = 0; c < 4; ++c) {
-        out[c] = table[4 * i + c] + w * (table[4 * (i + 1) + c] - table[4 * i + c]);
-    }
 }
 
 /* Emission-absorption compositing of one segment: the accumulator holds premultiplied colour

@@ -47,9 +47,8 @@ double secondsSince(Clock::time_point t) {
 Raycaster::Raycaster(Context& context, ProgramCache& programs)
     : mContext(context), mPrograms(programs) {}
 
-void Raycaster::setProgram(int filterId, int taps) {
+void Raycaster::setProgram(const std::string& options, int taps) {
     mTaps = taps;
-    const std::string options = "-D MC_FILTER_ID=" + std::to_string(filterId);
     cl::Program& program = mPrograms.get(options);
     try {
         mKernels[static_cast<int>(Path::Direct)] = cl::Kernel(program, "mc_render_direct");

@@ -12,7 +12,8 @@
 
 namespace vdbmarch::device {
 
-static_assert(sizeof(McFrame) == 6 * 16 + 16 * 4, "McFrame layout changed: update the device");
+static_assert(sizeof(McFrame) == 6 * 16 + 16 * 4 + 12 * 4 + 24 * 4,
+              "McFrame layout changed: update the device");
 static_assert(sizeof(McBrick) == 32, "McBrick layout changed");
 static_assert(sizeof(McWork) == 16, "McWork layout changed");
 
@@ -37,8 +38,9 @@ class Raycaster {
   public:
     Raycaster(Context& context, ProgramCache& programs);
 
-    /// Selects the program for a filter (MC_FILTER_ID, `taps` per axis); builds it on first use.
-    void setProgram(int filterId, int taps);
+    /// Selects the program of a filter configuration (`options`: its -D defines; `taps` per
+    /// axis gathered for a sample); builds it on first use.
+    void setProgram(const std::string& options, int taps);
 
     /// Starts a frame: uploads the frame constants and the TF table (4 floats an entry) and
     /// clears width * height accumulators.

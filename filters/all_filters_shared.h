@@ -5,8 +5,16 @@
 // clang-format off
 #include "device/cl_compat.h"
 #include "filters/filter_ids_shared.h"
+#include "filters/shading_params_shared.h"
 #include "filters/separable_shared.h"
 #include "filters/trilinear_shared.h"
 #include "filters/catmull_rom_shared.h"
+#include "filters/bspline_shared.h"
+#include "filters/gradient_shared.h"
+#include "filters/bilateral_shared.h"
+#include "filters/transfer_shared.h"
+#include "filters/ambient_occlusion_shared.h"
+#include "filters/shading_shared.h"
+#include "filters/classify_shared.h"
 #include "filters/filter_select_shared.h"
 // clang-format on

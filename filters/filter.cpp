@@ -3,6 +3,8 @@
 #include "device/cl_compat.h"  // before the namespaces below: it includes <cmath>
 #include "io/errors.h"
 
+#include <algorithm>
+
 namespace vdbmarch::filters {
 
 // The shared filter sources, compiled twice: in float (bit-compatible with the device) and in
@@ -18,10 +20,21 @@ typedef double mc_real;
 
 const std::vector<FilterInfo>& allFilters() {
     static const std::vector<FilterInfo> table = {
-        {FilterKind::Trilinear, MC_FILTER_ID_TRILINEAR, "trilinear", MC_TRILINEAR_LO,
-         MC_TRILINEAR_HI, "linear interpolation of the cell's 8 corners"},
-        {FilterKind::CatmullRom, MC_FILTER_ID_CATMULL_ROM, "catmull-rom", MC_CATMULL_ROM_LO,
-         MC_CATMULL_ROM_HI, "tricubic interpolating spline (C1, 4^3 taps)"},
+        {FilterKind::Trilinear, "trilinear", MC_TRILINEAR_LO, MC_TRILINEAR_HI,
+         "linear interpolation of the cell's 8 corners"},
+        {FilterKind::CatmullRom, "catmull-rom", MC_CATMULL_ROM_LO, MC_CATMULL_ROM_HI,
+         "tricubic interpolating spline (C1), 4^3 taps"},
+        {FilterKind::BSpline, "bspline", MC_BSPLINE_LO, MC_BSPLINE_HI,
+         "tricubic approximating B-spline (C2, smooths), 4^3 taps"},
+        {FilterKind::Gradient, "gradient", MC_GRADIENT_LO, MC_GRADIENT_HI,
+         "trilinear values, shaded with central-difference gradients"},
+        {FilterKind::FilteredGradient, "filtered-gradient", MC_FILTERED_GRADIENT_LO,
+         MC_FILTERED_GRADIENT_HI,
+         "trilinear values, shaded with gradients of the 3^3-smoothed field"},
+        {FilterKind::Bilateral, "bilateral", MC_BILATERAL_LO, MC_BILATERAL_HI,
+         "edge-preserving 3^3 bilateral smoothing, interpolated"},
+        {FilterKind::AmbientOcclusion, "ambient-occlusion", 2, 3,
+         "trilinear values with an ambient-occlusion term (radius --ao-radius, default 2)"},
     };
     return table;
 }
@@ -53,29 +66,169 @@ const FilterInfo& parseFilter(const std::string& name) {
     MC_THROW(InputError, "unknown filter '", name, "' (accepted: ", filterNames(), ")");
 }
 
-namespace {
-template <typename Real, typename Trilinear, typename CatmullRom>
-Real dispatch(
-    FilterKind kind, const Real* taps, Real fx, Real fy, Real fz, Trilinear tri, CatmullRom cr) {
+int valueFilterOf(FilterKind kind) {
     switch (kind) {
-        case FilterKind::Trilinear:
-            return tri(taps, fx, fy, fz);
         case FilterKind::CatmullRom:
-            return cr(taps, fx, fy, fz);
+            return MC_VALUE_CATMULL_ROM;
+        case FilterKind::BSpline:
+            return MC_VALUE_BSPLINE;
+        case FilterKind::Bilateral:
+            return MC_VALUE_BILATERAL;
+        default:
+            return MC_VALUE_TRILINEAR;
     }
-    MC_CHECK(false && "unhandled filter kind");
-    return Real(0);
+}
+
+std::string FilterConfig::programOptions() const {
+    return "-D MC_VALUE_FILTER=" + std::to_string(value) +
+           " -D MC_GRADIENT=" + std::to_string(gradient) +
+           " -D MC_AO_RADIUS=" + std::to_string(aoRadius);
+}
+
+FilterConfig configureFilters(FilterKind filter, Shading shading, bool ao, int aoRadius) {
+    FilterConfig c;
+    c.value = valueFilterOf(filter);
+    const bool gradientFilter =
+        filter == FilterKind::Gradient || filter == FilterKind::FilteredGradient;
+    const bool shade = shading == Shading::Phong || (shading == Shading::Auto && gradientFilter);
+    if (shade) {
+        c.gradient =
+            filter == FilterKind::FilteredGradient ? MC_GRADIENT_FILTERED : MC_GRADIENT_CENTRAL;
+    }
+    if (ao || filter == FilterKind::AmbientOcclusion) {
+        if (aoRadius < 1 || aoRadius > MC_AO_MAX_RADIUS) {
+            MC_THROW(InputError, "--ao-radius ", aoRadius, " is out of range (1 to ",
+                     MC_AO_MAX_RADIUS, " voxels)");
+        }
+        c.aoRadius = aoRadius;
+    }
+    const int valueLo[] = {MC_TRILINEAR_LO, MC_CATMULL_ROM_LO, MC_BSPLINE_LO, MC_BILATERAL_LO};
+    const int valueHi[] = {MC_TRILINEAR_HI, MC_CATMULL_ROM_HI, MC_BSPLINE_HI, MC_BILATERAL_HI};
+    c.lo = valueLo[c.value];
+    c.hi = valueHi[c.value];
+    if (c.gradient == MC_GRADIENT_CENTRAL) {
+        c.lo = std::max(c.lo, MC_GRADIENT_LO);
+        c.hi = std::max(c.hi, MC_GRADIENT_HI);
+    } else if (c.gradient == MC_GRADIENT_FILTERED) {
+        c.lo = std::max(c.lo, MC_FILTERED_GRADIENT_LO);
+        c.hi = std::max(c.hi, MC_FILTERED_GRADIENT_HI);
+    }
+    if (c.aoRadius > 0) {
+        c.lo = std::max(c.lo, c.aoRadius);
+        c.hi = std::max(c.hi, c.aoRadius + 1);
+    }
+    return c;
+}
+
+void classify(const FilterConfig& c,
+              const double* taps,
+              const double* f,
+              const TfTable& tf,
+              const McShading& shading,
+              const double* view,
+              double* rgbs) {
+    f64::mc_classify(taps, c.taps(), c.lo, c.value, c.gradient, c.aoRadius, f, tf.table, tf.lo,
+                     tf.scale, tf.size, &shading, view, rgbs);
+}
+
+void classify(const FilterConfig& c,
+              const float* taps,
+              const float* f,
+              const TfTable& tf,
+              const McShading& shading,
+              const float* view,
+              float* rgbs) {
+    f32::mc_classify(taps, c.taps(), c.lo, c.value, c.gradient, c.aoRadius, f, tf.table,
+                     static_cast<float>(tf.lo), static_cast<float>(tf.scale), tf.size, &shading,
+                     view, rgbs);
+}
+
+namespace {
+constexpr int kMaxTaps = 8 * 8 * 8;
+
+struct Cell {
+    int b[3];
+    double f[3];
+};
+Cell cellOf(double x, double y, double z) {
+    Cell c;
+    const double p[3] = {x, y, z};
+    for (int a = 0; a < 3; ++a) {
+        const double fl = std::floor(p[a]);
+        c.b[a] = static_cast<int>(fl);
+        c.f[a] = p[a] - fl;
+    }
+    return c;
 }
 }  // namespace
 
-float evalTaps(FilterKind kind, const float* taps, float fx, float fy, float fz) {
-    return dispatch<float>(kind, taps, fx, fy, fz, f32::mc_trilinear_eval,
-                           f32::mc_catmull_rom_eval);
+double sampleValue(int value,
+                   double x,
+                   double y,
+                   double z,
+                   double (*fetch)(void*, int, int, int),
+                   void* user,
+                   double bilateralRangeK) {
+    FilterConfig c;
+    c.value = value;
+    const int lo[] = {MC_TRILINEAR_LO, MC_CATMULL_ROM_LO, MC_BSPLINE_LO, MC_BILATERAL_LO};
+    const int hi[] = {MC_TRILINEAR_HI, MC_CATMULL_ROM_HI, MC_BSPLINE_HI, MC_BILATERAL_HI};
+    c.lo = lo[value];
+    c.hi = hi[value];
+    const Cell cell = cellOf(x, y, z);
+    double taps[kMaxTaps];
+    gatherTaps<double>([&](int i, int j, int k) { return fetch(user, i, j, k); }, cell.b[0],
+                       cell.b[1], cell.b[2], c.lo, c.taps(), taps);
+    const int n = c.taps();
+    switch (value) {
+        case MC_VALUE_CATMULL_ROM:
+            return f64::mc_catmull_rom_eval(taps, n, 0, cell.f[0], cell.f[1], cell.f[2]);
+        case MC_VALUE_BSPLINE:
+            return f64::mc_bspline_eval(taps, n, 0, cell.f[0], cell.f[1], cell.f[2]);
+        case MC_VALUE_BILATERAL:
+            return f64::mc_bilateral_eval(taps, n, 0, cell.f[0], cell.f[1], cell.f[2],
+                                          bilateralRangeK);
+        default:
+            return f64::mc_trilinear_eval(taps, n, 0, cell.f[0], cell.f[1], cell.f[2]);
+    }
 }
 
-double evalTaps(FilterKind kind, const double* taps, double fx, double fy, double fz) {
-    return dispatch<double>(kind, taps, fx, fy, fz, f64::mc_trilinear_eval,
-                            f64::mc_catmull_rom_eval);
+void sampleGradient(int gradient,
+                    double x,
+                    double y,
+                    double z,
+                    double (*fetch)(void*, int, int, int),
+                    void* user,
+                    double* g) {
+    const bool filtered = gradient == MC_GRADIENT_FILTERED;
+    const int lo = filtered ? MC_FILTERED_GRADIENT_LO : MC_GRADIENT_LO;
+    const int n = lo + (filtered ? MC_FILTERED_GRADIENT_HI : MC_GRADIENT_HI) + 1;
+    const Cell cell = cellOf(x, y, z);
+    double taps[kMaxTaps];
+    gatherTaps<double>([&](int i, int j, int k) { return fetch(user, i, j, k); }, cell.b[0],
+                       cell.b[1], cell.b[2], lo, n, taps);
+    if (filtered) {
+        f64::mc_filtered_gradient_eval(taps, n, 0, cell.f[0], cell.f[1], cell.f[2], g);
+    } else {
+        f64::mc_gradient_eval(taps, n, 0, cell.f[0], cell.f[1], cell.f[2], g);
+    }
+}
+
+double sampleOcclusion(int radius,
+                       double strength,
+                       const TfTable& tf,
+                       double x,
+                       double y,
+                       double z,
+                       double (*fetch)(void*, int, int, int),
+                       void* user) {
+    const int n = 2 * radius + 2;
+    const Cell cell = cellOf(x, y, z);
+    double taps[kMaxTaps];
+    gatherTaps<double>([&](int i, int j, int k) { return fetch(user, i, j, k); }, cell.b[0],
+                       cell.b[1], cell.b[2], radius, n, taps);
+    return f64::mc_ao_eval(taps, n, 0, radius, cell.f[0], cell.f[1], cell.f[2], tf.table, tf.lo,
+                           tf.scale, tf.size, strength);
 }
 
 }  // namespace vdbmarch::filters

@@ -1,6 +1,11 @@
-// The host side of the filters: a table of what each filter is (name, support) and the C++
-// reference evaluation, compiled from the same *_shared.h sources as the OpenCL program.
+// The host side of the filters: what each of the seven filters is (name, support), how a render
+// combines them (FilterConfig: value reconstruction, gradient for shading, ambient occlusion),
+// and the C++ reference evaluation, compiled from the same *_shared.h sources as the OpenCL
+// program.
 #pragma once
+
+#include "filters/filter_ids_shared.h"
+#include "filters/shading_params_shared.h"
 
 #include <cmath>
 #include <string>
@@ -8,14 +13,22 @@
 
 namespace vdbmarch::filters {
 
-enum class FilterKind { Trilinear, CatmullRom };
+/// The paper's seven filters, as the user names them with --filter.
+enum class FilterKind {
+    Trilinear,
+    CatmullRom,
+    BSpline,
+    Gradient,
+    FilteredGradient,
+    Bilateral,
+    AmbientOcclusion
+};
 
 struct FilterInfo {
     FilterKind kind;
-    int deviceId;         ///< MC_FILTER_ID_* of filters/filter_ids_shared.h
     const char* name;     ///< the --filter value
-    int lo;               ///< taps before the sample's cell along each axis (halo before a brick)
-    int hi;               ///< taps after the cell's base voxel (halo after a brick)
+    int lo;               ///< taps before the sample's cell along each axis
+    int hi;               ///< taps after the cell's base voxel
     const char* summary;  ///< one line for --help
     int taps() const { return lo + hi + 1; }
 };
@@ -27,30 +40,110 @@ const FilterInfo& parseFilter(const std::string& name);
 /// "trilinear, catmull-rom, ..." for help texts and messages.
 std::string filterNames();
 
-/// Reconstructs from gathered taps (layout of filters/separable_shared.h), in float exactly as
-/// the device does, or in double for the reference renderer.
-float evalTaps(FilterKind kind, const float* taps, float fx, float fy, float fz);
-double evalTaps(FilterKind kind, const double* taps, double fx, double fy, double fz);
+enum class Shading { Auto, None, Phong };
 
-/// Reconstructs the field at index-space position (x, y, z); fetch(i, j, k) returns the voxel
-/// value at integer coordinates. Real is float or double.
+/// What a render computes per sample, and the support that sizes its halo.
+struct FilterConfig {
+    int value = MC_VALUE_TRILINEAR;   ///< MC_VALUE_*
+    int gradient = MC_GRADIENT_NONE;  ///< MC_GRADIENT_*
+    int aoRadius = 0;                 ///< 0: no ambient occlusion
+    int lo = 0, hi = 1;               ///< union of the components' supports
+    int taps() const { return lo + hi + 1; }
+    /// -D options of the OpenCL program.
+    std::string programOptions() const;
+};
+
+/// The components of a render: the filter's own (a gradient filter shades with its gradient,
+/// ambient-occlusion adds the occlusion term over trilinear values), plus central-difference
+/// gradients when shading is asked for with a non-gradient filter, plus occlusion with --ao.
+/// Shading::Auto shades exactly when the filter is a gradient filter. Throws InputError for an
+/// occlusion radius outside 1..3.
+FilterConfig configureFilters(FilterKind filter, Shading shading, bool ao, int aoRadius);
+
+/// Gathers the n^3 taps around the cell base (bx, by, bz): taps[(z*n + y)*n + x] =
+/// fetch(bx - lo + x, by - lo + y, bz - lo + z).
 template <typename Real, typename Fetch>
-Real sampleAt(FilterKind kind, const Fetch& fetch, double x, double y, double z) {
-    const FilterInfo& f = filterInfo(kind);
-    const int n = f.taps();
-    Real taps[6 * 6 * 6];
-    const double bx = std::floor(x), by = std::floor(y), bz = std::floor(z);
-    const int ix = static_cast<int>(bx) - f.lo, iy = static_cast<int>(by) - f.lo,
-              iz = static_cast<int>(bz) - f.lo;
+void gatherTaps(const Fetch& fetch, int bx, int by, int bz, int lo, int n, Real* taps) {
     for (int k = 0; k < n; ++k) {
         for (int j = 0; j < n; ++j) {
             for (int i = 0; i < n; ++i) {
-                taps[(k * n + j) * n + i] = static_cast<Real>(fetch(ix + i, iy + j, iz + k));
+                taps[(k * n + j) * n + i] =
+                    static_cast<Real>(fetch(bx - lo + i, by - lo + j, bz - lo + k));
             }
         }
     }
-    return evalTaps(kind, taps, static_cast<Real>(x - bx), static_cast<Real>(y - by),
-                    static_cast<Real>(z - bz));
 }
+
+/// The transfer function table as the shared classification reads it.
+struct TfTable {
+    const float* table = nullptr;  ///< 4 floats an entry: r, g, b, sigma
+    double lo = 0.0, scale = 1.0;
+    int size = 0;
+};
+
+/// mc_classify of filters/classify_shared.h: taps of config.taps()^3, f the offset in the cell.
+void classify(const FilterConfig& config,
+              const double* taps,
+              const double* f,
+              const TfTable& tf,
+              const McShading& shading,
+              const double* view,
+              double* rgbs);
+void classify(const FilterConfig& config,
+              const float* taps,
+              const float* f,
+              const TfTable& tf,
+              const McShading& shading,
+              const float* view,
+              float* rgbs);
+
+/// Value reconstruction alone at index-space position (x, y, z) with value filter `value`
+/// (MC_VALUE_*); fetch(i, j, k) returns voxels. For tests and the reference.
+double sampleValue(int value,
+                   double x,
+                   double y,
+                   double z,
+                   double (*fetch)(void*, int, int, int),
+                   void* user,
+                   double bilateralRangeK = 0);
+/// Index-space gradient alone (MC_GRADIENT_CENTRAL or MC_GRADIENT_FILTERED).
+void sampleGradient(int gradient,
+                    double x,
+                    double y,
+                    double z,
+                    double (*fetch)(void*, int, int, int),
+                    void* user,
+                    double* g);
+/// Ambient occlusion factor alone, radius R, with a transfer function.
+double sampleOcclusion(int radius,
+                       double strength,
+                       const TfTable& tf,
+                       double x,
+                       double y,
+                       double z,
+                       double (*fetch)(void*, int, int, int),
+                       void* user);
+
+/// Convenience for lambdas and functions: fetch(i, j, k) returns a voxel value.
+template <typename Fetch>
+double sampleValueWith(
+    int value, const Fetch& fetch, double x, double y, double z, double bilateralRangeK = 0) {
+    auto call = [&](int i, int j, int k) { return static_cast<double>(fetch(i, j, k)); };
+    auto thunk = [](void* u, int i, int j, int k) {
+        return (*static_cast<decltype(call)*>(u))(i, j, k);
+    };
+    return sampleValue(value, x, y, z, thunk, &call, bilateralRangeK);
+}
+template <typename Fetch>
+void sampleGradientWith(int gradient, const Fetch& fetch, double x, double y, double z, double* g) {
+    auto call = [&](int i, int j, int k) { return static_cast<double>(fetch(i, j, k)); };
+    auto thunk = [](void* u, int i, int j, int k) {
+        return (*static_cast<decltype(call)*>(u))(i, j, k);
+    };
+    sampleGradient(gradient, x, y, z, thunk, &call, g);
+}
+
+/// The value filter (MC_VALUE_*) of a user-facing filter.
+int valueFilterOf(FilterKind kind);
 
 }  // namespace vdbmarch::filters

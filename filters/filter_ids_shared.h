@@ -1,18 +1,21 @@
-/* Filter identifiers shared by the host (filters/filter.h) and the OpenCL program, which is
- * built with -D MC_FILTER_ID=<one of these> so that only the filter a render uses is compiled.
- * To add a filter: add an id here, a <name>_shared.h with its weights / eval and its LO/HI
- * support, a case in filters/filter_select_shared.h and a row in filters/filter.cpp. */
+/* Identifiers of the filter components a render combines, shared by the host
+ * (filters/filter.h) and the OpenCL program, which is built with
+ *   -D MC_VALUE_FILTER=<MC_VALUE_*> -D MC_GRADIENT=<MC_GRADIENT_*> -D MC_AO_RADIUS=<0..3>
+ * so that only what a render uses is compiled (dead branches fold away) and only its halo is
+ * paid for. To add a filter: an id here, a <name>_shared.h with its eval and LO/HI support, a
+ * case in filters/classify_shared.h and filter_select_shared.h, a row in filters/filter.cpp. */
 #ifndef MC_FILTER_IDS_SHARED_H
 #define MC_FILTER_IDS_SHARED_H
 
-#define MC_FILTER_ID_TRILINEAR 0
-#define MC_FILTER_ID_CATMULL_ROM 1
+/* Value reconstruction */
+#define MC_VALUE_TRILINEAR 0
+#define MC_VALUE_CATMULL_ROM 1
+#define MC_VALUE_BSPLINE 2
+#define MC_VALUE_BILATERAL 3
 
-/* In C++ every filter is available; on the device only the selected one. */
-#if defined(__OPENCL_C_VERSION__) || defined(__OPENCL_VERSION__)
-#define MC_FILTER_ENABLED(id) (MC_FILTER_ID == (id))
-#else
-#define MC_FILTER_ENABLED(id) 1
-#endif
+/* Gradient for shading */
+#define MC_GRADIENT_NONE 0
+#define MC_GRADIENT_CENTRAL 1
+#define MC_GRADIENT_FILTERED 2
 
 #endif

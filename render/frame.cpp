@@ -78,6 +78,15 @@ FrameGeometry makeFrameGeometry(const Camera& camera,
         g.ou = Vec3d(0.0);
         g.ov = Vec3d(0.0);
     }
+    for (int c = 0; c < 3; ++c) {
+        Vec3d e(0.0);
+        e[c] = 1.0;
+        const Vec3d toWorld = map.applyJacobian(e), toIndex = map.applyInverseJacobian(e);
+        for (int r = 0; r < 3; ++r) {
+            g.indexToWorld[r][c] = toWorld[r];
+            g.worldToIndex[r][c] = toIndex[r];
+        }
+    }
     g.eyeIndex = map.applyInverseMap(camera.eye);
     g.viewIndex = toIndexDir(-camera.back);
 

@@ -23,9 +23,11 @@ struct FrameGeometry {
     double dz = 1.0;  ///< plane spacing in voxels
     double c0 = 0.0;  ///< plane k at c0 + k dz along the sampling axis
     int axisBlocksX = 0, axisBlocksY = 0;
-    std::vector<std::uint8_t> axes;  ///< sampling axis per MC_AXIS_BLOCK^2 block of pixels
-    openvdb::Vec3d eyeIndex;         ///< perspective eye, absolute index space
-    openvdb::Vec3d viewIndex;        ///< view direction in index space (orthographic order)
+    std::vector<std::uint8_t> axes;     ///< sampling axis per MC_AXIS_BLOCK^2 block of pixels
+    openvdb::math::Mat3d indexToWorld;  ///< linear part, column form: world = M * index
+    openvdb::math::Mat3d worldToIndex;  ///< its inverse
+    openvdb::Vec3d eyeIndex;            ///< perspective eye, absolute index space
+    openvdb::Vec3d viewIndex;           ///< view direction in index space (orthographic order)
 
     void ray(int px, int py, openvdb::Vec3d& o, openvdb::Vec3d& d) const {
         const double x = px + 0.5, y = py + 0.5;

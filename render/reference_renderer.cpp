@@ -13,8 +13,9 @@ using openvdb::Vec3d;
 
 io::Image renderReference(const openvdb::FloatGrid& grid,
                           const FrameGeometry& g,
-                          filters::FilterKind filter,
+                          const filters::FilterConfig& config,
                           const TransferFunction& tf,
+                          const McShading& shading,
                           double tauMax,
                           ReferenceCounts* counts) {
     io::Image image;
@@ -27,11 +28,12 @@ io::Image renderReference(const openvdb::FloatGrid& grid,
     const openvdb::CoordBBox active = grid.evalActiveVoxelBoundingBox();
     if (active.empty())
         return image;
-    const filters::FilterInfo& info = filters::filterInfo(filter);
     // A sample can see a non-background tap only if its cell base lies in
     // [min - hi, max + lo]: the region sampled, relative to the frame origin.
-    const Vec3d boxLo = (active.min() - openvdb::Coord(info.hi) - g.origin).asVec3d();
-    const Vec3d boxHi = (active.max() + openvdb::Coord(info.lo + 1) - g.origin).asVec3d();
+    const Vec3d boxLo = (active.min() - openvdb::Coord(config.hi) - g.origin).asVec3d();
+    const Vec3d boxHi = (active.max() + openvdb::Coord(config.lo + 1) - g.origin).asVec3d();
+    const filters::TfTable table{tf.table.data(), tf.lo, 1.0 / (tf.hi - tf.lo), tf.size()};
+    const int n = config.taps();
     std::atomic<std::uint64_t> sampleCount{0};
 
     tbb::parallel_for(
@@ -72,6 +74,8 @@ io::Image renderReference(const openvdb::FloatGrid& grid,
                         static_cast<long>(std::ceil((std::max(s0, s1) - g.c0) / g.dz)) + 1;
                     const long step = d[axis] > 0.0 ? 1 : -1;
                     const double len = g.dz * d.length() / std::abs(d[axis]);
+                    Vec3d view = -(g.indexToWorld * d);
+                    view.normalize();
                     double C[3] = {0.0, 0.0, 0.0};
                     double tau = 0.0;
                     for (long k = step > 0 ? kLo : kHi; k >= kLo && k <= kHi; k += step) {
@@ -86,10 +90,16 @@ io::Image renderReference(const openvdb::FloatGrid& grid,
                             continue;
                         }
                         ++localSamples;
-                        const double v =
-                            filters::sampleAt<double>(filter, fetch, p.x(), p.y(), p.z());
-                        double rgbs[4];
-                        tf.lookup(v, rgbs);
+                        double taps[8 * 8 * 8], f[3], rgbs[4];
+                        int cell[3];
+                        for (int a = 0; a < 3; ++a) {
+                            const double fl = std::floor(p[a]);
+                            cell[a] = static_cast<int>(fl);
+                            f[a] = p[a] - fl;
+                        }
+                        filters::gatherTaps<double>(fetch, cell[0], cell[1], cell[2], config.lo, n,
+                                                    taps);
+                        filters::classify(config, taps, f, table, shading, view.asPointer(), rgbs);
                         const double od = rgbs[3] * len;
                         if (od > 0.0) {
                             const double w = std::exp(-tau) * -std::expm1(-od);

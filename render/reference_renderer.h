@@ -21,8 +21,9 @@ struct ReferenceCounts {
 /// (infinity: never). Multithreaded over rows (oneTBB).
 io::Image renderReference(const openvdb::FloatGrid& grid,
                           const FrameGeometry& geometry,
-                          filters::FilterKind filter,
+                          const filters::FilterConfig& filters,
                           const TransferFunction& tf,
+                          const McShading& shading,
                           double tauMax,
                           ReferenceCounts* counts = nullptr);
 

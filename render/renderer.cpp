@@ -49,6 +49,38 @@ TransferFunction resolveTransferFunction(const RenderSettings& s, const openvdb:
     return makeTransferPreset(s.transfer, lo, hi, s.densityScale);
 }
 
+namespace {
+McShading makeShading(const RenderSettings& s,
+                      const Camera& camera,
+                      const FrameGeometry& g,
+                      const TransferFunction& tf) {
+    McShading sh{};
+    // Normals: the inverse transpose of the index-to-world matrix maps index-space gradients.
+    for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c)
+            sh.gradToWorld[4 * r + c] = static_cast<float>(g.worldToIndex[c][r]);
+    }
+    openvdb::Vec3d light =
+        s.light ? *s.light : -0.4 * camera.right + 0.6 * camera.upAxis + 1.0 * camera.back;
+    if (!(light.length() > 0.0) || !std::isfinite(light.length())) {
+        MC_THROW(InputError, "--light ", light, " is not a direction");
+    }
+    light.normalize();
+    for (int a = 0; a < 3; ++a)
+        sh.light[a] = static_cast<float>(light[a]);
+    sh.light[3] = 1.0f;
+    sh.ka = static_cast<float>(s.ambient);
+    sh.kd = static_cast<float>(s.diffuse);
+    sh.ks = static_cast<float>(s.specular);
+    sh.shininess = static_cast<float>(s.shininess);
+    sh.minGradient = static_cast<float>(1e-4 * (tf.hi - tf.lo));
+    sh.aoStrength = static_cast<float>(s.aoStrength);
+    const double sigmaR = s.bilateralSigma * (tf.hi - tf.lo);
+    sh.bilateralRangeK = static_cast<float>(1.0 / (2.0 * sigmaR * sigmaR));
+    return sh;
+}
+}  // namespace
+
 device::Path autoPath(const device::DeviceInfo& info) {
     // On-chip local memory is what the explicit cache is for; where local memory is ordinary
     // RAM (CPU devices) the lock-step march without the cache is faster (docs/BENCHMARKS.md).
@@ -58,18 +90,20 @@ device::Path autoPath(const device::DeviceInfo& info) {
 FramePlan planFrame(const openvdb::FloatGrid& grid, const RenderSettings& s) {
     validateSettings(s);
     FramePlan plan;
+    plan.filters = filters::configureFilters(s.filter, s.shading, s.ao, s.aoRadius);
     plan.tf = resolveTransferFunction(s, grid);
     const openvdb::math::Transform& xform = grid.transform();
     const openvdb::CoordBBox active = grid.evalActiveVoxelBoundingBox();
     plan.camera = resolveCamera(s.camera, worldBounds(xform, active));
     plan.geometry = makeFrameGeometry(plan.camera, xform, frameOrigin(active), s.step);
+    plan.shading = makeShading(s, plan.camera, plan.geometry, plan.tf);
     plan.tauMax = s.cutoff > 0.0 ? -std::log(s.cutoff) : std::numeric_limits<double>::infinity();
     return plan;
 }
 
 io::Image renderReferenceFrame(const openvdb::FloatGrid& grid, const RenderSettings& s) {
     const FramePlan plan = planFrame(grid, s);
-    return renderReference(grid, plan.geometry, s.filter, plan.tf, plan.tauMax);
+    return renderReference(grid, plan.geometry, plan.filters, plan.tf, plan.shading, plan.tauMax);
 }
 
 void validateSettings(const RenderSettings& s) {
@@ -87,6 +121,19 @@ void validateSettings(const RenderSettings& s) {
         MC_THROW(InputError, "--density-scale ", s.densityScale, " must be zero or positive");
     }
     brick::validateLayout(brick::BrickLayout{s.brickSize, 0, 0});
+    for (const auto& [name, v] : {std::pair<const char*, double>{"ao-strength", s.aoStrength},
+                                  {"ambient", s.ambient},
+                                  {"diffuse", s.diffuse},
+                                  {"specular", s.specular},
+                                  {"shininess", s.shininess}}) {
+        if (!(v >= 0.0) || !std::isfinite(v)) {
+            MC_THROW(InputError, "--", name, " ", v, " must be zero or positive");
+        }
+    }
+    if (!(s.bilateralSigma > 0.0) || !std::isfinite(s.bilateralSigma)) {
+        MC_THROW(InputError, "--bilateral-sigma ", s.bilateralSigma, " must be positive");
+    }
+    filters::configureFilters(s.filter, s.shading, s.ao, s.aoRadius);  // checks --ao-radius
     // Camera options are checked against a unit box: the volume does not change their validity.
     resolveCamera(s.camera, openvdb::BBoxd(openvdb::Vec3d(0.0), openvdb::Vec3d(1.0)));
 }
@@ -99,6 +146,7 @@ io::Image renderFrame(const openvdb::FloatGrid& grid,
     const auto frameStart = Clock::now();
     const filters::FilterInfo& filter = filters::filterInfo(s.filter);
     const FramePlan plan = planFrame(grid, s);
+    const filters::FilterConfig& config = plan.filters;
     const TransferFunction& tf = plan.tf;
     const Camera& camera = plan.camera;
     const FrameGeometry& geometry = plan.geometry;
@@ -110,12 +158,12 @@ io::Image renderFrame(const openvdb::FloatGrid& grid,
     stats.path = device::pathName(path);
     stats.filter = filter.name;
     stats.brickSize = s.brickSize;
-    stats.haloLo = filter.lo;
-    stats.haloHi = filter.hi;
+    stats.haloLo = config.lo;
+    stats.haloHi = config.hi;
 
     // Bricks: cover the topology, drop those outside the view, extract the rest.
     const auto brickStart = Clock::now();
-    brick::BrickLayout layout{s.brickSize, filter.lo, filter.hi};
+    brick::BrickLayout layout{s.brickSize, config.lo, config.hi};
     const brick::BrickSet set = brick::coverActiveTopology(grid, layout);
     stats.bricksTotal = set.keys.size();
     std::vector<std::uint32_t> visible;
@@ -152,7 +200,7 @@ io::Image renderFrame(const openvdb::FloatGrid& grid,
     // Device: program, frame constants, bricks, one launch per layer.
     device::Raycaster raycaster(context, programs);
     const double buildBefore = programs.buildSeconds();
-    raycaster.setProgram(filter.deviceId, filter.taps());
+    raycaster.setProgram(config.programOptions(), config.taps());
     stats.buildSeconds = programs.buildSeconds() - buildBefore;
 
     McFrame frame = toDeviceFrame(geometry, s.tile, static_cast<float>(plan.tauMax));
@@ -161,6 +209,12 @@ io::Image renderFrame(const openvdb::FloatGrid& grid,
     frame.tfSize = tf.size();
     frame.brickSize = layout.size;
     frame.brickDim = layout.dim();
+    for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) {
+            frame.indexToWorld[4 * r + c] = static_cast<float>(geometry.indexToWorld[r][c]);
+        }
+    }
+    frame.shading = plan.shading;
     raycaster.beginFrame(frame, tf.table);
 
     std::vector<McBrick> descs(visible.size());
@@ -178,7 +232,7 @@ io::Image renderFrame(const openvdb::FloatGrid& grid,
     if (s.localMemoryLimit > 0)
         localBudget = std::min(localBudget, s.localMemoryLimit);
     const int sideCap = static_cast<int>(
-        std::sqrt(static_cast<double>(localBudget) / (sizeof(float) * filter.taps())));
+        std::sqrt(static_cast<double>(localBudget) / (sizeof(float) * config.taps())));
     std::vector<McWork> direct, lockstep;
     std::map<std::pair<int, int>, std::vector<McWork>> march;  // by rounded window size
     for (const auto& layer : layers) {
@@ -209,7 +263,7 @@ io::Image renderFrame(const openvdb::FloatGrid& grid,
                         continue;
                     }
                     const MarchWindow w = marchWindow(geometry, tx, ty, s.tile, axis, coreMin,
-                                                      layout.size, filter.lo, filter.hi);
+                                                      layout.size, config.lo, config.hi);
                     if (w.fast > sideCap || w.slow > sideCap) {  // footprint too large
                         ++stats.tilesFallback;
                         lockstep.push_back(item);

@@ -23,6 +23,14 @@ namespace vdbmarch::render {
 struct RenderSettings {
     CameraSettings camera;
     filters::FilterKind filter = filters::FilterKind::Trilinear;
+    filters::Shading shading = filters::Shading::Auto;
+    bool ao = false;          ///< ambient-occlusion term with any filter
+    int aoRadius = 2;         ///< voxels
+    double aoStrength = 1.0;  ///< multiplies the local optical depth
+    /// World direction towards the light; empty: from the upper left behind the camera.
+    std::optional<openvdb::Vec3d> light;
+    double ambient = 0.3, diffuse = 0.7, specular = 0.3, shininess = 24.0;
+    double bilateralSigma = 0.1;  ///< range sigma, as a fraction of the transfer function range
     std::string transfer = "density";  ///< preset name or file path
     std::optional<std::pair<double, double>> tfRange;
     double densityScale = 0.1;  ///< sigma per voxel per unit of value (presets)
@@ -75,6 +83,8 @@ TransferFunction resolveTransferFunction(const RenderSettings& settings,
 /// What a frame samples, derived from the grid and the settings: the device path and the
 /// reference renderer both start from this, so they take the same samples.
 struct FramePlan {
+    filters::FilterConfig filters;
+    McShading shading{};
     TransferFunction tf;
     Camera camera;
     FrameGeometry geometry;

@@ -1,13 +1,14 @@
-// The filters' C++ reference: exactness properties every filter must have.
+// The filters' C++ reference (the shared sources compiled as C++): the properties each filter
+// must have, checked against exact answers.
 #include "filters/filter.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <random>
 
-using vdbmarch::filters::FilterKind;
-using vdbmarch::filters::sampleAt;
+using namespace vdbmarch::filters;
 
 namespace {
 
@@ -18,88 +19,194 @@ double quadraticField(int i, int j, int k) {
     return 1.0 + 0.5 * i * i - 0.25 * j * k + 0.75 * k * k + 0.3 * i * j - j;
 }
 
+struct Random3 {
+    std::mt19937 rng;
+    std::uniform_real_distribution<double> u;
+    Random3(unsigned seed, double r) : rng(seed), u(-r, r) {}
+    double operator()() { return u(rng); }
+};
+
 TEST(TrilinearFilter, ReproducesLinearFieldsExactly) {
-    std::mt19937 rng(11);
-    std::uniform_real_distribution<double> u(-20.0, 20.0);
+    Random3 r(11, 20.0);
     for (int n = 0; n < 1000; ++n) {
-        const double x = u(rng), y = u(rng), z = u(rng);
-        const double expected = 0.5 + 0.25 * x - 0.125 * y + 2.0 * z;
-        EXPECT_NEAR(sampleAt<double>(FilterKind::Trilinear, linearField, x, y, z), expected, 1e-12)
-            << x << "," << y << "," << z;
+        const double x = r(), y = r(), z = r();
+        EXPECT_NEAR(sampleValueWith(MC_VALUE_TRILINEAR, linearField, x, y, z),
+                    0.5 + 0.25 * x - 0.125 * y + 2.0 * z, 1e-12);
     }
 }
 
 TEST(CatmullRomFilter, InterpolatesVoxelValues) {
-    std::mt19937 rng(12);
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
-    auto noise = [&](int i, int j, int k) {
+    auto noise = [](int i, int j, int k) {
         return std::sin(1.7 * i + 0.3) * std::cos(0.9 * j - 1.1 * k) + 0.1 * k;
     };
-    for (int i = -3; i <= 3; ++i) {
-        for (int j = -3; j <= 3; ++j) {
-            for (int k = -3; k <= 3; ++k) {
-                EXPECT_NEAR(sampleAt<double>(FilterKind::CatmullRom, noise, i, j, k),
-                            noise(i, j, k), 1e-13);
-            }
-        }
-    }
+    for (int i = -3; i <= 3; ++i)
+        for (int j = -3; j <= 3; ++j)
+            for (int k = -3; k <= 3; ++k)
+                EXPECT_NEAR(sampleValueWith(MC_VALUE_CATMULL_ROM, noise, i, j, k), noise(i, j, k),
+                            1e-13);
 }
 
 TEST(CatmullRomFilter, ReproducesQuadratics) {
-    std::mt19937 rng(13);
-    std::uniform_real_distribution<double> u(-10.0, 10.0);
+    Random3 r(13, 10.0);
     for (int n = 0; n < 1000; ++n) {
-        const double x = u(rng), y = u(rng), z = u(rng);
+        const double x = r(), y = r(), z = r();
         const double expected = 1.0 + 0.5 * x * x - 0.25 * y * z + 0.75 * z * z + 0.3 * x * y - y;
-        EXPECT_NEAR(sampleAt<double>(FilterKind::CatmullRom, quadraticField, x, y, z), expected,
-                    1e-10)
-            << x << "," << y << "," << z;
+        EXPECT_NEAR(sampleValueWith(MC_VALUE_CATMULL_ROM, quadraticField, x, y, z), expected,
+                    1e-10);
     }
 }
 
 TEST(CatmullRomFilter, DoesNotReproduceCubics) {
-    // A sanity check that the test above can fail: x^3 is not in Catmull-Rom's exact space.
+    // The test above can fail: x^3 is outside Catmull-Rom's exact space.
     auto cubic = [](int i, int, int) { return static_cast<double>(i) * i * i; };
-    EXPECT_GT(std::abs(sampleAt<double>(FilterKind::CatmullRom, cubic, 0.25, 0, 0) - 0.015625),
-              1e-3);
+    EXPECT_GT(std::abs(sampleValueWith(MC_VALUE_CATMULL_ROM, cubic, 0.25, 0, 0) - 0.015625), 1e-3);
 }
 
-TEST(Filters, WeightsSumToOne) {
-    for (const auto& f : vdbmarch::filters::allFilters()) {
-        std::mt19937 rng(14);
-        std::uniform_real_distribution<double> u(-5.0, 5.0);
+TEST(BSplineFilter, ReproducesLinearFieldsAndBiasesQuadraticsByAThird) {
+    Random3 r(15, 10.0);
+    auto square = [](int i, int, int) { return static_cast<double>(i) * i; };
+    for (int n = 0; n < 500; ++n) {
+        const double x = r(), y = r(), z = r();
+        EXPECT_NEAR(sampleValueWith(MC_VALUE_BSPLINE, linearField, x, y, z),
+                    0.5 + 0.25 * x - 0.125 * y + 2.0 * z, 1e-12);
+        // The cubic B-spline kernel has variance 1/3: it smooths x^2 into x^2 + 1/3.
+        EXPECT_NEAR(sampleValueWith(MC_VALUE_BSPLINE, square, x, y, z), x * x + 1.0 / 3.0, 1e-10);
+    }
+    // It does not interpolate: at a voxel of a spike it gives 2/3 of the spike.
+    auto spike = [](int i, int j, int k) { return (i == 0 && j == 0 && k == 0) ? 1.0 : 0.0; };
+    EXPECT_NEAR(sampleValueWith(MC_VALUE_BSPLINE, spike, 0, 0, 0), 8.0 / 27.0, 1e-12);
+}
+
+TEST(Filters, ValueWeightsSumToOne) {
+    for (int value :
+         {MC_VALUE_TRILINEAR, MC_VALUE_CATMULL_ROM, MC_VALUE_BSPLINE, MC_VALUE_BILATERAL}) {
+        Random3 r(14, 5.0);
         auto one = [](int, int, int) { return 1.0; };
         for (int n = 0; n < 200; ++n) {
-            const double x = u(rng), y = u(rng), z = u(rng);
-            EXPECT_NEAR(sampleAt<double>(f.kind, one, x, y, z), 1.0, 1e-12) << f.name;
-            EXPECT_NEAR(sampleAt<float>(f.kind, one, x, y, z), 1.0f, 1e-6f) << f.name;
+            EXPECT_NEAR(sampleValueWith(value, one, r(), r(), r(), 50.0), 1.0, 1e-12) << value;
         }
     }
 }
 
 TEST(Filters, SupportMatchesTheTaps) {
-    // A unit impulse at the origin must influence exactly the positions whose cell base lies in
+    // A unit impulse at the origin influences exactly the samples whose cell base lies in
     // [-hi, lo]: that is what sizes the halo.
-    for (const auto& f : vdbmarch::filters::allFilters()) {
-        auto impulse = [](int i, int j, int k) { return (i == 0 && j == 0 && k == 0) ? 1.0 : 0.0; };
-        for (int base = -f.hi - 2; base <= f.lo + 2; ++base) {
-            const double v = sampleAt<double>(f.kind, impulse, base + 0.37, 0.21, 0.13);
-            const bool inside = base >= -f.hi && base <= f.lo;
-            if (inside) {
-                EXPECT_NE(v, 0.0) << f.name << " base " << base;
+    const struct {
+        int value, lo, hi;
+    } cases[] = {
+        {MC_VALUE_TRILINEAR, filterInfo(FilterKind::Trilinear).lo,
+         filterInfo(FilterKind::Trilinear).hi},
+        {MC_VALUE_CATMULL_ROM, filterInfo(FilterKind::CatmullRom).lo,
+         filterInfo(FilterKind::CatmullRom).hi},
+        {MC_VALUE_BSPLINE, filterInfo(FilterKind::BSpline).lo, filterInfo(FilterKind::BSpline).hi}};
+    auto impulse = [](int i, int j, int k) { return (i == 0 && j == 0 && k == 0) ? 1.0 : 0.0; };
+    for (const auto& c : cases) {
+        for (int base = -c.hi - 2; base <= c.lo + 2; ++base) {
+            const double v = sampleValueWith(c.value, impulse, base + 0.37, 0.21, 0.13);
+            if (base >= -c.hi && base <= c.lo) {
+                EXPECT_NE(v, 0.0) << c.value << " base " << base;
             } else {
-                EXPECT_EQ(v, 0.0) << f.name << " base " << base;
+                EXPECT_EQ(v, 0.0) << c.value << " base " << base;
             }
         }
     }
 }
 
+TEST(GradientFilters, AreExactForLinearFields) {
+    Random3 r(16, 15.0);
+    for (int kind : {MC_GRADIENT_CENTRAL, MC_GRADIENT_FILTERED}) {
+        for (int n = 0; n < 300; ++n) {
+            double g[3];
+            sampleGradientWith(kind, linearField, r(), r(), r(), g);
+            EXPECT_NEAR(g[0], 0.25, 1e-12) << kind;
+            EXPECT_NEAR(g[1], -0.125, 1e-12) << kind;
+            EXPECT_NEAR(g[2], 2.0, 1e-12) << kind;
+        }
+    }
+}
+
+TEST(GradientFilters, FilteredGradientSmoothsNoise) {
+    // On a linear ramp with alternating noise, smoothing shrinks the gradient error.
+    auto noisy = [](int i, int j, int k) {
+        std::uint32_t h = static_cast<std::uint32_t>(i * 73856093 ^ j * 19349663 ^ k * 83492791);
+        h = (h ^ (h >> 13)) * 0x5bd1e995u;
+        return 0.5 * i + 0.2 * (static_cast<double>(h & 0xffff) / 65535.0 - 0.5);
+    };
+    double errCentral = 0.0, errFiltered = 0.0;
+    Random3 r(17, 10.0);
+    for (int n = 0; n < 200; ++n) {
+        const double x = r(), y = r(), z = r();
+        double gc[3], gf[3];
+        sampleGradientWith(MC_GRADIENT_CENTRAL, noisy, x, y, z, gc);
+        sampleGradientWith(MC_GRADIENT_FILTERED, noisy, x, y, z, gf);
+        errCentral += std::abs(gc[0] - 0.5) + std::abs(gc[1]) + std::abs(gc[2]);
+        errFiltered += std::abs(gf[0] - 0.5) + std::abs(gf[1]) + std::abs(gf[2]);
+    }
+    EXPECT_LT(errFiltered, 0.5 * errCentral);
+}
+
+TEST(BilateralFilter, LeavesAConstantFieldUnchanged) {
+    auto constant = [](int, int, int) { return 0.7; };
+    Random3 r(18, 6.0);
+    for (int n = 0; n < 200; ++n) {
+        EXPECT_NEAR(sampleValueWith(MC_VALUE_BILATERAL, constant, r(), r(), r(), 50.0), 0.7, 1e-12);
+    }
+}
+
+TEST(BilateralFilter, KeepsAStepEdge) {
+    auto step = [](int i, int, int) { return i >= 0 ? 1.0 : 0.0; };
+    // Range sigma 0.1 (rangeK = 50): the other side of the step gets weight exp(-50).
+    EXPECT_NEAR(sampleValueWith(MC_VALUE_BILATERAL, step, 0.3, 0.1, 0.2, 50.0), 1.0, 1e-12);
+    EXPECT_NEAR(sampleValueWith(MC_VALUE_BILATERAL, step, -0.7, 0.1, 0.2, 50.0), 0.3, 1e-12);
+    // Without the range term (rangeK 0) it is a plain Gaussian blur and the step softens.
+    EXPECT_LT(sampleValueWith(MC_VALUE_BILATERAL, step, 0.3, 0.1, 0.2, 0.0), 0.9);
+}
+
+TEST(AmbientOcclusion, IsOneInEmptySpaceAndFallsInsideDenseRegions) {
+    // A transfer function with sigma = 2 * value on [0, 1].
+    const float table[8] = {1, 1, 1, 0, 1, 1, 1, 2};
+    const TfTable tf{table, 0.0, 1.0, 2};
+    auto empty = [](void*, int, int, int) { return 0.0; };
+    auto dense = [](void*, int, int, int) { return 1.0; };
+    auto ball = [](void*, int i, int j, int k) { return i * i + j * j + k * k <= 9 ? 1.0 : 0.0; };
+    for (int R : {1, 2, 3}) {
+        EXPECT_DOUBLE_EQ(sampleOcclusion(R, 1.0, tf, 0.3, -0.4, 0.7, empty, nullptr), 1.0);
+        // Weights sum to one: tau = R * sigma exactly in a constant medium.
+        EXPECT_NEAR(sampleOcclusion(R, 1.0, tf, 0.3, -0.4, 0.7, dense, nullptr), std::exp(-2.0 * R),
+                    1e-12);
+        const double centre = sampleOcclusion(R, 1.0, tf, 0.1, 0.1, 0.1, ball, nullptr);
+        const double edge = sampleOcclusion(R, 1.0, tf, 3.1, 0.1, 0.1, ball, nullptr);
+        const double outside = sampleOcclusion(R, 1.0, tf, 9.5, 0.1, 0.1, ball, nullptr);
+        EXPECT_LT(centre, edge) << R;
+        EXPECT_LT(edge, outside) << R;
+        EXPECT_DOUBLE_EQ(outside, 1.0) << R;
+    }
+}
+
+TEST(Filters, ConfigurationsPayOnlyForWhatTheyUse) {
+    const FilterConfig tri = configureFilters(FilterKind::Trilinear, Shading::Auto, false, 2);
+    EXPECT_EQ(tri.lo, 0);
+    EXPECT_EQ(tri.hi, 1);
+    EXPECT_EQ(tri.gradient, MC_GRADIENT_NONE);
+    const FilterConfig lit = configureFilters(FilterKind::Trilinear, Shading::Phong, false, 2);
+    EXPECT_EQ(lit.gradient, MC_GRADIENT_CENTRAL);
+    EXPECT_EQ(lit.lo, 1);
+    EXPECT_EQ(lit.hi, 2);
+    const FilterConfig fg = configureFilters(FilterKind::FilteredGradient, Shading::Auto, false, 2);
+    EXPECT_EQ(fg.gradient, MC_GRADIENT_FILTERED);
+    EXPECT_EQ(fg.taps(), 6);
+    const FilterConfig ao = configureFilters(FilterKind::AmbientOcclusion, Shading::Auto, false, 3);
+    EXPECT_EQ(ao.aoRadius, 3);
+    EXPECT_EQ(ao.taps(), 8);
+    EXPECT_THROW(configureFilters(FilterKind::Trilinear, Shading::Auto, true, 4), std::exception);
+}
+
 TEST(Filters, UnknownNameListsTheFilters) {
     try {
-        vdbmarch::filters::parseFilter("cubic");
+        parseFilter("cubic");
         FAIL() << "no exception";
     } catch (const std::exception& e) {
-        EXPECT_NE(std::string(e.what()).find("catmull-rom"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("ambient-occlusion"), std::string::npos) << e.what();
     }
 }
 

@@ -195,6 +195,10 @@ void expectTruncatedCopiesFail(const std::string& real) {
         const std::string a = inputErrorOf([&] { io::listGrids(path); });
         EXPECT_CONTAINS(a, "'" + path + "' is not a readable VDB file: ");
         EXPECT_LT(a.size(), 400u);
+        if (n >= bytes.size() / 4) {
+            // Cut inside the grid's data: the descriptor table says where the grid ends.
+            EXPECT_CONTAINS(a, "truncated (grid 'density' ends at byte ");
+        }
         const std::string b = inputErrorOf([&] { io::readFloatGrid(path, ""); });
         EXPECT_CONTAINS(b, "is not a readable VDB file");
         const std::string c = inputErrorOf([&] { io::readFloatGrid(path, "density"); });

@@ -13,18 +13,24 @@
  * kernel and not another. */
 #pragma OPENCL FP_CONTRACT OFF
 
-/* Reconstructs the field at position p (index space relative to O) inside the brick whose core
- * starts at lo (integer-valued), from taps read from global memory. The cell and the offset in
- * it are taken from p itself (floor(p) and p - floor(p) are exact in float), never from a
- * brick-local coordinate, so every brick computes the same taps and weights for a sample. */
-static inline float mc_sample_global(__global const float* restrict vox,
-                                     int dim,
-                                     const float* p,
-                                     const int* lo) {
-    const float bx = floor(p[0]), by = floor(p[1]), bz = floor(p[2]);
-    /* Block index of the first tap: voxel (cell - LO) sits at (cell - LO) - (lo - LO). */
-    const int ix = (int)bx - lo[0], iy = (int)by - lo[1], iz = (int)bz - lo[2];
-    float taps[MC_FILTER_N * MC_FILTER_N * MC_FILTER_N];
+#define MC_TAPS (MC_FILTER_N * MC_FILTER_N * MC_FILTER_N)
+
+/* The cell of sample position p (index space relative to O) and the offset in it. Taken from p
+ * itself (floor(p) and p - floor(p) are exact in float), never from a brick-local coordinate,
+ * so every brick and path computes the same taps and weights for a sample. */
+static inline void mc_cell(const float* p, float* cell, float* f) {
+    for (int a = 0; a < 3; ++a) {
+        cell[a] = floor(p[a]);
+        f[a] = p[a] - cell[a];
+    }
+}
+
+/* Gathers the MC_FILTER_N^3 taps of a sample from the brick whose core starts at lo (relative
+ * to O) in global memory. Block index of voxel v is v - (lo - LO), so the first tap,
+ * cell - LO, sits at cell - lo. */
+static inline void mc_gather_global(
+    __global const float* restrict vox, int dim, const float* cell, const int* lo, float* taps) {
+    const int ix = (int)cell[0] - lo[0], iy = (int)cell[1] - lo[1], iz = (int)cell[2] - lo[2];
     const int base = (iz * dim + iy) * dim + ix;
     for (int z = 0; z < MC_FILTER_N; ++z) {
         for (int y = 0; y < MC_FILTER_N; ++y) {
@@ -33,7 +39,17 @@ static inline float mc_sample_global(__global const float* restrict vox,
             }
         }
     }
-    return mc_filter_eval(taps, p[0] - bx, p[1] - by, p[2] - bz);
+}
+
+/* Classification and shading of one sample from its taps (filters/classify_shared.h). */
+static inline void mc_sample_rgbs(__constant const McFrame* f,
+                                  __global const float* tf,
+                                  const float* taps,
+                                  const float* frac,
+                                  const float* view,
+                                  float* rgbs) {
+    mc_classify(taps, MC_FILTER_N, MC_FILTER_LO, MC_VALUE_FILTER, MC_GRADIENT, MC_AO_RADIUS, frac,
+                tf, f->tfLo, f->tfScale, f->tfSize, &f->shading, view, rgbs);
 }
 
 /* Conservative range of planes [k0, k1] on which ray (o, d) can be inside the box
@@ -81,6 +97,7 @@ typedef struct McRay {
     int pixel;
     int active; /* the ray still takes samples in this brick */
     float acc[4];
+    float view[3]; /* unit world-space direction towards the eye (shading only) */
 } McRay;
 
 /* Sets up the ray of pixel (px, py) for brick core [lo, lo + B): inactive when the pixel is
@@ -106,6 +123,18 @@ static inline void mc_ray_begin(__constant const McFrame* f,
     r->invDa = 1.0f / r->d[axis];
     r->len =
         f->dz * sqrt(r->d[0] * r->d[0] + r->d[1] * r->d[1] + r->d[2] * r->d[2]) * fabs(r->invDa);
+#if MC_GRADIENT != MC_GRADIENT_NONE
+    float vw[3];
+    for (int a = 0; a < 3; ++a) {
+        vw[a] = -(f->indexToWorld[4 * a] * r->d[0] + f->indexToWorld[4 * a + 1] * r->d[1] +
+                  f->indexToWorld[4 * a + 2] * r->d[2]);
+    }
+    const float vl = 1.0f / sqrt(vw[0] * vw[0] + vw[1] * vw[1] + vw[2] * vw[2]);
+    for (int a = 0; a < 3; ++a)
+        r->view[a] = vw[a] * vl;
+#else
+    r->view[0] = r->view[1] = r->view[2] = 0.0f;
+#endif
     if (!inside || !(fabs(r->d[axis]) >= 1e-12f))
         return;
     if (step != 0 && (r->invDa > 0.0f) != (step > 0))
@@ -121,16 +150,32 @@ static inline void mc_ray_begin(__constant const McFrame* f,
     r->active = r->acc[3] <= f->tauMax;
 }
 
-/* Classifies and composites one reconstructed value; stops the ray when it turns opaque. */
+/* Classifies, shades and composites one sample from its taps; stops the ray when it turns
+ * opaque. */
 static inline void mc_ray_shade(__constant const McFrame* f,
                                 __global const float* tf,
-                                float v,
+                                const float* taps,
+                                const float* frac,
                                 McRay* r) {
     float rgbs[4];
-    mc_tf_lookup(f, tf, v, rgbs);
+    mc_sample_rgbs(f, tf, taps, frac, r->view, rgbs);
     mc_composite(r->acc, rgbs, r->len);
     if (r->acc[3] > f->tauMax)
         r->active = 0;
+}
+
+/* One sample of the direct and lockstep paths: taps from global memory. */
+static inline void mc_ray_sample_global(__constant const McFrame* f,
+                                        __global const float* tf,
+                                        __global const float* restrict vox,
+                                        int dim,
+                                        const int* lo,
+                                        const float* p,
+                                        McRay* r) {
+    float cell[3], frac[3], taps[MC_TAPS];
+    mc_cell(p, cell, frac);
+    mc_gather_global(vox, dim, cell, lo, taps);
+    mc_ray_shade(f, tf, taps, frac, r);
 }
 
 /* Whether sample k of the ray exists and belongs to this brick; p and t are its position. */
@@ -155,8 +200,6 @@ static inline void mc_ray_end(
     if (reads)
         atomic_add(&counters[MC_COUNTER_SLOTS + slot], reads);
 }
-
-#define MC_TAPS (MC_FILTER_N * MC_FILTER_N * MC_FILTER_N)
 
 /* direct: one work-item per ray, every tap read from global memory. The baseline. */
 __kernel void mc_render_direct(__global const float* restrict pool,
@@ -188,7 +231,7 @@ __kernel void mc_render_direct(__global const float* restrict pool,
         float p[3];
         if (!mc_ray_owns(frame, &r, axis, kFirst + step * i, lo, B, p))
             continue;
-        mc_ray_shade(frame, tf, mc_sample_global(vox, dim, p, b.coreMin), &r);
+        mc_ray_sample_global(frame, tf, vox, dim, b.coreMin, p, &r);
         ++taken;
     }
     mc_ray_end(accum, counters, &r, taken, (uint)(taken * MC_TAPS));
@@ -232,7 +275,7 @@ __kernel void mc_render_lockstep(__global const float* restrict pool,
         const int k = step > 0 ? kA + i : kB - i;
         float p[3];
         if (r.active && k >= r.k0 && k <= r.k1 && mc_ray_owns(frame, &r, axis, k, lo, B, p)) {
-            mc_ray_shade(frame, tf, mc_sample_global(vox, dim, p, b.coreMin), &r);
+            mc_ray_sample_global(frame, tf, vox, dim, b.coreMin, p, &r);
             ++taken;
         }
         barrier(CLK_LOCAL_MEM_FENCE);
@@ -374,7 +417,8 @@ __kernel void mc_render_march(__global const float* restrict pool,
 
         float p[3];
         if (r.active && k >= r.k0 && k <= r.k1 && mc_ray_owns(frame, &r, axis, k, lo, B, p)) {
-            const float cell[3] = {floor(p[0]), floor(p[1]), floor(p[2])};
+            float cell[3], frac[3], taps[MC_TAPS];
+            mc_cell(p, cell, frac);
             /* First tap in block coordinates along each axis. */
             int first[3];
             for (int a = 0; a < 3; ++a)
@@ -394,9 +438,7 @@ __kernel void mc_render_march(__global const float* restrict pool,
                 table[fastAxis][t] = first[fastAxis] + t;
                 table[slowAxis][t] = (first[slowAxis] + t) * wFast;
             }
-            float v;
             if (inWindow) {
-                float taps[MC_TAPS];
                 for (int z = 0; z < MC_FILTER_N; ++z) {
                     for (int y = 0; y < MC_FILTER_N; ++y) {
                         for (int x = 0; x < MC_FILTER_N; ++x) {
@@ -405,29 +447,37 @@ __kernel void mc_render_march(__global const float* restrict pool,
                         }
                     }
                 }
-                v = mc_filter_eval(taps, p[0] - cell[0], p[1] - cell[1], p[2] - cell[2]);
             } else {
-                v = mc_sample_global(vox, dim, p, b.coreMin);
+                mc_gather_global(vox, dim, cell, b.coreMin, taps);
                 reads += MC_TAPS;
             }
-            mc_ray_shade(frame, tf, v, &r);
+            mc_ray_shade(frame, tf, taps, frac, &r);
             ++taken;
         }
     }
     mc_ray_end(accum, counters, &r, taken, reads);
 }
 
-/* Test probe: the selected filter evaluated by the device at local positions of one brick
- * (positions as float4 xyz in block coordinates: voxel (i, j, k) of the block at (i, j, k)),
- * exactly as the ray-casting kernels evaluate samples. */
-__kernel void mc_probe_filter(__global const float* restrict vox,
-                              int dim,
-                              __global const float4* restrict positions,
-                              __global float* restrict out) {
+/* Test probe: the configured classification of the device at positions of one brick
+ * (float4 xyz in block coordinates: voxel (i, j, k) of the block at (i, j, k)), exactly as the
+ * ray-casting kernels compute samples; writes r, g, b, sigma per position. `view` is the
+ * direction towards the eye for shading. */
+__kernel void mc_probe_classify(__global const float* restrict vox,
+                                int dim,
+                                __global const float4* restrict positions,
+                                __constant McFrame* frame,
+                                __global const float* restrict tf,
+                                float4 view,
+                                __global float4* restrict out) {
     const int i = (int)get_global_id(0);
     const float4 q = positions[i];
     const float p[3] = {q.x, q.y, q.z};
-    /* Positions are block coordinates: a core starting at LO puts voxel v at block index v. */
+    /* A core starting at LO puts voxel v at block index v. */
     const int lo[3] = {MC_FILTER_LO, MC_FILTER_LO, MC_FILTER_LO};
-    out[i] = mc_sample_global(vox, dim, p, lo);
+    float cell[3], frac[3], taps[MC_TAPS], rgbs[4];
+    mc_cell(p, cell, frac);
+    mc_gather_global(vox, dim, cell, lo, taps);
+    const float v[3] = {view.x, view.y, view.z};
+    mc_sample_rgbs(frame, tf, taps, frac, v, rgbs);
+    out[i] = (float4)(rgbs[0], rgbs[1], rgbs[2], rgbs[3]);
 }

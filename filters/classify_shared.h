@@ -1,0 +1,57 @@
+/* One sample from its gathered taps to emitted colour and extinction: value reconstruction,
+ * transfer function, ambient occlusion and gradient shading, as configured. Every kernel path
+ * and the C++ reference call this, so a sample means the same thing everywhere.
+ *
+ * taps: n^3 block whose cell base sits at block index `lo` on each axis (lo = the largest
+ * support before the cell over the components in use); f: offset in the cell; view: unit
+ * world-space direction towards the eye (used by shading only). Writes rgbs = (r, g, b, sigma).
+ *
+ * Shared between the OpenCL program and the C++ reference; see trilinear_shared.h. */
+
+MC_FN void mc_classify(const mc_real* taps,
+                       mc_i32 n,
+                       mc_i32 lo,
+                       mc_i32 valueFilter,
+                       mc_i32 gradient,
+                       mc_i32 aoRadius,
+                       const mc_real* f,
+                       const MC_GLOBAL float* table,
+                       mc_real tfLo,
+                       mc_real tfScale,
+                       mc_i32 tfSize,
+                       const MC_CONST McShading* shading,
+                       const mc_real* view,
+                       mc_real* rgbs) {
+    mc_real v;
+    if (valueFilter == MC_VALUE_CATMULL_ROM) {
+        v = mc_catmull_rom_eval(taps, n, lo - MC_CATMULL_ROM_LO, f[0], f[1], f[2]);
+    } else if (valueFilter == MC_VALUE_BSPLINE) {
+        v = mc_bspline_eval(taps, n, lo - MC_BSPLINE_LO, f[0], f[1], f[2]);
+    } else if (valueFilter == MC_VALUE_BILATERAL) {
+        v = mc_bilateral_eval(taps, n, lo - MC_BILATERAL_LO, f[0], f[1], f[2],
+                              (mc_real)shading->bilateralRangeK);
+    } else {
+        v = mc_trilinear_eval(taps, n, lo - MC_TRILINEAR_LO, f[0], f[1], f[2]);
+    }
+    mc_tf_lookup(table, tfLo, tfScale, tfSize, v, rgbs);
+    if (!(rgbs[3] > MC_REAL(0.0)))
+        return; /* transparent: nothing to shade */
+    mc_real ao = MC_REAL(1.0);
+    if (aoRadius > 0) {
+        ao = mc_ao_eval(taps, n, lo - aoRadius, aoRadius, f[0], f[1], f[2], table, tfLo, tfScale,
+                        tfSize, (mc_real)shading->aoStrength);
+    }
+    if (gradient != MC_GRADIENT_NONE) {
+        mc_real g[3];
+        if (gradient == MC_GRADIENT_FILTERED) {
+            mc_filtered_gradient_eval(taps, n, lo - MC_FILTERED_GRADIENT_LO, f[0], f[1], f[2], g);
+        } else {
+            mc_gradient_eval(taps, n, lo - MC_GRADIENT_LO, f[0], f[1], f[2], g);
+        }
+        mc_shade(shading, g, view, ao, rgbs);
+    } else if (aoRadius > 0) {
+        rgbs[0] *= ao;
+        rgbs[1] *= ao;
+        rgbs[2] *= ao;
+    }
+}
