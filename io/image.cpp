@@ -100,7 +100,9 @@ std::uint8_t linearToSrgb8(float linear) {
     return toByte(clamp01(s));
 }
 
-/// 8-bit sRGB of the (premultiplied) colour, i.e. composited over black; alpha linear.
+/// 8-bit sRGB. With an alpha channel (PNG) the colour is un-premultiplied, as PNG stores
+/// straight alpha, so viewers composite it correctly over any background; without (PPM) it is
+/// the premultiplied colour, i.e. composited over black.
 std::vector<std::uint8_t> toSrgb8(const Image& image, int channels) {
     const std::size_t n = static_cast<std::size_t>(image.width) * image.height;
     std::vector<std::uint8_t> out(n * channels);
@@ -109,10 +111,14 @@ std::vector<std::uint8_t> toSrgb8(const Image& image, int channels) {
                           for (std::size_t i = r.begin(); i != r.end(); ++i) {
                               const float* p = &image.rgba[4 * i];
                               std::uint8_t* o = &out[channels * i];
+                              const float a = clamp01(p[3]);
+                              // Below half an 8-bit step of alpha the colour is invisible.
+                              const float scale =
+                                  channels == 4 ? (a > 1.0f / 510.0f ? 1.0f / a : 0.0f) : 1.0f;
                               for (int c = 0; c < 3; ++c)
-                                  o[c] = linearToSrgb8(p[c]);
+                                  o[c] = linearToSrgb8(p[c] * scale);
                               if (channels == 4)
-                                  o[3] = toByte(clamp01(p[3]));
+                                  o[3] = toByte(a);
                           }
                       });
     return out;

@@ -145,10 +145,11 @@ TEST(Image, PngHasTheRightSizeAndSrgbValues) {
     img.height = 5;
     img.rgba.assign(4 * 7 * 5, 0.0f);
     float* p = img.pixel(6, 4);
-    p[0] = 0.5f;   // sRGB 0.7354 -> 188
-    p[1] = 2.0f;   // clamped -> 255
-    p[2] = -1.0f;  // clamped -> 0
-    p[3] = 0.25f;  // alpha is linear -> 64
+    // Premultiplied by alpha 0.25; PNG stores straight alpha, so the colour is divided back.
+    p[0] = 0.125f;  // straight 0.5: sRGB 0.7354 -> 188
+    p[1] = 0.5f;    // straight 2.0: clamped -> 255
+    p[2] = -0.25f;  // straight -1: clamped -> 0
+    p[3] = 0.25f;   // alpha is linear -> 64
     float* q = img.pixel(1, 0);
     q[0] = 0.001f;  // linear segment: 12.92 * 0.001 * 255 = 3.3 -> 3
     q[1] = 0.2f;    // 1.055 * 0.2^(1/2.4) - 0.055 = 0.4845 -> 124
