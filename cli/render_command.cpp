@@ -70,16 +70,16 @@ int runRender(int argc, char** argv) {
         ("ao", "add the ambient-occlusion term (any filter)")
         ("ao-radius", po::value(&aoRadius)->default_value(2),
             "ambient-occlusion neighbourhood radius in voxels (1 to 3)")
-        ("ao-strength", po::value(&aoStrength)->default_value(1.0),
+        ("ao-strength", po::value(&aoStrength)->default_value(1.0, "1"),
             "multiplies the local optical depth of the occlusion term")
         ("light", po::value(&light),
             "X,Y,Z world direction towards the light (default: from the upper left behind the "
             "camera)")
-        ("ambient", po::value(&ambient)->default_value(0.3), "shading: ambient weight")
-        ("diffuse", po::value(&diffuse)->default_value(0.7), "shading: diffuse weight")
-        ("specular", po::value(&specular)->default_value(0.3), "shading: specular weight")
-        ("shininess", po::value(&shininess)->default_value(24.0), "shading: specular exponent")
-        ("bilateral-sigma", po::value(&bilateralSigma)->default_value(0.1),
+        ("ambient", po::value(&ambient)->default_value(0.3, "0.3"), "shading: ambient weight")
+        ("diffuse", po::value(&diffuse)->default_value(0.7, "0.7"), "shading: diffuse weight")
+        ("specular", po::value(&specular)->default_value(0.3, "0.3"), "shading: specular weight")
+        ("shininess", po::value(&shininess)->default_value(24.0, "24"), "shading: specular exponent")
+        ("bilateral-sigma", po::value(&bilateralSigma)->default_value(0.1, "0.1"),
             "bilateral filter range sigma, as a fraction of the transfer function range")
         ("transfer,t", po::value(&transfer)->default_value("density"),
             "transfer function: a preset (density, heat, ct, mri) or a file "
@@ -87,11 +87,11 @@ int runRender(int argc, char** argv) {
         ("tf-range", po::value(&tfRange),
             "LO,HI value range of the transfer function (default: the grid's value range "
             "[min(0, min), max])")
-        ("density-scale", po::value(&densityScale)->default_value(0.1),
+        ("density-scale", po::value(&densityScale)->default_value(0.1, "0.1"),
             "extinction per voxel of path length per unit of value (presets; multiplies file "
             "sigmas)")
-        ("step", po::value(&step)->default_value(1.0), "distance between sample planes, in voxels")
-        ("cutoff", po::value(&cutoff)->default_value(1e-3),
+        ("step", po::value(&step)->default_value(1.0, "1"), "distance between sample planes, in voxels")
+        ("cutoff", po::value(&cutoff)->default_value(1e-3, "0.001"),
             "transmittance below which a ray stops (0: never)")
         ("res", po::value(&res)->default_value("1920x1080"), "image size WxH in pixels")
         ("camera", po::value(&camera)->default_value("persp"), "persp[ective] or ortho[graphic]")
@@ -102,13 +102,13 @@ int runRender(int argc, char** argv) {
             "at the centre of the volume)")
         ("lookat", po::value(&lookat), "X,Y,Z world point the camera looks at")
         ("up", po::value(&up)->default_value("0,1,0"), "X,Y,Z up vector used with --lookat")
-        ("fov", po::value(&fov)->default_value(44.8),
+        ("fov", po::value(&fov)->default_value(44.8, "44.8"),
             "horizontal field of view of the perspective camera, in degrees")
-        ("frame", po::value(&frame)->default_value(0.0),
+        ("frame", po::value(&frame)->default_value(0.0, "0"),
             "width of the orthographic camera's frame in world units (0: frame the volume)")
-        ("near", po::value(&nearDepth)->default_value(1e-3),
+        ("near", po::value(&nearDepth)->default_value(1e-3, "0.001"),
             "near clipping depth along the view axis, world units")
-        ("far", po::value(&farDepth)->default_value(3.4e38),
+        ("far", po::value(&farDepth)->default_value(3.4e38, "3.4e38"),
             "far clipping depth along the view axis, world units")
         ("brick", po::value(&brick)->default_value(32),
             "brick core edge in voxels (a multiple of 8, 8 to 512)")

@@ -18,6 +18,8 @@ typedef double mc_real;
 #include "filters/all_filters_shared.h"
 }  // namespace f64
 
+static_assert(kMaxOcclusionRadius == MC_AO_MAX_RADIUS, "keep filter.h in step");
+
 const std::vector<FilterInfo>& allFilters() {
     static const std::vector<FilterInfo> table = {
         {FilterKind::Trilinear, "trilinear", MC_TRILINEAR_LO, MC_TRILINEAR_HI,
@@ -77,6 +79,14 @@ int valueFilterOf(FilterKind kind) {
         default:
             return MC_VALUE_TRILINEAR;
     }
+}
+
+double overshootBound(int value) {
+    if (value != MC_VALUE_CATMULL_ROM)
+        return 0.0;
+    // Per axis the negative weights sum to at most 1/8 (at f = 1/2), so sum |w| <= 1.25.
+    const double l1 = 1.25 * 1.25 * 1.25;
+    return 0.5 * (l1 - 1.0);
 }
 
 std::string FilterConfig::programOptions() const {

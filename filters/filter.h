@@ -42,6 +42,9 @@ std::string filterNames();
 
 enum class Shading { Auto, None, Phong };
 
+/// Largest ambient-occlusion radius (MC_AO_MAX_RADIUS of filters/ambient_occlusion_shared.h).
+constexpr int kMaxOcclusionRadius = 3;
+
 /// What a render computes per sample, and the support that sizes its halo.
 struct FilterConfig {
     int value = MC_VALUE_TRILINEAR;   ///< MC_VALUE_*
@@ -142,6 +145,11 @@ void sampleGradientWith(int gradient, const Fetch& fetch, double x, double y, do
     };
     sampleGradient(gradient, x, y, z, thunk, &call, g);
 }
+
+/// How far a value filter's result can leave its taps' range [min, max], as a fraction of
+/// max - min on each side: 0 for the convex filters (trilinear, B-spline, bilateral);
+/// (L - 1) / 2 with L = 1.25^3 the largest sum of |weights| for Catmull-Rom.
+double overshootBound(int value);
 
 /// The value filter (MC_VALUE_*) of a user-facing filter.
 int valueFilterOf(FilterKind kind);

@@ -8,6 +8,7 @@
 
 #include <openvdb/tools/Count.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -133,7 +134,10 @@ void validateSettings(const RenderSettings& s) {
     if (!(s.bilateralSigma > 0.0) || !std::isfinite(s.bilateralSigma)) {
         MC_THROW(InputError, "--bilateral-sigma ", s.bilateralSigma, " must be positive");
     }
-    filters::configureFilters(s.filter, s.shading, s.ao, s.aoRadius);  // checks --ao-radius
+    if (s.aoRadius < 1 || s.aoRadius > filters::kMaxOcclusionRadius) {
+        MC_THROW(InputError, "--ao-radius ", s.aoRadius, " is out of range (1 to ",
+                 filters::kMaxOcclusionRadius, " voxels)");
+    }
     // Camera options are checked against a unit box: the volume does not change their validity.
     resolveCamera(s.camera, openvdb::BBoxd(openvdb::Vec3d(0.0), openvdb::Vec3d(1.0)));
 }
@@ -179,7 +183,35 @@ io::Image renderFrame(const openvdb::FloatGrid& grid,
     }
     stats.bricksCulledFrustum = set.keys.size() - visible.size();
     std::vector<float> voxels(visible.size() * layout.voxels());
-    brick::extractBricks(grid, set, visible, voxels.data());
+    const std::vector<brick::BrickRange> ranges =
+        brick::extractBricks(grid, set, visible, voxels.data());
+
+    // Bricks whose values all classify as transparent contribute nothing: drop them. The
+    // range a filter can reconstruct from a brick's taps is its value range, widened by the
+    // filter's overshoot (cubic interpolation leaves the data range).
+    const double overshoot = filters::overshootBound(config.value);
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < visible.size(); ++i) {
+        const brick::BrickRange& r = ranges[i];
+        const double span = static_cast<double>(r.max) - r.min;
+        const bool transparent =
+            s.cullTransparent && !r.nonFinite && std::isfinite(span) &&
+            tf.maxSigma(r.min - overshoot * span, r.max + overshoot * span) <= 0.0;
+        if (transparent) {
+            ++stats.bricksCulledTransparent;
+            continue;
+        }
+        if (kept != i) {
+            std::copy_n(voxels.begin() + i * layout.voxels(), layout.voxels(),
+                        voxels.begin() + kept * layout.voxels());
+            visible[kept] = visible[i];
+            rects[kept] = rects[i];
+        }
+        ++kept;
+    }
+    visible.resize(kept);
+    rects.resize(kept);
+    voxels.resize(kept * layout.voxels());
     stats.bricksRendered = visible.size();
     stats.haloOverhead = static_cast<double>(layout.voxels()) /
                              (static_cast<double>(layout.size) * layout.size * layout.size) -

@@ -107,8 +107,9 @@ TEST(FiltersCl, DeviceEqualsTheCppReference) {
                     worst = std::max(worst, diff / std::max(1.0, std::abs(double(rgbs[c]))));
                 }
             }
-            // The same float code; only the device's exp/pow/sqrt may differ in the last bits.
-            EXPECT_LE(worst, 2e-6) << info.name << " shading " << static_cast<int>(shading);
+            // The same float code; only the device's exp/pow/sqrt may differ in the last bits,
+            // and the specular pow(x, 20) multiplies a last-bit difference by up to 20.
+            EXPECT_LE(worst, 1e-5) << info.name << " shading " << static_cast<int>(shading);
         }
     }
 }
