@@ -7,6 +7,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace vdbmarch::brick {
@@ -87,6 +88,7 @@ BrickRange extractBrick(const openvdb::FloatGrid& grid,
     for (std::size_t i = 0; i < n; ++i) {
         r.min = std::min(r.min, dst[i]);
         r.max = std::max(r.max, dst[i]);
+        r.nonFinite |= std::isnan(dst[i]);
     }
     return r;
 }

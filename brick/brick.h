@@ -61,6 +61,7 @@ BrickSet coverActiveTopology(const openvdb::FloatGrid& grid, const BrickLayout& 
 struct BrickRange {
     float min = 0.0f;
     float max = 0.0f;
+    bool nonFinite = false;  ///< a NaN voxel (min/max ignore it); infinities are in min/max
 };
 
 /// Copies the dense block of brick `key` into dst (layout.voxels() floats, x fastest, then y,

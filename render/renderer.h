@@ -38,6 +38,8 @@ struct RenderSettings {
     int brickSize = 32;
     int tile = 8;          ///< work-group tile edge in pixels (divides MC_AXIS_BLOCK)
     double cutoff = 1e-3;  ///< transmittance below which a ray stops
+    /// Skip bricks whose values classify as transparent (off only to compare images).
+    bool cullTransparent = true;
     /// Local memory a march work-group may use, bytes; 0: the device's local memory size.
     std::uint64_t localMemoryLimit = 0;
     /// Kernel path; empty: chosen per device (march where local memory is on chip, else
@@ -63,6 +65,7 @@ struct RenderStats {
     std::uint64_t samples = 0;      ///< counted on the device
     std::uint64_t bricksTotal = 0;  ///< bricks covering the active topology
     std::uint64_t bricksCulledFrustum = 0;
+    std::uint64_t bricksCulledTransparent = 0;  ///< value range classifies as transparent
     std::uint64_t bricksRendered = 0;
     std::uint64_t layers = 0;
     std::uint64_t launches = 0;

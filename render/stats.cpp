@@ -27,6 +27,7 @@ nlohmann::ordered_json toJson(const RenderStats& s, const OuterTimes& o) {
     j["samples"] = s.samples;
     j["bricks_total"] = s.bricksTotal;
     j["bricks_culled_frustum"] = s.bricksCulledFrustum;
+    j["bricks_culled_transparent"] = s.bricksCulledTransparent;
     j["bricks_rendered"] = s.bricksRendered;
     j["layers"] = s.layers;
     j["launches"] = s.launches;
@@ -58,7 +59,8 @@ std::string statsText(const RenderStats& s, const OuterTimes& o) {
                   s.readSeconds, o.writeSeconds, o.totalSeconds);
     out << line;
     out << "bricks   " << s.bricksTotal << " total, " << s.bricksCulledFrustum
-        << " outside the view, " << s.bricksRendered << " rendered in " << s.layers << " layers\n";
+        << " outside the view, " << s.bricksCulledTransparent << " transparent, "
+        << s.bricksRendered << " rendered in " << s.layers << " layers\n";
     std::snprintf(line, sizeof line,
                   "work     %llu samples, %llu work-groups, %.1f MiB uploaded, "
                   "halo overhead %.1f %%\n",

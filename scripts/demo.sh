@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
-# Quick start, first command: sets up, builds and renders the built-in scene.
-# Writes out/demo.exr and out/demo.png; extra arguments go to `vdbmarch render`.
+# Quick start, first command: sets up, builds and renders the built-in scene (a noise cloud,
+# shaded with gradients) to out/demo.exr and out/demo.png. Extra arguments go to
+# `vdbmarch render`, e.g. ./scripts/demo.sh --scene marschner-lobb --filter catmull-rom
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/setup.sh
 ./scripts/build.sh
 mkdir -p out
 BUILD_DIR=${BUILD_DIR:-build}
-"$BUILD_DIR/vdbmarch" render -o out/demo.exr --stats "$@"
-"$BUILD_DIR/vdbmarch" render -o out/demo.png --quiet "$@"
+args=(--res 960x540 --filter gradient --transfer heat --density-scale 0.3 "$@")
+"$BUILD_DIR/vdbmarch" render -o out/demo.exr --stats "${args[@]}"
+"$BUILD_DIR/vdbmarch" render -o out/demo.png --quiet "${args[@]}"
 echo "demo: wrote out/demo.exr and out/demo.png"

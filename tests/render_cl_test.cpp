@@ -9,6 +9,7 @@
 #include <openvdb/openvdb.h>
 
 #include <cmath>
+#include <fstream>
 #include <iostream>
 #include <random>
 
@@ -140,6 +141,38 @@ TEST(DeviceRender, BrickedEqualsUnbrickedBitForBit) {
                     << f.name << " B=" << b << (ortho ? " ortho " : " persp ") << test::describe(d);
             }
         }
+    }
+}
+
+TEST(DeviceRender, TransparentBricksAreSkippedWithoutChangingTheImage) {
+    MC_REQUIRE_OPENCL();
+    io::initialize();
+    // Two boxes: values 0.2 (left) and 0.8 (right), far enough apart to be in other bricks.
+    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
+    g->tree().fill(openvdb::CoordBBox(openvdb::Coord(-60, -10, -10), openvdb::Coord(-20, 10, 10)),
+                   0.2f, true);
+    g->tree().fill(openvdb::CoordBBox(openvdb::Coord(20, -10, -10), openvdb::Coord(60, 10, 10)),
+                   0.8f, true);
+    test::TempDir dir;
+    const std::string tfPath = dir.file("tf.txt");
+    {
+        std::ofstream tf(tfPath);
+        tf << "# transparent below 0.5\n0 1 1 1 0\n0.5 1 1 1 0\n0.6 1 0.5 0.2 0.5\n1 1 1 1 1\n";
+    }
+    for (const auto& f : filters::allFilters()) {
+        render::RenderSettings s = smallSettings();
+        s.filter = f.kind;
+        s.transfer = tfPath;
+        s.brickSize = 16;
+        render::RenderStats culled, all;
+        const io::Image a = renderDevice(*g, s, &culled);
+        s.cullTransparent = false;
+        const io::Image b = renderDevice(*g, s, &all);
+        EXPECT_GT(culled.bricksCulledTransparent, 0u) << f.name;
+        EXPECT_EQ(all.bricksCulledTransparent, 0u);
+        EXPECT_LT(culled.bricksRendered, all.bricksRendered) << f.name;
+        const test::ImageDiff d = test::compareImages(a, b);
+        EXPECT_EQ(d.maxAbs, 0.0) << f.name << ": " << test::describe(d);
     }
 }
 
