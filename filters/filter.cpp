@@ -130,6 +130,10 @@ FilterConfig configureFilters(FilterKind filter, Shading shading, bool ao, int a
     return c;
 }
 
+void tfLookup(const TfTable& tf, double v, double* out) {
+    f64::mc_tf_lookup(tf.table, tf.lo, tf.scale, tf.size, v, out);
+}
+
 void classify(const FilterConfig& c,
               const double* taps,
               const double* f,

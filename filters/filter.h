@@ -84,6 +84,9 @@ struct TfTable {
     int size = 0;
 };
 
+/// mc_tf_lookup of filters/transfer_shared.h, in double: r, g, b, sigma of value v.
+void tfLookup(const TfTable& tf, double v, double* out);
+
 /// mc_classify of filters/classify_shared.h: taps of config.taps()^3, f the offset in the cell.
 void classify(const FilterConfig& config,
               const double* taps,

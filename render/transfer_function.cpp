@@ -1,5 +1,6 @@
 #include "render/transfer_function.h"
 
+#include "filters/filter.h"
 #include "io/errors.h"
 
 #include <algorithm>
@@ -76,17 +77,7 @@ std::vector<ControlPoint> presetPoints(const std::string& name,
 }  // namespace
 
 void TransferFunction::lookup(double v, double out[4]) const {
-    double u = (v - lo) / (hi - lo);
-    u = u > 0.0 ? u : 0.0;  // NaN maps to the low end, as on the device
-    u = u < 1.0 ? u : 1.0;
-    const int n = size();
-    const double x = u * (n - 1);
-    const int i = std::min(static_cast<int>(x), n - 2);
-    const double w = x - i;
-    for (int c = 0; c < 4; ++c) {
-        out[c] =
-            table[4 * i + c] + w * (static_cast<double>(table[4 * (i + 1) + c]) - table[4 * i + c]);
-    }
+    filters::tfLookup(filters::TfTable{table.data(), lo, 1.0 / (hi - lo), size()}, v, out);
 }
 
 double TransferFunction::maxSigma(double a, double b) const {

@@ -1,6 +1,7 @@
 // 1D transfer functions: data value -> emitted colour (r, g, b) and extinction sigma (per voxel
 // of index-space path length), as a table the device interpolates linearly
-// (mc_tf_lookup in device/frame_shared.h). Values outside the table's range clamp to its ends.
+// (mc_tf_lookup in filters/transfer_shared.h). Values outside the table's range clamp to its
+// ends.
 //
 // Presets (the range defaults to the grid's value range [min(0, vmin), vmax]):
 //   density  white emission, sigma = scale * v (linear in the value: the vdb_render model)
@@ -28,7 +29,7 @@ struct TransferFunction {
     std::vector<float> table;   ///< 4 floats an entry: r, g, b, sigma
 
     int size() const { return static_cast<int>(table.size() / 4); }
-    /// Reference lookup in double precision, same rule as the device (clamp, then lerp).
+    /// The shared lookup (filters/transfer_shared.h) in double precision.
     void lookup(double v, double out[4]) const;
     /// Largest sigma over the value range [a, b] (to skip bricks it makes transparent).
     double maxSigma(double a, double b) const;
