@@ -110,8 +110,10 @@ MC_FN mc_i32 mc_in_core(const float* p, const float* lo, float B) {
 /* Emission-absorption compositing of one segment: the accumulator holds premultiplied colour
  * and the optical depth tau (not a product of (1 - alpha)), so transmittance T = exp(-tau)
  * stays accurate over very many steps. The segment's opacity is 1 - exp(-sigma len), computed
- * with expm1 so that tiny optical depths keep their precision and infinite ones give 1. */
-MC_FN void mc_composite(float* acc, const float* rgbs, float len) {
+ * with expm1 so that tiny optical depths keep their precision and infinite ones give 1. tau is
+ * summed with Kahan compensation (`tauError` carries the lost low bits while a ray is in a
+ * brick): a million tiny steps then lose no more than a few float roundings. */
+MC_FN void mc_composite(float* acc, float* tauError, const float* rgbs, float len) {
     const float od = rgbs[3] * len;
     if (od > 0.0f) {
         const float T = mc_exp(-acc[3]);
@@ -120,7 +122,13 @@ MC_FN void mc_composite(float* acc, const float* rgbs, float len) {
         acc[0] += w * rgbs[0];
         acc[1] += w * rgbs[1];
         acc[2] += w * rgbs[2];
-        acc[3] += od;
+        const float y = od - *tauError;
+        const float t = acc[3] + y;
+        /* An infinite optical depth leaves nothing to compensate. */
+        *tauError = (t - acc[3]) - y;
+        if (!(*tauError == *tauError) || t == INFINITY)
+            *tauError = 0.0f;
+        acc[3] = t;
     }
 }
 

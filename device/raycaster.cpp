@@ -72,13 +72,14 @@ void Raycaster::beginFrame(const McFrame& frame, const std::vector<float>& tfTab
                                   const_cast<McFrame*>(&frame));
         mTf = cl::Buffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                          tfTable.size() * sizeof(float), const_cast<float*>(tfTable.data()));
-        mAccum = cl::Buffer(ctx, CL_MEM_READ_WRITE, pixels * 4 * sizeof(float));
-        mContext.queue().enqueueFillBuffer(mAccum, 0.0f, 0, pixels * 4 * sizeof(float));
+        // Two float4 a pixel: (r, g, b, tau) and (compensation of tau, unused).
+        mAccum = cl::Buffer(ctx, CL_MEM_READ_WRITE, pixels * 8 * sizeof(float));
+        mContext.queue().enqueueFillBuffer(mAccum, 0.0f, 0, pixels * 8 * sizeof(float));
         mCounters = cl::Buffer(ctx, CL_MEM_READ_WRITE, 2 * MC_COUNTER_SLOTS * sizeof(cl_uint));
         mContext.queue().enqueueFillBuffer(mCounters, cl_uint(0), 0,
                                            2 * MC_COUNTER_SLOTS * sizeof(cl_uint));
     } catch (const cl::Error& e) {
-        rethrow(e, "allocating the frame buffers", pixels * 16);
+        rethrow(e, "allocating the frame buffers", pixels * 32);
     }
     mStats.bytesUploaded += sizeof(McFrame) + tfTable.size() * sizeof(float);
     mStats.uploadSeconds += secondsSince(start);
@@ -156,14 +157,18 @@ void Raycaster::addEventTime(cl::Event& e, double& seconds) {
 
 std::vector<float> Raycaster::finish() {
     const std::size_t pixels = static_cast<std::size_t>(mFrame.width) * mFrame.height;
-    std::vector<float> out(pixels * 4);
+    std::vector<float> both(pixels * 8), out(pixels * 4);
     try {
         mContext.queue().finish();
         for (cl::Event& e : mKernelEvents)
             addEventTime(e, mStats.kernelSeconds);
         const auto start = Clock::now();
-        mContext.queue().enqueueReadBuffer(mAccum, CL_TRUE, 0, out.size() * sizeof(float),
-                                           out.data());
+        mContext.queue().enqueueReadBuffer(mAccum, CL_TRUE, 0, both.size() * sizeof(float),
+                                           both.data());
+        for (std::size_t i = 0; i < pixels; ++i) {
+            // The compensation is below tau's last bit: folding it in changes nothing visible.
+            std::copy_n(&both[8 * i], 4, &out[4 * i]);
+        }
         std::vector<cl_uint> counters(2 * MC_COUNTER_SLOTS);
         mContext.queue().enqueueReadBuffer(mCounters, CL_TRUE, 0, counters.size() * sizeof(cl_uint),
                                            counters.data());

@@ -208,3 +208,37 @@ TEST(DeviceRender, HomogeneousSlabTransmittanceIsExponential) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(DeviceRender, ManyTinyStepsKeepTheTransmittance) {
+    MC_REQUIRE_OPENCL();
+    io::initialize();
+    // A 96-voxel slab of density 1 seen head-on, sigma 0.02 per voxel: optical depth 1.92,
+    // sampled with steps of 1e-3 voxel (96,000 samples a ray, 3,000 per 32-voxel brick).
+    const int L = 96;
+    openvdb::FloatGrid::Ptr slab = openvdb::FloatGrid::create(0.0f);
+    slab->tree().fill(openvdb::CoordBBox(openvdb::Coord(-8, -8, 0), openvdb::Coord(7, 7, L - 1)),
+                      1.0f, true);
+    render::RenderSettings s;
+    s.camera.width = s.camera.height = 4;
+    s.camera.orthographic = true;
+    s.camera.translate = openvdb::Vec3d(0.25, 0.25, 200.0);
+    s.camera.rotate = openvdb::Vec3d(0.0);
+    s.camera.frame = 4.0;
+    s.tfRange = std::make_pair(0.0, 1.0);
+    s.densityScale = 0.02;
+    s.step = 1e-3;
+    s.cutoff = 0.0;
+    for (device::Path path : {device::Path::Direct, device::Path::Lockstep}) {
+        s.path = path;
+        const io::Image img = renderDevice(*slab, s);
+        const double expected = -std::expm1(-0.02 * L);
+        for (int i = 0; i < 16; ++i) {
+            // Without compensation a float sum of 96,000 terms drifts by about 1e-3.
+            EXPECT_NEAR(img.rgba[4 * i + 3], expected, 2e-5) << device::pathName(path);
+        }
+    }
+}
+
+}  // namespace

@@ -97,7 +97,8 @@ typedef struct McRay {
     int pixel;
     int active; /* the ray still takes samples in this brick */
     float acc[4];
-    float view[3]; /* unit world-space direction towards the eye (shading only) */
+    float tauError; /* Kahan compensation of acc[3] (mc_composite) */
+    float view[3];  /* unit world-space direction towards the eye (shading only) */
 } McRay;
 
 /* Sets up the ray of pixel (px, py) for brick core [lo, lo + B): inactive when the pixel is
@@ -118,6 +119,7 @@ static inline void mc_ray_begin(__constant const McFrame* f,
     r->k1 = -1;
     r->pixel = 0;
     r->acc[0] = r->acc[1] = r->acc[2] = r->acc[3] = 0.0f;
+    r->tauError = 0.0f;
     const int inside = px < f->width && py < f->height;
     mc_frame_ray(f, inside ? px : 0, inside ? py : 0, r->o, r->d);
     r->invDa = 1.0f / r->d[axis];
@@ -142,11 +144,12 @@ static inline void mc_ray_begin(__constant const McFrame* f,
     if (!mc_plane_range(f, r->o, r->d, axis, lo, B, &r->k0, &r->k1))
         return;
     r->pixel = py * f->width + px;
-    const float4 a4 = accum[r->pixel];
+    const float4 a4 = accum[2 * r->pixel];
     r->acc[0] = a4.x;
     r->acc[1] = a4.y;
     r->acc[2] = a4.z;
     r->acc[3] = a4.w;
+    r->tauError = accum[2 * r->pixel + 1].x;
     r->active = r->acc[3] <= f->tauMax;
 }
 
@@ -159,7 +162,7 @@ static inline void mc_ray_shade(__constant const McFrame* f,
                                 McRay* r) {
     float rgbs[4];
     mc_sample_rgbs(f, tf, taps, frac, r->view, rgbs);
-    mc_composite(r->acc, rgbs, r->len);
+    mc_composite(r->acc, &r->tauError, rgbs, r->len);
     if (r->acc[3] > f->tauMax)
         r->active = 0;
 }
@@ -193,7 +196,8 @@ static inline int mc_ray_owns(__constant const McFrame* f,
 static inline void mc_ray_end(
     __global float4* accum, __global uint* counters, const McRay* r, int taken, uint reads) {
     if (taken)
-        accum[r->pixel] = (float4)(r->acc[0], r->acc[1], r->acc[2], r->acc[3]);
+        accum[2 * r->pixel] = (float4)(r->acc[0], r->acc[1], r->acc[2], r->acc[3]);
+    accum[2 * r->pixel + 1] = (float4)(r->tauError, 0.0f, 0.0f, 0.0f);
     const int slot = (int)(get_group_id(0) % MC_COUNTER_SLOTS);
     if (taken)
         atomic_add(&counters[slot], (uint)taken);
