@@ -195,14 +195,17 @@ static inline int mc_ray_owns(__constant const McFrame* f,
 
 static inline void mc_ray_end(
     __global float4* accum, __global uint* counters, const McRay* r, int taken, uint reads) {
-    if (taken)
-        accum[2 * r->pixel] = (float4)(r->acc[0], r->acc[1], r->acc[2], r->acc[3]);
-    accum[2 * r->pixel + 1] = (float4)(r->tauError, 0.0f, 0.0f, 0.0f);
     const int slot = (int)(get_group_id(0) % MC_COUNTER_SLOTS);
-    if (taken)
+    /* Only a ray that took samples here writes: another brick of the same launch may own
+     * this pixel's samples in other tiles. */
+    if (taken) {
+        accum[2 * r->pixel] = (float4)(r->acc[0], r->acc[1], r->acc[2], r->acc[3]);
+        accum[2 * r->pixel + 1] = (float4)(r->tauError, 0.0f, 0.0f, 0.0f);
         atomic_add(&counters[slot], (uint)taken);
-    if (reads)
+    }
+    if (reads) {
         atomic_add(&counters[MC_COUNTER_SLOTS + slot], reads);
+    }
 }
 
 /* direct: one work-item per ray, every tap read from global memory. The baseline. */
