@@ -2,6 +2,7 @@
 #include "brick/brick.h"
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
+#include "cli/options.h"
 #include "device/context.h"
 #include "filters/filter.h"
 #include "io/errors.h"
@@ -31,14 +32,7 @@ int runInfo(int argc, char** argv) {
         ("filter", po::value(&filter)->default_value("trilinear"),
             "filter whose halo the brick memory estimate includes");
     // clang-format on
-    po::options_description hidden;
-    hidden.add_options()("input", po::value(&input));
-    po::options_description all;
-    all.add(opts).add(hidden);
-    po::positional_options_description positional;
-    positional.add("input", 1);
-    po::variables_map vm;
-    po::store(po::command_line_parser(argc, argv).options(all).positional(positional).run(), vm);
+    po::variables_map vm = parseWithInput(argc, argv, opts, input);
     if (vm.count("help")) {
         std::cout << opts;
         return kExitOk;

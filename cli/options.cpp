@@ -37,6 +37,23 @@ std::vector<double> parseNumbers(const std::string& option,
 }
 }  // namespace
 
+boost::program_options::variables_map parseWithInput(
+    int argc,
+    char** argv,
+    const boost::program_options::options_description& options,
+    std::string& input) {
+    namespace po = boost::program_options;
+    po::options_description hidden;
+    hidden.add_options()("input", po::value(&input));
+    po::options_description all;
+    all.add(options).add(hidden);
+    po::positional_options_description positional;
+    positional.add("input", 1);
+    po::variables_map vm;
+    po::store(po::command_line_parser(argc, argv).options(all).positional(positional).run(), vm);
+    return vm;
+}
+
 openvdb::Vec3d parseVec3(const std::string& option, const std::string& text) {
     const std::vector<double> v = parseNumbers(option, text, ',', 3, "X,Y,Z");
     return openvdb::Vec3d(v[0], v[1], v[2]);

@@ -2,12 +2,21 @@
 // Throws InputError naming the option and the expected form.
 #pragma once
 
+#include <boost/program_options.hpp>
 #include <openvdb/openvdb.h>
 
 #include <string>
 #include <utility>
 
 namespace vdbmarch::cli {
+
+/// Parses a subcommand's options plus one optional positional input file (stored in `input`).
+/// Does not notify: the caller checks --help first.
+boost::program_options::variables_map parseWithInput(
+    int argc,
+    char** argv,
+    const boost::program_options::options_description& options,
+    std::string& input);
 
 openvdb::Vec3d parseVec3(const std::string& option, const std::string& text);
 std::pair<int, int> parseResolution(const std::string& option, const std::string& text);

@@ -125,14 +125,7 @@ int runRender(int argc, char** argv) {
         ("stats-json", po::value(&statsJson), "write the statistics as JSON to this file")
         ("quiet,q", "print nothing but errors");
     // clang-format on
-    po::options_description hidden;
-    hidden.add_options()("input", po::value(&input));
-    po::options_description all;
-    all.add(opts).add(hidden);
-    po::positional_options_description positional;
-    positional.add("input", 1);
-    po::variables_map vm;
-    po::store(po::command_line_parser(argc, argv).options(all).positional(positional).run(), vm);
+    po::variables_map vm = parseWithInput(argc, argv, opts, input);
     if (vm.count("help")) {
         std::cout << opts
                   << "\nExit codes: 0 success, 1 run-time failure (I/O, device), 2 bad "
