@@ -99,6 +99,29 @@ def med(values):
     return statistics.median(values) if values else float("nan")
 
 
+def side_by_side(out, select, cases):
+    """Wall and CPU time of both tools, side by side."""
+    out("## Wall time, side by side (median of interleaved runs, seconds)")
+    out("")
+    out("| case | vdb_render wall | vdbmarch wall | ratio vdb_render / vdbmarch | "
+        "median of per-run ratios | vdb_render CPU | vdbmarch CPU | vdb_render wall range | "
+        "vdbmarch wall range |")
+    out("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for case in cases:
+        vr, vm = select("main", case, "vdb_render"), select("main", case, "vdbmarch")
+        if not vr or not vm:
+            continue
+        vr_wall = {r["rep"]: float(r["wall_s"]) for r in vr}
+        vm_wall = {r["rep"]: float(r["wall_s"]) for r in vm}
+        paired = [vr_wall[k] / vm_wall[k] for k in vr_wall if k in vm_wall and vm_wall[k] > 0]
+        a, b = med(list(vr_wall.values())), med(list(vm_wall.values()))
+        out(f"| {case} | {a:.2f} | {b:.2f} | {a / b:.2f} | {med(paired):.2f} | "
+            f"{med([float(r['cpu_s']) for r in vr]):.2f} | "
+            f"{med([float(r['cpu_s']) for r in vm]):.2f} | {spread(vr_wall.values())} | "
+            f"{spread(vm_wall.values())} |")
+    out("")
+
+
 def spread(values):
     values = list(values)
     return f"{min(values):.2f} - {max(values):.2f}"
@@ -129,28 +152,7 @@ def main():
             out(f"* {key}: {meta[key]}")
     out("")
 
-    # Wall time side by side.
-    out("## Wall time, side by side (median of interleaved runs, seconds)")
-    out("")
-    out("| case | vdb_render wall | vdbmarch wall | ratio vdb_render / vdbmarch | "
-        "median of per-run ratios | vdb_render CPU | vdbmarch CPU | vdb_render wall range | "
-        "vdbmarch wall range |")
-    out("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
-    for case in cases:
-        vr, vm = select("main", case, "vdb_render"), select("main", case, "vdbmarch")
-        if not vr or not vm:
-            continue
-        vr_wall = {r["rep"]: float(r["wall_s"]) for r in vr}
-        vm_wall = {r["rep"]: float(r["wall_s"]) for r in vm}
-        paired = [vr_wall[k] / vm_wall[k] for k in vr_wall if k in vm_wall and vm_wall[k] > 0]
-        a, b = med(list(vr_wall.values())), med(list(vm_wall.values()))
-        out(f"| {case} | {a:.2f} | {b:.2f} | {a / b:.2f} | {med(paired):.2f} | "
-            f"{med([float(r['cpu_s']) for r in vr]):.2f} | "
-            f"{med([float(r['cpu_s']) for r in vm]):.2f} | {spread(vr_wall.values())} | "
-            f"{spread(vm_wall.values())} |")
-    out("")
-
-    # vdbmarch's own split.
+    # A table of vdbmarch's own time split.
     def split_rows(title, keyed_rows):
         out(title)
         out("")
@@ -178,15 +180,19 @@ def main():
                 f"{int(med([s['global_voxel_reads'] for s in st]))} |")
         out("")
 
-    split_rows("## vdbmarch time split (median of --stats-json fields, seconds)",
-               [(c, select("main", c, "vdbmarch")) for c in cases])
-    out("`rest of render` is render_seconds minus brick, build, upload, kernel and read "
-        "(host work between and around the launches: frame planning, launch set-up, the final "
-        "image conversion); `device setup` is total minus open, render and write (creating the "
-        "OpenCL context); `process wall - total` is what the process spends outside its own "
-        "timer (start-up, OpenVDB and PoCL initialisation, exit).")
-    out("")
-
+    main_cases = [c for c in cases if select("main", c, "vdbmarch")]
+    # Wall time side by side.
+    if main_cases:
+        side_by_side(out, select, main_cases)
+        split_rows("## vdbmarch time split (median of --stats-json fields, seconds)",
+                   [(c, select("main", c, "vdbmarch")) for c in main_cases])
+        out("`rest of render` is render_seconds minus brick, build, upload, kernel and read "
+            "(host work between and around the launches: frame planning, launch set-up, the "
+            "final image conversion); `device setup` is total minus open, render and write "
+            "(creating the OpenCL context); `process wall - total` is the median wall time "
+            "minus the median total_seconds: what the process spends outside its own timer "
+            "(start-up, OpenVDB and PoCL initialisation, exit).")
+        out("")
     # Kernel paths.
     path_rows = [r for r in runs if r["section"] == "paths"]
     if path_rows:
@@ -217,16 +223,19 @@ def main():
                     for t in sorted(tools, key=lambda t: (t.split()[1] != "trilinear", t))])
 
     # Alpha.
-    out("## Alpha, vdbmarch against vdb_render (|difference| over all pixels)")
-    out("")
-    out("| case | compared | max | mean | mean where either alpha > 0 | "
-        "mean signed (vdbmarch - vdb_render), covered | 99.9th percentile | pixel of max (x, y) |")
-    out("|---|---|---:|---:|---:|---:|---:|---|")
+    image = lambda case, suffix: os.path.join(out_dir, f"{case}_{suffix}.exr")
+    image_cases = [c for c in cases if os.path.exists(image(c, "vdb_render"))
+                   and os.path.exists(image(c, "vdbmarch"))]
+    if image_cases:
+        out("## Alpha, vdbmarch against vdb_render (|difference| over all pixels)")
+        out("")
+        out("| case | compared | max | mean | mean where either alpha > 0 | "
+            "mean signed (vdbmarch - vdb_render), covered | 99.9th percentile | "
+            "pixel of max (x, y) |")
+        out("|---|---|---:|---:|---:|---:|---:|---|")
     checks = []
-    for case in cases:
-        p = lambda suffix: os.path.join(out_dir, f"{case}_{suffix}.exr")
-        if not (os.path.exists(p("vdb_render")) and os.path.exists(p("vdbmarch"))):
-            continue
+    for case in image_cases:
+        p = lambda suffix: image(case, suffix)  # noqa: E731
         ref, test = read_alpha(p("vdb_render")), read_alpha(p("vdbmarch"))
         pairs = [("as run (commands above)", ref, test)]
         if os.path.exists(p("vdbmarch_fov")):
@@ -249,7 +258,8 @@ def main():
         checks.append(f"| {case} | {ref.max():.3f} | {test.max():.3f} | "
                       f"{(ref > 0.01).mean() * 100:.1f} % | {cx1 - cx0:+.3f}, {cy1 - cy0:+.3f} | "
                       f"{flip}, {dx:+d}, {dy:+d} |")
-    out("")
+    if image_cases:
+        out("")
     if checks:
         out("### Framing check (images as run)")
         out("")

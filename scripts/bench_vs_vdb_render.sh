@@ -40,6 +40,7 @@
 #   OUT_DIR     where images, statistics and results.md go (default: out/bench_vs_vdb_render)
 #   REPS        repetitions (default: 5)
 #   SIZES       resolutions of the side-by-side runs (default: "512x512 1920x1080")
+#   MAIN        1 to run the side-by-side section and its controls (default: 1)
 #   PATHS       1 to run the kernel-path section (default: 1)
 #   CONTROLS    1 to run the accuracy controls (default: 1)
 #   PYTHON      a python3 with numpy and OpenImageIO (Debian: python3-numpy python3-openimageio)
@@ -56,6 +57,7 @@ VDB_RENDER=${VDB_RENDER:-vdb_render}
 OUT_DIR=${OUT_DIR:-out/bench_vs_vdb_render}
 REPS=${REPS:-5}
 SIZES=${SIZES:-512x512 1920x1080}
+MAIN=${MAIN:-1}
 PATHS=${PATHS:-1}
 CONTROLS=${CONTROLS:-1}
 
@@ -147,6 +149,7 @@ cat "$META"
 
 # Side-by-side cases: name|file|res|translate|lookat|S|M
 CASES=()
+[[ $MAIN == 1 ]] || SIZES=
 for v in "${VOLUMES[@]}"; do
     read -r name file eye at s m <<<"$v"
     [[ -f $DATA_DIR/$file ]] || die "missing $DATA_DIR/$file"
