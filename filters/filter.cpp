@@ -89,6 +89,16 @@ double overshootBound(int value) {
     return 0.5 * (l1 - 1.0);
 }
 
+namespace {
+// The support of the value filter c.value (MC_VALUE_*), indexed by its id.
+void setValueSupport(FilterConfig& c) {
+    const int lo[] = {MC_TRILINEAR_LO, MC_CATMULL_ROM_LO, MC_BSPLINE_LO, MC_BILATERAL_LO};
+    const int hi[] = {MC_TRILINEAR_HI, MC_CATMULL_ROM_HI, MC_BSPLINE_HI, MC_BILATERAL_HI};
+    c.lo = lo[c.value];
+    c.hi = hi[c.value];
+}
+}  // namespace
+
 std::string FilterConfig::programOptions() const {
     return "-D MC_VALUE_FILTER=" + std::to_string(value) +
            " -D MC_GRADIENT=" + std::to_string(gradient) +
@@ -112,10 +122,7 @@ FilterConfig configureFilters(FilterKind filter, Shading shading, bool ao, int a
         }
         c.aoRadius = aoRadius;
     }
-    const int valueLo[] = {MC_TRILINEAR_LO, MC_CATMULL_ROM_LO, MC_BSPLINE_LO, MC_BILATERAL_LO};
-    const int valueHi[] = {MC_TRILINEAR_HI, MC_CATMULL_ROM_HI, MC_BSPLINE_HI, MC_BILATERAL_HI};
-    c.lo = valueLo[c.value];
-    c.hi = valueHi[c.value];
+    setValueSupport(c);
     if (c.gradient == MC_GRADIENT_CENTRAL) {
         c.lo = std::max(c.lo, MC_GRADIENT_LO);
         c.hi = std::max(c.hi, MC_GRADIENT_HI);
@@ -185,10 +192,7 @@ double sampleValue(int value,
                    double bilateralRangeK) {
     FilterConfig c;
     c.value = value;
-    const int lo[] = {MC_TRILINEAR_LO, MC_CATMULL_ROM_LO, MC_BSPLINE_LO, MC_BILATERAL_LO};
-    const int hi[] = {MC_TRILINEAR_HI, MC_CATMULL_ROM_HI, MC_BSPLINE_HI, MC_BILATERAL_HI};
-    c.lo = lo[value];
-    c.hi = hi[value];
+    setValueSupport(c);
     const Cell cell = cellOf(x, y, z);
     double taps[kMaxTaps];
     gatherTaps<double>([&](int i, int j, int k) { return fetch(user, i, j, k); }, cell.b[0],

@@ -254,7 +254,8 @@ static inline void mc_group_planes(
 
 /* lockstep: the work-group of a tile marches plane by plane, with a barrier per step; taps from
  * global memory. On a CPU device the barrier splits the kernel into regions whose innermost
- * loop runs over the work-items, which the compiler vectorises across rays. */
+ * loop runs over the work-items, which a compiler can vectorise across rays; PoCL 3.1 does not
+ * do so for this kernel yet (docs/BENCHMARKS.md). */
 __kernel void mc_render_lockstep(__global const float* restrict pool,
                                  __global const McBrick* restrict bricks,
                                  __global const McWork* restrict work,
