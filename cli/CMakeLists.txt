@@ -1,5 +1,5 @@
 # The vdbmarch executable: option parsing and dispatch only.
-add_executable(vdbmarch main.cpp options.cpp render_command.cpp info_command.cpp)
+add_executable(vdbmarch main.cpp options.cpp progress_bar.cpp render_command.cpp info_command.cpp)
 target_include_directories(vdbmarch PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(vdbmarch PRIVATE mc_render mc_samples Boost::program_options mc_warnings
     mc_sanitizers)

@@ -2,6 +2,7 @@
 
 #include "io/errors.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -75,6 +76,38 @@ std::pair<double, double> parseRange(const std::string& option, const std::strin
     if (!(v[1] > v[0]))
         MC_THROW(InputError, "--", option, " '", text, "': needs LO < HI");
     return {v[0], v[1]};
+}
+
+std::uint64_t parseSize(const std::string& option, const std::string& text) {
+    auto bad = [&](const char* why) {
+        MC_THROW(InputError, "--", option, " '", text, "': ", why,
+                 " (a size such as 512M, 2G or 1048576)");
+    };
+    std::size_t used = 0;
+    double value = 0.0;
+    try {
+        value = std::stod(text, &used);
+    } catch (const std::exception&) {
+        bad("not a number");
+    }
+    if (text.empty() || !std::isdigit(static_cast<unsigned char>(text[0])))
+        bad("not a number");
+    std::string suffix = text.substr(used);
+    for (char& c : suffix)
+        c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+    double unit = 1.0;
+    if (!suffix.empty() && std::string("KMGT").find(suffix[0]) != std::string::npos) {
+        unit = std::pow(1024.0, 1 + std::string("KMGT").find(suffix[0]));
+        suffix.erase(0, 1);
+    }
+    if (!(suffix.empty() || suffix == "B" || suffix == "IB"))
+        bad("unknown unit");
+    const double bytes = value * unit;
+    if (!(bytes >= 1.0))
+        bad("must be at least one byte");
+    if (!(bytes < 1.8e19))
+        bad("too large");
+    return static_cast<std::uint64_t>(bytes);
 }
 
 }  // namespace vdbmarch::cli

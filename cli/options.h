@@ -5,6 +5,7 @@
 #include <boost/program_options.hpp>
 #include <openvdb/openvdb.h>
 
+#include <cstdint>
 #include <string>
 #include <utility>
 
@@ -21,5 +22,8 @@ boost::program_options::variables_map parseWithInput(
 openvdb::Vec3d parseVec3(const std::string& option, const std::string& text);
 std::pair<int, int> parseResolution(const std::string& option, const std::string& text);
 std::pair<double, double> parseRange(const std::string& option, const std::string& text);
+/// A memory size: a positive number with an optional binary suffix K, M, G or T (optionally
+/// followed by B or iB), e.g. "256M", "1.5G", "1048576". Returns bytes.
+std::uint64_t parseSize(const std::string& option, const std::string& text);
 
 }  // namespace vdbmarch::cli

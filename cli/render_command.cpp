@@ -2,10 +2,12 @@
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
 #include "cli/options.h"
+#include "cli/progress_bar.h"
 #include "device/context.h"
 #include "filters/filter.h"
 #include "io/atomic_file.h"
 #include "io/errors.h"
+#include "io/grid_source.h"
 #include "io/image.h"
 #include "io/vdb_reader.h"
 #include "render/renderer.h"
@@ -44,7 +46,7 @@ openvdb::FloatGrid::Ptr builtinScene(const std::string& name) {
 
 int runRender(int argc, char** argv) {
     std::string input, output, grid, filter, transfer, tfRange, res, camera, translate, rotate,
-        lookat, up, deviceSel, path, scene, statsJson, shading, light;
+        lookat, up, deviceSel, path, scene, statsJson, shading, light, deviceMemory, hostMemory;
     double densityScale, step, fov, frame, nearDepth, farDepth, cutoff, aoStrength, ambient,
         diffuse, specular, shininess, bilateralSigma;
     int brick, tile, aoRadius;
@@ -121,9 +123,16 @@ int runRender(int argc, char** argv) {
             "kernel path: direct (a work-item per ray), lockstep (tile marches plane by plane), "
             "march (lockstep + marching cache in local memory), auto (march where local memory "
             "is on chip, else lockstep)")
+        ("device-memory", po::value(&deviceMemory),
+            "device memory for the brick pool, frame buffers and work lists, e.g. 512M or 2G "
+            "(default: 3/4 of the device's global memory); bricks stream through the pool in "
+            "batches and stay resident while it has room")
+        ("host-memory", po::value(&hostMemory),
+            "host memory for voxels, e.g. 1G (default: no limit); a FILE is then opened with "
+            "delayed loading and its voxels read as bricks need them")
         ("stats", "print timings and counts to stderr")
         ("stats-json", po::value(&statsJson), "write the statistics as JSON to this file")
-        ("quiet,q", "print nothing but errors");
+        ("quiet,q", "print nothing but errors (and no progress bar)");
     // clang-format on
     po::variables_map vm = parseWithInput(argc, argv, opts, input);
     if (vm.count("help")) {
@@ -189,6 +198,10 @@ int runRender(int argc, char** argv) {
     s.camera.farDepth = farDepth;
     if (path != "auto")
         s.path = device::parsePath(path);
+    if (vm.count("device-memory"))
+        s.deviceMemory = parseSize("device-memory", deviceMemory);
+    if (vm.count("host-memory"))
+        s.hostMemory = parseSize("host-memory", hostMemory);
     render::validateSettings(s);
 
     // Fail on an unwritable output before the work, not after it.
@@ -198,18 +211,20 @@ int runRender(int argc, char** argv) {
 
     render::OuterTimes outer;
     const auto openStart = Clock::now();
-    openvdb::FloatGrid::Ptr volume;
-    if (input.empty()) {
-        volume = builtinScene(scene);
-    } else {
-        volume = io::readFloatGrid(input, grid);
-    }
+    // Under a host budget a file is opened with delayed loading: voxels are read as needed.
+    io::GridSource source = input.empty()      ? io::GridSource(builtinScene(scene))
+                            : s.hostMemory > 0 ? io::GridSource::openDelayed(input, grid)
+                                               : io::GridSource(io::readFloatGrid(input, grid));
     outer.openSeconds = secondsSince(openStart);
 
     device::Context context(deviceSel);
     device::ProgramCache programs(context);
+    render::Renderer renderer(context, programs);
     render::RenderStats stats;
-    io::Image image = render::renderFrame(*volume, s, context, programs, stats);
+    ProgressBar bar(!quiet);
+    io::Image image =
+        renderer.render(source, s, stats, [&](const render::RenderProgress& p) { bar.update(p); });
+    bar.done();
     image.attributes["vdbmarch:input"] = input.empty() ? "built-in scene " + scene : input;
 
     const auto writeStart = Clock::now();

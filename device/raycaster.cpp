@@ -2,6 +2,7 @@
 
 #include "io/errors.h"
 
+#include <algorithm>
 #include <chrono>
 
 namespace vdbmarch::device {
@@ -44,6 +45,14 @@ double secondsSince(Clock::time_point t) {
 }
 }  // namespace
 
+std::uint64_t frameDeviceBytes(int width, int height, int tile, std::size_t tfFloats) {
+    const auto pixels = static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height);
+    const auto tiles = static_cast<std::uint64_t>((width + tile - 1) / tile) *
+                       static_cast<std::uint64_t>((height + tile - 1) / tile);
+    return pixels * 8 * sizeof(float) + 2 * MC_COUNTER_SLOTS * sizeof(cl_uint) + tiles +
+           tfFloats * sizeof(float) + sizeof(McFrame);
+}
+
 Raycaster::Raycaster(Context& context, ProgramCache& programs)
     : mContext(context), mPrograms(programs) {}
 
@@ -54,6 +63,7 @@ void Raycaster::setProgram(const std::string& options, int taps) {
         mKernels[static_cast<int>(Path::Direct)] = cl::Kernel(program, "mc_render_direct");
         mKernels[static_cast<int>(Path::Lockstep)] = cl::Kernel(program, "mc_render_lockstep");
         mKernels[static_cast<int>(Path::March)] = cl::Kernel(program, "mc_render_march");
+        mStoppedKernel = cl::Kernel(program, "mc_stopped_tiles");
     } catch (const cl::Error& e) {
         rethrow(e, "creating the kernels");
     }
@@ -62,10 +72,15 @@ void Raycaster::setProgram(const std::string& options, int taps) {
 void Raycaster::beginFrame(const McFrame& frame, const std::vector<float>& tfTable) {
     mFrame = frame;
     mStats = RaycastStats{};
+    mBricks = cl::Buffer();
+    mLastLaunch = cl::Event();
     mWorkBuffers.clear();
     mKernelEvents.clear();
+    mStaging.clear();
     const auto start = Clock::now();
     const std::size_t pixels = static_cast<std::size_t>(frame.width) * frame.height;
+    mTilesX = (frame.width + frame.tile - 1) / frame.tile;
+    mTilesY = (frame.height + frame.tile - 1) / frame.tile;
     try {
         cl::Context& ctx = mContext.context();
         mFrameBuffer = cl::Buffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, sizeof(McFrame),
@@ -78,36 +93,158 @@ void Raycaster::beginFrame(const McFrame& frame, const std::vector<float>& tfTab
         mCounters = cl::Buffer(ctx, CL_MEM_READ_WRITE, 2 * MC_COUNTER_SLOTS * sizeof(cl_uint));
         mContext.queue().enqueueFillBuffer(mCounters, cl_uint(0), 0,
                                            2 * MC_COUNTER_SLOTS * sizeof(cl_uint));
+        mStopped =
+            cl::Buffer(ctx, CL_MEM_WRITE_ONLY,
+                       std::max<std::size_t>(static_cast<std::size_t>(mTilesX) * mTilesY, 1));
     } catch (const cl::Error& e) {
         rethrow(e, "allocating the frame buffers", pixels * 32);
     }
-    mStats.bytesUploaded += sizeof(McFrame) + tfTable.size() * sizeof(float);
+    mStats.controlBytesUploaded += sizeof(McFrame) + tfTable.size() * sizeof(float);
     mStats.uploadSeconds += secondsSince(start);
 }
 
-void Raycaster::setBricks(const std::vector<McBrick>& descs,
-                          const float* voxels,
-                          std::size_t count,
-                          std::size_t brickVoxels) {
-    const auto start = Clock::now();
-    const std::size_t bytes = std::max<std::size_t>(count * brickVoxels * sizeof(float), 4);
+bool Raycaster::ensurePool(std::uint32_t slots, std::size_t brickVoxels) {
+    if (slots == mPoolSlots && brickVoxels == mBrickVoxels && mPool())
+        return false;
+    const std::size_t bytes = std::max<std::size_t>(slots * brickVoxels * sizeof(float), 4);
+    mPool = cl::Buffer();
+    mPoolSlots = 0;
     try {
-        cl::Context& ctx = mContext.context();
-        mPool = cl::Buffer(ctx, CL_MEM_READ_ONLY, bytes);
-        if (count > 0) {
-            mContext.queue().enqueueWriteBuffer(mPool, CL_TRUE, 0, count * brickVoxels * 4, voxels);
-        }
-        const std::size_t descBytes = std::max<std::size_t>(descs.size() * sizeof(McBrick), 4);
-        mBricks = cl::Buffer(ctx, CL_MEM_READ_ONLY, descBytes);
+        mPool = cl::Buffer(mContext.context(), CL_MEM_READ_ONLY, bytes);
+    } catch (const cl::Error& e) {
+        rethrow(e, "allocating the brick pool", bytes);
+    }
+    mPoolSlots = slots;
+    mBrickVoxels = brickVoxels;
+    return true;
+}
+
+namespace {
+template <typename Pairs>
+void eraseCompleted(Pairs& pairs) {
+    pairs.erase(
+        std::remove_if(pairs.begin(), pairs.end(),
+                       [](auto& p) {
+                           return !p.first() ||
+                                  p.first.template getInfo<CL_EVENT_COMMAND_EXECUTION_STATUS>() ==
+                                      CL_COMPLETE;
+                       }),
+        pairs.end());
+}
+}  // namespace
+
+void Raycaster::dropFinished() {
+    eraseCompleted(mStaging);
+    eraseCompleted(mWorkBuffers);
+}
+
+std::uint64_t Raycaster::controlBytesInFlight() const {
+    std::uint64_t bytes = 0;
+    for (const auto& w : mWorkBuffers)
+        bytes += w.second.getInfo<CL_MEM_SIZE>();
+    return bytes;
+}
+
+void Raycaster::uploadBrick(std::uint32_t slot,
+                            const std::shared_ptr<const std::vector<float>>& staging,
+                            std::size_t offset) {
+    MC_CHECK(slot < mPoolSlots && offset + mBrickVoxels <= staging->size());
+    const auto start = Clock::now();
+    const std::size_t bytes = mBrickVoxels * sizeof(float);
+    try {
+        cl::Event event;
+        mContext.queue().enqueueWriteBuffer(mPool, CL_FALSE, slot * bytes, bytes,
+                                            staging->data() + offset, nullptr, &event);
+        mStaging.emplace_back(event, staging);
+    } catch (const cl::Error& e) {
+        rethrow(e, "uploading a brick", bytes);
+    }
+    mStats.brickBytesUploaded += bytes;
+    mStats.uploadSeconds += secondsSince(start);
+}
+
+void Raycaster::finishUploads() {
+    try {
+        for (auto& s : mStaging)
+            s.first.wait();
+    } catch (const cl::Error& e) {
+        rethrow(e, "waiting for brick uploads");
+    }
+    mStaging.clear();
+}
+
+std::uint64_t Raycaster::stagingBytesInFlight() {
+    try {
+        dropFinished();
+    } catch (const cl::Error& e) {
+        rethrow(e, "waiting for brick uploads");
+    }
+    // A staging buffer holds several bricks: count each buffer once.
+    std::vector<const std::vector<float>*> seen;
+    std::uint64_t bytes = 0;
+    for (const auto& s : mStaging) {
+        if (std::find(seen.begin(), seen.end(), s.second.get()) != seen.end())
+            continue;
+        seen.push_back(s.second.get());
+        bytes += s.second->size() * sizeof(float);
+    }
+    return bytes;
+}
+
+void Raycaster::setBrickDescs(const std::vector<McBrick>& descs) {
+    const auto start = Clock::now();
+    const std::size_t bytes = std::max<std::size_t>(descs.size() * sizeof(McBrick), 4);
+    try {
+        // A new table per batch; the previous one lives until the last launch that reads it.
+        if (mBricks() && mLastLaunch())
+            mWorkBuffers.emplace_back(mLastLaunch, mBricks);
+        mLastLaunch = cl::Event();
+        mBricks = cl::Buffer(mContext.context(), CL_MEM_READ_ONLY, bytes);
         if (!descs.empty()) {
             mContext.queue().enqueueWriteBuffer(mBricks, CL_TRUE, 0, descs.size() * sizeof(McBrick),
                                                 descs.data());
         }
     } catch (const cl::Error& e) {
-        rethrow(e, "uploading the bricks", bytes);
+        rethrow(e, "uploading the brick descriptors", bytes);
     }
-    mStats.bytesUploaded += count * brickVoxels * 4 + descs.size() * sizeof(McBrick);
+    mStats.controlBytesUploaded += descs.size() * sizeof(McBrick);
     mStats.uploadSeconds += secondsSince(start);
+}
+
+void Raycaster::enqueueStoppedTiles() {
+    try {
+        mStoppedKernel.setArg(0, mAccum);
+        mStoppedKernel.setArg(1, mFrameBuffer);
+        mStoppedKernel.setArg(2, mTilesX);
+        mStoppedKernel.setArg(3, mTilesY);
+        mStoppedKernel.setArg(4, mStopped);
+        const std::size_t n = static_cast<std::size_t>(mTilesX) * mTilesY;
+        const std::size_t local = 64;
+        cl::Event event;
+        mContext.queue().enqueueNDRangeKernel(mStoppedKernel, cl::NullRange,
+                                              cl::NDRange((n + local - 1) / local * local),
+                                              cl::NDRange(local), nullptr, &event);
+        mKernelEvents.push_back(event);
+    } catch (const cl::Error& e) {
+        rethrow(e, "launching the tile-flag kernel");
+    }
+    ++mStats.launches;
+}
+
+std::vector<std::uint8_t> Raycaster::readStoppedTiles() {
+    std::vector<std::uint8_t> flags(static_cast<std::size_t>(mTilesX) * mTilesY);
+    try {
+        if (!flags.empty()) {
+            // Timed by the device: the call itself also waits for the queued kernels.
+            cl::Event event;
+            mContext.queue().enqueueReadBuffer(mStopped, CL_TRUE, 0, flags.size(), flags.data(),
+                                               nullptr, &event);
+            addEventTime(event, mStats.readSeconds);
+        }
+    } catch (const cl::Error& e) {
+        rethrow(e, "reading the tile flags");
+    }
+    return flags;
 }
 
 void Raycaster::launch(Path path, const std::vector<McWork>& work, int wFast, int wSlow) {
@@ -117,10 +254,18 @@ void Raycaster::launch(Path path, const std::vector<McWork>& work, int wFast, in
     cl::Kernel& kernel = mKernels[static_cast<int>(path)];
     try {
         const auto start = Clock::now();
+        dropFinished();
+        // Keep the queued work lists within the control budget: wait for the oldest.
+        const std::uint64_t bytes = work.size() * sizeof(McWork);
+        while (mControlBudget > 0 && !mWorkBuffers.empty() &&
+               controlBytesInFlight() + bytes > mControlBudget) {
+            mWorkBuffers.front().first.wait();
+            mWorkBuffers.erase(mWorkBuffers.begin());
+        }
         cl::Buffer workBuffer(mContext.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                               work.size() * sizeof(McWork), const_cast<McWork*>(work.data()));
         mStats.uploadSeconds += secondsSince(start);
-        mStats.bytesUploaded += work.size() * sizeof(McWork);
+        mStats.controlBytesUploaded += work.size() * sizeof(McWork);
         kernel.setArg(0, mPool);
         kernel.setArg(1, mBricks);
         kernel.setArg(2, workBuffer);
@@ -141,7 +286,8 @@ void Raycaster::launch(Path path, const std::vector<McWork>& work, int wFast, in
                                               cl::NDRange(work.size() * groupSize),
                                               cl::NDRange(groupSize), nullptr, &event);
         mKernelEvents.push_back(event);
-        mWorkBuffers.push_back(workBuffer);
+        mWorkBuffers.emplace_back(event, workBuffer);
+        mLastLaunch = event;
     } catch (const cl::Error& e) {
         rethrow(e, "launching a kernel");
     }
@@ -184,6 +330,9 @@ std::vector<float> Raycaster::finish() {
     }
     mWorkBuffers.clear();
     mKernelEvents.clear();
+    mStaging.clear();
+    mBricks = cl::Buffer();
+    mLastLaunch = cl::Event();
     return out;
 }
 

@@ -7,7 +7,9 @@
 #include "device/program.h"
 
 #include <cstdint>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace vdbmarch::device {
@@ -25,14 +27,19 @@ const char* pathName(Path path);
 Path parsePath(const std::string& name);
 
 struct RaycastStats {
-    double uploadSeconds = 0.0;  ///< host to device copies of bricks, tables and accumulators
+    double uploadSeconds = 0.0;  ///< host time enqueueing copies of bricks, tables, work lists
     double kernelSeconds = 0.0;  ///< sum of the kernels' device execution times
-    double readSeconds = 0.0;    ///< accumulators back to the host
+    double readSeconds = 0.0;    ///< accumulators and tile flags back to the host
     std::uint64_t launches = 0;
     std::uint64_t workGroups = 0;
-    std::uint64_t bytesUploaded = 0;
-    std::uint64_t localBytesPerGroup = 0;  ///< largest __local allocation of a march launch
+    std::uint64_t brickBytesUploaded = 0;    ///< voxels of bricks copied into the pool
+    std::uint64_t controlBytesUploaded = 0;  ///< frame constants, TF, descriptors, work lists
+    std::uint64_t localBytesPerGroup = 0;    ///< largest __local allocation of a march launch
 };
+
+/// Device bytes a frame needs besides the brick pool: accumulators, counters, tile flags and the
+/// TF table (work lists and descriptors are budgeted by the caller).
+std::uint64_t frameDeviceBytes(int width, int height, int tile, std::size_t tfFloats);
 
 class Raycaster {
   public:
@@ -46,16 +53,39 @@ class Raycaster {
     /// clears width * height accumulators.
     void beginFrame(const McFrame& frame, const std::vector<float>& tfTable);
 
-    /// Uploads `count` bricks of `brickVoxels` floats each into slots 0..count-1 and their
-    /// descriptors. Throws DeviceError when the device cannot hold them.
-    void setBricks(const std::vector<McBrick>& descs,
-                   const float* voxels,
-                   std::size_t count,
-                   std::size_t brickVoxels);
+    /// Makes the brick pool hold `slots` bricks of `brickVoxels` floats. The pool and its
+    /// contents survive frames while its shape does not change; a new shape starts empty (the
+    /// return value says so). Throws DeviceError when the device cannot hold it.
+    bool ensurePool(std::uint32_t slots, std::size_t brickVoxels);
+    std::uint32_t poolSlots() const { return mPoolSlots; }
+
+    /// Copies one brick (`brickVoxels` floats at staging->data() + offset) into a slot,
+    /// asynchronously: the raycaster keeps `staging` alive until the copy is done.
+    void uploadBrick(std::uint32_t slot,
+                     const std::shared_ptr<const std::vector<float>>& staging,
+                     std::size_t offset);
+
+    /// The brick descriptors the following launches index (McWork::brick).
+    void setBrickDescs(const std::vector<McBrick>& descs);
 
     /// One launch of `path` over work-groups; returns immediately (in-order queue). March
     /// launches give the ring's window size (voxels along the fast and slow axes).
     void launch(Path path, const std::vector<McWork>& work, int wFast = 0, int wSlow = 0);
+
+    /// Enqueues the tile-flag kernel after the launches so far: per screen tile of the frame's
+    /// tile size (row-major), whether every ray in it has stopped. Read with readStoppedTiles.
+    void enqueueStoppedTiles();
+    /// Waits for the flags of the last enqueueStoppedTiles.
+    std::vector<std::uint8_t> readStoppedTiles();
+
+    /// Waits for every brick copy queued so far and releases their staging.
+    void finishUploads();
+    /// Host bytes of staging buffers whose copies have not finished yet.
+    std::uint64_t stagingBytesInFlight();
+
+    /// Device bytes that work lists and descriptor tables of queued launches may hold: a launch
+    /// past it waits for earlier ones to finish. 0: no limit.
+    void setControlBudget(std::uint64_t bytes) { mControlBudget = bytes; }
 
     /// Waits for the frame and returns the accumulators: premultiplied rgb and optical depth.
     std::vector<float> finish();
@@ -68,15 +98,27 @@ class Raycaster {
 
   private:
     void addEventTime(cl::Event& e, double& seconds);
+    void dropFinished();
+    std::uint64_t controlBytesInFlight() const;
 
     Context& mContext;
     ProgramCache& mPrograms;
     cl::Kernel mKernels[3];  // indexed by Path
+    cl::Kernel mStoppedKernel;
     int mTaps = 0;
     McFrame mFrame{};
-    cl::Buffer mFrameBuffer, mTf, mAccum, mPool, mBricks, mCounters;
-    std::vector<cl::Buffer> mWorkBuffers;  // kept alive until finish()
+    cl::Buffer mFrameBuffer, mTf, mAccum, mPool, mBricks, mCounters, mStopped;
+    std::uint32_t mPoolSlots = 0;
+    std::size_t mBrickVoxels = 0;
+    int mTilesX = 0, mTilesY = 0;
+    // Work lists and descriptor tables, each with the last launch that reads it: released once
+    // that launch is done, so that a frame's control data stays within its budget.
+    std::vector<std::pair<cl::Event, cl::Buffer>> mWorkBuffers;
+    cl::Event mLastLaunch;
+    std::uint64_t mControlBudget = 0;
     std::vector<cl::Event> mKernelEvents;
+    // Host staging of asynchronous brick copies, released once their copy is complete.
+    std::vector<std::pair<cl::Event, std::shared_ptr<const std::vector<float>>>> mStaging;
     RaycastStats mStats;
     std::uint64_t mSamples = 0;
     std::uint64_t mReads = 0;

@@ -4,7 +4,8 @@ add_library(mc_io STATIC
     errors.cpp
     vdb_reader.cpp
     image.cpp
-    atomic_file.cpp)
+    atomic_file.cpp
+    grid_source.cpp)
 add_library(vdbmarch::io ALIAS mc_io)
 
 # Includes are written from the project root: #include "io/vdb_reader.h".

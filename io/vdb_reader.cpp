@@ -202,10 +202,10 @@ struct OpenFile {
     std::vector<std::string> names;  ///< lookup names ("name" or "name[N]"), file order
 };
 
-/// Checks the path, pre-checks the layout and opens the file without delayed loading (delayed
-/// loading maps the file, and a later change or truncation of the file would then fault in
-/// the renderer instead of failing here).
-std::unique_ptr<OpenFile> openChecked(const std::string& path) {
+/// Checks the path, pre-checks the layout and opens the file, by default without delayed
+/// loading: delayed loading maps the file, and a later change or truncation of the file would
+/// then fault in the renderer instead of failing here. Only a host budget asks for it.
+std::unique_ptr<OpenFile> openChecked(const std::string& path, bool delayedLoading = false) {
     initialize();
     const VdbFileLayout layout = precheckVdbFile(path);
     auto of = std::make_unique<OpenFile>(path);
@@ -213,7 +213,7 @@ std::unique_ptr<OpenFile> openChecked(const std::string& path) {
 #ifdef OPENVDB_USE_DELAYED_LOADING
         of->file.setCopyMaxBytes(0);
 #endif
-        of->file.open(false);
+        of->file.open(delayedLoading);
     });
     if (!layout.grids.empty()) {
         for (const GridDescriptorInfo& gd : layout.grids)
@@ -357,8 +357,10 @@ std::vector<GridSummary> listGrids(const std::string& path) {
     });
 }
 
-openvdb::FloatGrid::Ptr readFloatGrid(const std::string& path, const std::string& gridName) {
-    std::unique_ptr<OpenFile> of = openChecked(path);
+openvdb::FloatGrid::Ptr readFloatGrid(const std::string& path,
+                                      const std::string& gridName,
+                                      bool delayedLoading) {
+    std::unique_ptr<OpenFile> of = openChecked(path, delayedLoading);
     const std::vector<NamedType> grids = namedTypes(path, *of);
 
     std::string chosen;

@@ -34,7 +34,11 @@ std::vector<GridSummary> listGrids(const std::string& path);
 /// Reads one scalar float grid. With an empty `gridName` takes the first grid of value type
 /// float. Throws InputError when the name is unknown (the message lists the file's grids), when
 /// the grid is not a float grid (message names its type), or when the file has no float grid.
-openvdb::FloatGrid::Ptr readFloatGrid(const std::string& path, const std::string& gridName);
+/// With `delayedLoading` only the topology is read now; leaf voxels are read from the mapped
+/// file when first touched (the file must not change while the grid lives).
+openvdb::FloatGrid::Ptr readFloatGrid(const std::string& path,
+                                      const std::string& gridName,
+                                      bool delayedLoading = false);
 
 /// One entry of a file's grid descriptor table, in file order.
 struct GridDescriptorInfo {

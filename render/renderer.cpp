@@ -2,11 +2,14 @@
 
 #include "brick/brick.h"
 #include "brick/order.h"
+#include "brick/slot_cache.h"
 #include "io/errors.h"
 #include "render/frame.h"
 #include "render/reference_renderer.h"
 
 #include <openvdb/tools/Count.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <chrono>
@@ -14,6 +17,9 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <sstream>
+#include <sys/resource.h>
+#include <tuple>
 
 namespace vdbmarch::render {
 
@@ -24,28 +30,31 @@ double secondsSince(Clock::time_point t) {
 }
 }  // namespace
 
+namespace {
+/// A preset's value range from the grid's: [min(0, min), max], made finite and non-empty.
+std::pair<double, double> presetRange(double min, double max) {
+    double lo = std::min(0.0, min), hi = max;
+    if (!std::isfinite(lo))
+        lo = 0.0;
+    if (!std::isfinite(hi) || !(hi > lo))
+        hi = lo + 1.0;
+    return {lo, hi};
+}
+}  // namespace
+
 TransferFunction resolveTransferFunction(const RenderSettings& s, const openvdb::FloatGrid& grid) {
     // A path that exists is a file; anything else must be a preset name.
     std::error_code ec;
     if (std::filesystem::is_regular_file(s.transfer, ec)) {
         return loadTransferFunction(s.transfer, s.tfRange, s.densityScale);
     }
-    double lo, hi;
+    double lo = 0.0, hi = 1.0;
     if (s.tfRange) {
         lo = s.tfRange->first;
         hi = s.tfRange->second;
-    } else {
-        lo = 0.0;
-        hi = 1.0;
-        if (grid.activeVoxelCount() > 0 || grid.tree().activeTileCount() > 0) {
-            const openvdb::math::MinMax<float> mm = openvdb::tools::minMax(grid.tree());
-            lo = std::min(0.0, static_cast<double>(mm.min()));
-            hi = static_cast<double>(mm.max());
-            if (!std::isfinite(lo))
-                lo = 0.0;
-            if (!std::isfinite(hi) || !(hi > lo))
-                hi = lo + 1.0;
-        }
+    } else if (grid.activeVoxelCount() > 0 || grid.tree().activeTileCount() > 0) {
+        const openvdb::math::MinMax<float> mm = openvdb::tools::minMax(grid.tree());
+        std::tie(lo, hi) = presetRange(mm.min(), mm.max());
     }
     return makeTransferPreset(s.transfer, lo, hi, s.densityScale);
 }
@@ -142,35 +151,193 @@ void validateSettings(const RenderSettings& s) {
     resolveCamera(s.camera, openvdb::BBoxd(openvdb::Vec3d(0.0), openvdb::Vec3d(1.0)));
 }
 
+namespace {
+
+std::uint64_t peakRssBytes() {
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    return static_cast<std::uint64_t>(usage.ru_maxrss) * 1024;  // Linux reports KiB
+}
+
+std::string mib(std::uint64_t bytes) {
+    std::ostringstream s;
+    s.precision(bytes < (10u << 20) ? 2 : 0);
+    s << std::fixed << static_cast<double>(bytes) / (1 << 20) << " MiB";
+    return s.str();
+}
+
+/// Upper bound of the leaf bytes one brick's extraction loads from a delayed-loading grid:
+/// every leaf node its dense block can touch.
+std::uint64_t leafBytesPerBrick(const brick::BrickLayout& layout) {
+    // An interval of n voxels overlaps at most (n - 2) / 8 + 2 leaves of 8 along an axis.
+    const std::uint64_t leaves = static_cast<std::uint64_t>(layout.dim() - 2) / 8 + 2;
+    return leaves * leaves * leaves *
+           (sizeof(openvdb::FloatTree::LeafNodeType) +
+            openvdb::FloatTree::LeafNodeType::SIZE * sizeof(float));
+}
+
+/// Bricks in a lattice box, saturating (sparse grids can span 2^27 bricks along an axis).
+std::uint64_t latticeVolume(const openvdb::CoordBBox& box) {
+    if (box.empty())
+        return 0;
+    const long double v = static_cast<long double>(box.dim().x()) * box.dim().y() * box.dim().z();
+    return v >= 1.8e19L ? std::numeric_limits<std::uint64_t>::max() : static_cast<std::uint64_t>(v);
+}
+
+bool sameLayout(const brick::BrickLayout& a, const brick::BrickLayout& b) {
+    return a.size == b.size && a.lo == b.lo && a.hi == b.hi;
+}
+
+bool isTransferFile(const std::string& transfer) {
+    std::error_code ec;
+    return std::filesystem::is_regular_file(transfer, ec);
+}
+
+}  // namespace
+
+std::optional<std::pair<double, double>> streamedValueRange(io::GridSource& source,
+                                                            std::uint64_t hostBytes) {
+    using Leaf = openvdb::FloatTree::LeafNodeType;
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    bool any = false;
+    auto take = [&](float v) {
+        if (std::isnan(v))
+            return;
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+        any = true;
+    };
+    for (auto it = source.grid().tree().cbeginValueOn(); it; ++it) {
+        if (!it.isVoxelValue())
+            take(*it);  // active tiles live in the topology: no voxels loaded
+    }
+    // Leaves in pieces that fit what the budget leaves beside the topology.
+    const std::uint64_t leafBytes = sizeof(Leaf) + Leaf::SIZE * sizeof(float);
+    const std::uint64_t base = source.baseBytes();
+    const std::size_t piece = hostBytes > base + leafBytes
+                                  ? static_cast<std::size_t>((hostBytes - base) / leafBytes)
+                                  : std::numeric_limits<std::size_t>::max();
+    std::size_t done = 0;
+    while (true) {
+        std::vector<const Leaf*> leaves;
+        source.grid().tree().getNodes(leaves);
+        if (done >= leaves.size())
+            break;
+        const std::size_t end = std::min(leaves.size(), done + piece);
+        using Range = std::pair<float, float>;
+        const Range r = tbb::parallel_reduce(
+            tbb::blocked_range<std::size_t>(done, end),
+            Range{std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity()},
+            [&](const tbb::blocked_range<std::size_t>& rr, Range acc) {
+                for (std::size_t i = rr.begin(); i != rr.end(); ++i) {
+                    for (auto v = leaves[i]->cbeginValueOn(); v; ++v) {
+                        const float x = *v;
+                        if (std::isnan(x))
+                            continue;
+                        acc.first = std::min(acc.first, x);
+                        acc.second = std::max(acc.second, x);
+                    }
+                }
+                return acc;
+            },
+            [](Range a, const Range& b) {
+                return Range{std::min(a.first, b.first), std::max(a.second, b.second)};
+            });
+        if (r.first <= r.second) {
+            take(r.first);
+            take(r.second);
+        }
+        done = end;
+        if (hostBytes > 0 && done < leaves.size()) {
+            leaves.clear();
+            source.releaseVoxels();
+        }
+    }
+    if (!any)
+        return std::nullopt;
+    return std::pair<double, double>{lo, hi};
+}
+
+std::uint64_t frameReserveBytes(int width, int height, int tile, std::size_t tfFloats) {
+    const auto tiles = static_cast<std::uint64_t>((width + tile - 1) / tile) *
+                       static_cast<std::uint64_t>((height + tile - 1) / tile);
+    const std::uint64_t workLists = std::max<std::uint64_t>(64 << 10, 2 * tiles * sizeof(McWork));
+    return device::frameDeviceBytes(width, height, tile, tfFloats) + workLists;
+}
+
+struct Renderer::State {
+    State(device::Context& context, device::ProgramCache& programs)
+        : raycaster(context, programs) {}
+    device::Raycaster raycaster;
+    brick::SlotCache slots;
+    // What the resident bricks and cached ranges belong to.
+    std::uint64_t sourceId = 0;
+    brick::BrickLayout layout{0, 0, 0};
+    std::map<openvdb::Coord, brick::BrickRange> ranges;      // of every brick extracted
+    std::optional<std::pair<double, double>> streamedRange;  // of a delayed-loading source
+};
+
+Renderer::Renderer(device::Context& context, device::ProgramCache& programs)
+    : mContext(context), mPrograms(programs), mState(std::make_unique<State>(context, programs)) {}
+
+Renderer::~Renderer() = default;
+
 io::Image renderFrame(const openvdb::FloatGrid& grid,
                       const RenderSettings& s,
                       device::Context& context,
                       device::ProgramCache& programs,
                       RenderStats& stats) {
+    io::GridSource source = io::GridSource::borrow(grid);
+    Renderer renderer(context, programs);
+    return renderer.render(source, s, stats);
+}
+
+io::Image Renderer::render(io::GridSource& source,
+                           const RenderSettings& settings,
+                           RenderStats& stats,
+                           const ProgressCallback& progress) {
     const auto frameStart = Clock::now();
+    State& st = *mState;
+    RenderSettings s = settings;
+    validateSettings(s);
+    if (st.sourceId != source.identity())
+        st.streamedRange.reset();
+    // A preset over a delayed-loading grid: its value range read in pieces within the budget
+    // (reading it whole would load every voxel).
+    if (source.delayed() && !s.tfRange && !isTransferFile(s.transfer)) {
+        if (!st.streamedRange) {
+            const auto range = streamedValueRange(source, s.hostMemory);
+            st.streamedRange = range ? presetRange(range->first, range->second)
+                                     : std::pair<double, double>{0.0, 1.0};
+        }
+        s.tfRange = st.streamedRange;
+    }
+
     const filters::FilterInfo& filter = filters::filterInfo(s.filter);
-    const FramePlan plan = planFrame(grid, s);
+    const FramePlan plan = planFrame(source.grid(), s);
     const filters::FilterConfig& config = plan.filters;
     const TransferFunction& tf = plan.tf;
     const Camera& camera = plan.camera;
     const FrameGeometry& geometry = plan.geometry;
-    const openvdb::math::Transform& xform = grid.transform();
+    // A copy: a delayed-loading source replaces its grid when it drops loaded voxels.
+    const openvdb::math::Transform xform = source.grid().transform();
 
     stats = RenderStats{};
-    stats.device = context.info().name;
-    const device::Path path = s.path ? *s.path : autoPath(context.info());
+    stats.device = mContext.info().name;
+    const device::Path path = s.path ? *s.path : autoPath(mContext.info());
     stats.path = device::pathName(path);
     stats.filter = filter.name;
     stats.brickSize = s.brickSize;
     stats.haloLo = config.lo;
     stats.haloHi = config.hi;
 
-    // Bricks: cover the topology, drop those outside the view, extract the rest.
-    const auto brickStart = Clock::now();
-    brick::BrickLayout layout{s.brickSize, config.lo, config.hi};
-    const brick::BrickSet set = brick::coverActiveTopology(grid, layout);
+    // Bricks: cover the topology, drop those outside the view.
+    const auto coverStart = Clock::now();
+    const brick::BrickLayout layout{s.brickSize, config.lo, config.hi};
+    const brick::BrickSet set = brick::coverActiveTopology(source.grid(), layout);
     stats.bricksTotal = set.keys.size();
-    std::vector<std::uint32_t> visible;
+    stats.bricksCulledEmpty = latticeVolume(set.keyBounds) - set.keys.size();
+    std::vector<std::uint32_t> visible;  // indices into set.keys
     std::vector<PixelRect> rects;
     for (std::uint32_t i = 0; i < set.keys.size(); ++i) {
         const openvdb::Vec3d lo = layout.coreOrigin(set.keys[i]).asVec3d();
@@ -182,42 +349,10 @@ io::Image renderFrame(const openvdb::FloatGrid& grid,
         rects.push_back(r);
     }
     stats.bricksCulledFrustum = set.keys.size() - visible.size();
-    std::vector<float> voxels(visible.size() * layout.voxels());
-    const std::vector<brick::BrickRange> ranges =
-        brick::extractBricks(grid, set, visible, voxels.data());
-
-    // Bricks whose values all classify as transparent contribute nothing: drop them. The
-    // range a filter can reconstruct from a brick's taps is its value range, widened by the
-    // filter's overshoot (cubic interpolation leaves the data range).
-    const double overshoot = filters::overshootBound(config.value);
-    std::size_t kept = 0;
-    for (std::size_t i = 0; i < visible.size(); ++i) {
-        const brick::BrickRange& r = ranges[i];
-        const double span = static_cast<double>(r.max) - r.min;
-        const bool transparent =
-            s.cullTransparent && !r.nonFinite && std::isfinite(span) &&
-            tf.maxSigma(r.min - overshoot * span, r.max + overshoot * span) <= 0.0;
-        if (transparent) {
-            ++stats.bricksCulledTransparent;
-            continue;
-        }
-        if (kept != i) {
-            std::copy_n(voxels.begin() + i * layout.voxels(), layout.voxels(),
-                        voxels.begin() + kept * layout.voxels());
-            visible[kept] = visible[i];
-            rects[kept] = rects[i];
-        }
-        ++kept;
-    }
-    visible.resize(kept);
-    rects.resize(kept);
-    voxels.resize(kept * layout.voxels());
-    stats.bricksRendered = visible.size();
     stats.haloOverhead = static_cast<double>(layout.voxels()) /
                              (static_cast<double>(layout.size) * layout.size * layout.size) -
                          1.0;
-
-    // Front-to-back layers over the visible bricks.
+    // Front-to-back layers over the visible bricks (indices into `visible`).
     brick::BrickSet visibleSet;
     visibleSet.layout = layout;
     for (std::uint32_t i : visible) {
@@ -227,13 +362,74 @@ io::Image renderFrame(const openvdb::FloatGrid& grid,
     const brick::Layers layers = geometry.orthographic
                                      ? brick::layersAlongDirection(visibleSet, geometry.viewIndex)
                                      : brick::layersFromEye(visibleSet, geometry.eyeIndex);
-    stats.brickSeconds = secondsSince(brickStart);
+    double brickSeconds = secondsSince(coverStart);
 
-    // Device: program, frame constants, bricks, one launch per layer.
-    device::Raycaster raycaster(context, programs);
-    const double buildBefore = programs.buildSeconds();
+    // Budgets. Device: frame buffers, work lists of the batches in flight, the pool.
+    const device::DeviceInfo& info = mContext.info();
+    const int width = geometry.width, height = geometry.height, tile = s.tile;
+    const std::uint64_t slotBytes = layout.voxels() * sizeof(float);
+    const std::uint64_t frameBytes = device::frameDeviceBytes(width, height, tile, tf.table.size());
+    const int tilesX = (width + tile - 1) / tile, tilesY = (height + tile - 1) / tile;
+    const std::uint64_t imageTiles = static_cast<std::uint64_t>(tilesX) * tilesY;
+    const std::uint64_t workReserve =
+        frameReserveBytes(width, height, tile, tf.table.size()) - frameBytes;
+    const std::uint64_t perSlot = slotBytes + sizeof(McBrick);
+    const std::uint64_t deviceBudget =
+        s.deviceMemory > 0 ? s.deviceMemory : info.globalMemoryBytes / 4 * 3;
+    const std::uint64_t deviceMinimum = frameBytes + workReserve + perSlot;
+    if (deviceBudget < deviceMinimum) {
+        MC_THROW(InputError, s.deviceMemory > 0 ? "--device-memory " : "the device's memory ",
+                 mib(deviceBudget), " is too small for this frame: it needs at least ",
+                 mib(deviceMinimum), " (", mib(frameBytes), " of frame buffers for ", width, "x",
+                 height, ", ", mib(workReserve), " of work lists, ", mib(slotBytes),
+                 " for one brick of ", layout.dim(), "^3 voxels)");
+    }
+    std::uint64_t slotsFit = (deviceBudget - frameBytes - workReserve) / perSlot;
+    if (info.maxAllocBytes > 0)
+        slotsFit = std::min<std::uint64_t>(slotsFit, info.maxAllocBytes / slotBytes);
+    if (slotsFit == 0) {
+        MC_THROW(InputError, "a brick of ", layout.dim(), "^3 voxels (", mib(slotBytes),
+                 ") is larger than the device's largest buffer (", mib(info.maxAllocBytes),
+                 "): use a smaller --brick");
+    }
+    const auto poolSlots = static_cast<std::uint32_t>(std::min<std::uint64_t>(
+        {slotsFit, std::max<std::uint64_t>(set.keys.size(), 1), 0xffffffffu}));
+    stats.deviceBudgetBytes = deviceBudget;
+    stats.poolSlots = poolSlots;
+
+    // Host: the grid as loaded plus staging; a delayed grid drops its loaded voxels when full.
+    const std::uint64_t hostBudget = s.hostMemory;
+    const std::uint64_t leafPerBrick = source.delayed() ? leafBytesPerBrick(layout) : 0;
+    std::size_t hostChunk = std::numeric_limits<std::size_t>::max();
+    if (hostBudget > 0) {
+        const std::uint64_t minimum = source.baseBytes() + slotBytes + leafPerBrick;
+        if (hostBudget < minimum) {
+            MC_THROW(InputError, "--host-memory ", mib(hostBudget),
+                     " is too small: it needs at least ", mib(minimum), " (",
+                     mib(source.baseBytes()),
+                     source.delayed() ? " for the grid's topology, " : " for the grid, ",
+                     mib(slotBytes + leafPerBrick), " for one brick)");
+        }
+        hostChunk = static_cast<std::size_t>((hostBudget - source.baseBytes()) /
+                                             (slotBytes + leafPerBrick));
+    }
+    stats.hostBudgetBytes = hostBudget;
+
+    // Resident bricks belong to one source and one layout; anything else starts empty.
+    if (st.sourceId != source.identity() || !sameLayout(st.layout, layout)) {
+        st.slots = brick::SlotCache(0);
+        st.ranges.clear();
+        st.sourceId = source.identity();
+        st.layout = layout;
+    }
+    device::Raycaster& raycaster = st.raycaster;
+    if (raycaster.ensurePool(poolSlots, layout.voxels()) || st.slots.capacity() != poolSlots)
+        st.slots = brick::SlotCache(poolSlots);
+    raycaster.setControlBudget(workReserve);
+
+    const double buildBefore = mPrograms.buildSeconds();
     raycaster.setProgram(config.programOptions(), config.taps());
-    stats.buildSeconds = programs.buildSeconds() - buildBefore;
+    stats.buildSeconds = mPrograms.buildSeconds() - buildBefore;
 
     McFrame frame = toDeviceFrame(geometry, s.tile, static_cast<float>(plan.tauMax));
     frame.tfLo = static_cast<float>(tf.lo);
@@ -249,81 +445,243 @@ io::Image renderFrame(const openvdb::FloatGrid& grid,
     frame.shading = plan.shading;
     raycaster.beginFrame(frame, tf.table);
 
-    std::vector<McBrick> descs(visible.size());
-    for (std::size_t i = 0; i < visible.size(); ++i) {
-        const openvdb::Coord lo = layout.coreOrigin(visibleSet.keys[i]) - geometry.origin;
-        descs[i] = McBrick{{lo.x(), lo.y(), lo.z(), 0}, static_cast<mc_u32>(i), 0, 0, 0};
-    }
-    raycaster.setBricks(descs, voxels.data(), visible.size(), layout.voxels());
+    // Bricks whose values all classify as transparent contribute nothing. The range a filter
+    // can reconstruct from a brick's taps is its value range, widened by the filter's
+    // overshoot (cubic interpolation leaves the data range).
+    const double overshoot = filters::overshootBound(config.value);
+    auto transparent = [&](const brick::BrickRange& r) {
+        const double span = static_cast<double>(r.max) - r.min;
+        return s.cullTransparent && !r.nonFinite && std::isfinite(span) &&
+               tf.maxSigma(r.min - overshoot * span, r.max + overshoot * span) <= 0.0;
+    };
+    // Tiles whose rays have all stopped (read back after each layer): nothing behind them is
+    // extracted, uploaded or launched. A stopped ray takes no further samples, so the image
+    // is the same.
+    const bool cullOccluded = s.cullOccluded && std::isfinite(plan.tauMax);
+    std::vector<std::uint8_t> stopped(imageTiles, 0);
+    bool flagsPending = false;
+    auto forLiveTiles = [&](const PixelRect& r, auto&& fn) {
+        for (int ty = (r.y0 / tile) * tile; ty < r.y1; ty += tile) {
+            for (int tx = (r.x0 / tile) * tile; tx < r.x1; tx += tile) {
+                if (!stopped[static_cast<std::size_t>(ty / tile) * tilesX + tx / tile])
+                    fn(tx, ty);
+            }
+        }
+    };
+    auto liveTiles = [&](const PixelRect& r) {
+        std::uint64_t n = 0;
+        forLiveTiles(r, [&](int, int) { ++n; });
+        return n;
+    };
+    auto occluded = [&](std::uint32_t b) { return cullOccluded && liveTiles(rects[b]) == 0; };
 
     // Local memory a march group may use: the ring, within the device's local memory (less a
     // little for the kernel's own __local arrays). A window side is capped so that any
     // combination of sides fits.
-    std::uint64_t localBudget =
-        context.info().localMemoryBytes > 1024 ? context.info().localMemoryBytes - 512 : 0;
+    std::uint64_t localBudget = info.localMemoryBytes > 1024 ? info.localMemoryBytes - 512 : 0;
     if (s.localMemoryLimit > 0)
         localBudget = std::min(localBudget, s.localMemoryLimit);
     const int sideCap = static_cast<int>(
         std::sqrt(static_cast<double>(localBudget) / (sizeof(float) * config.taps())));
+    const std::uint64_t batchWorkCap = workReserve / sizeof(McWork) / 2;
+
+    RenderProgress prog;
+    prog.layers = layers.size();
+    prog.bricks = visible.size();
+    std::uint64_t loadedEstimate = 0;  // leaf bytes a delayed grid may have loaded
     std::vector<McWork> direct, lockstep;
     std::map<std::pair<int, int>, std::vector<McWork>> march;  // by rounded window size
     for (const auto& layer : layers) {
-        direct.clear();
-        lockstep.clear();
-        march.clear();
+        std::vector<std::uint32_t> candidates;
         for (std::uint32_t b : layer) {
-            const PixelRect& r = rects[b];
-            const openvdb::Coord coreMin(descs[b].coreMin[0], descs[b].coreMin[1],
-                                         descs[b].coreMin[2]);
-            for (int ty = (r.y0 / s.tile) * s.tile; ty < r.y1; ty += s.tile) {
-                for (int tx = (r.x0 / s.tile) * s.tile; tx < r.x1; tx += s.tile) {
+            const auto known = st.ranges.find(visibleSet.keys[b]);
+            if (known != st.ranges.end() && transparent(known->second)) {
+                ++stats.bricksCulledTransparent;
+            } else if (occluded(b)) {
+                ++stats.bricksCulledOccluded;
+            } else {
+                candidates.push_back(b);
+                continue;
+            }
+            ++prog.bricksDone;
+        }
+        bool launchedInLayer = false;
+        std::size_t next = 0;
+        while (next < candidates.size()) {
+            // A batch: no more bricks than the pool holds, than the host budget stages, or
+            // than the work lists take.
+            std::vector<std::uint32_t> batch, toExtract;
+            std::uint64_t work = 0;
+            while (next < candidates.size() && batch.size() < poolSlots) {
+                const std::uint32_t b = candidates[next];
+                const bool resident = st.slots.find(visibleSet.keys[b]).has_value();
+                const std::uint64_t w = liveTiles(rects[b]);
+                if (!batch.empty() &&
+                    (work + w > batchWorkCap || (!resident && toExtract.size() >= hostChunk)))
+                    break;
+                batch.push_back(b);
+                if (!resident)
+                    toExtract.push_back(b);
+                work += w;
+                ++next;
+            }
+            prog.bricksDone += batch.size();
+
+            // Extract what the pool lacks (in parallel), within the host budget.
+            const auto extractStart = Clock::now();
+            if (hostBudget > 0 && !toExtract.empty()) {
+                const std::uint64_t need = toExtract.size() * (slotBytes + leafPerBrick);
+                if (source.baseBytes() + loadedEstimate + raycaster.stagingBytesInFlight() + need >
+                    hostBudget) {
+                    if (source.delayed() && loadedEstimate > 0) {
+                        stats.peakHostBytes =
+                            std::max(stats.peakHostBytes,
+                                     source.memoryBytes() + raycaster.stagingBytesInFlight());
+                        source.releaseVoxels();
+                        ++stats.gridReleases;
+                        loadedEstimate = 0;
+                    }
+                    while (raycaster.stagingBytesInFlight() > 0 &&
+                           source.baseBytes() + raycaster.stagingBytesInFlight() + need >
+                               hostBudget) {
+                        raycaster.finishUploads();
+                    }
+                }
+            }
+            auto staging = std::make_shared<std::vector<float>>(toExtract.size() * layout.voxels());
+            std::map<std::uint32_t, std::size_t> stagingOffset;
+            if (!toExtract.empty()) {
+                std::vector<std::uint32_t> keysIdx;
+                for (std::size_t i = 0; i < toExtract.size(); ++i) {
+                    keysIdx.push_back(visible[toExtract[i]]);
+                    stagingOffset[toExtract[i]] = i * layout.voxels();
+                }
+                const std::vector<brick::BrickRange> ranges =
+                    brick::extractBricks(source.grid(), set, keysIdx, staging->data());
+                for (std::size_t i = 0; i < toExtract.size(); ++i)
+                    st.ranges[visibleSet.keys[toExtract[i]]] = ranges[i];
+                stats.bricksExtracted += toExtract.size();
+                loadedEstimate += toExtract.size() * leafPerBrick;
+                const std::uint64_t held =
+                    (source.delayed() ? source.memoryBytes() : source.baseBytes()) +
+                    raycaster.stagingBytesInFlight() + staging->size() * sizeof(float);
+                stats.peakHostBytes = std::max(stats.peakHostBytes, held);
+            }
+            brickSeconds += secondsSince(extractStart);
+
+            // The flags of the previous layer: read now, so that the extraction above ran
+            // while the device finished that layer.
+            if (flagsPending) {
+                stopped = raycaster.readStoppedTiles();
+                flagsPending = false;
+            }
+
+            // Keep what is visible and not transparent; resident bricks take their slots
+            // first so that the uploads of this batch cannot evict them.
+            std::vector<std::uint32_t> kept;
+            for (std::uint32_t b : batch) {
+                if (transparent(st.ranges.at(visibleSet.keys[b]))) {
+                    ++stats.bricksCulledTransparent;
+                } else if (occluded(b)) {
+                    ++stats.bricksCulledOccluded;
+                } else {
+                    kept.push_back(b);
+                }
+            }
+            std::stable_partition(kept.begin(), kept.end(), [&](std::uint32_t b) {
+                return st.slots.find(visibleSet.keys[b]).has_value();
+            });
+            st.slots.beginBatch();
+            std::vector<McBrick> descs;
+            direct.clear();
+            lockstep.clear();
+            march.clear();
+            for (std::uint32_t b : kept) {
+                const openvdb::Coord& key = visibleSet.keys[b];
+                const auto lookup = st.slots.acquire(key);
+                MC_CHECK(lookup.has_value());
+                if (lookup->resident) {
+                    ++stats.bricksReused;
+                } else {
+                    raycaster.uploadBrick(lookup->slot, staging, stagingOffset.at(b));
+                    ++stats.bricksUploaded;
+                }
+                const auto descIndex = static_cast<mc_u32>(descs.size());
+                const openvdb::Coord coreMin = layout.coreOrigin(key) - geometry.origin;
+                descs.push_back(
+                    McBrick{{coreMin.x(), coreMin.y(), coreMin.z(), 0}, lookup->slot, 0, 0, 0});
+                forLiveTiles(rects[b], [&](int tx, int ty) {
                     const int axis = geometry.axisAt(tx, ty);
                     ++stats.tiles;
                     if (path == device::Path::Direct) {
-                        direct.push_back(McWork{b, tx, ty, mc_work_march(axis, 1)});
-                        continue;
+                        direct.push_back(McWork{descIndex, tx, ty, mc_work_march(axis, 1)});
+                        return;
                     }
                     const int dir = tileDirection(geometry, tx, ty, s.tile, axis);
                     if (dir == 0) {  // rays of the tile run both ways: one ray per work-item
                         ++stats.tilesFallback;
-                        direct.push_back(McWork{b, tx, ty, mc_work_march(axis, 1)});
-                        continue;
+                        direct.push_back(McWork{descIndex, tx, ty, mc_work_march(axis, 1)});
+                        return;
                     }
-                    const McWork item{b, tx, ty, mc_work_march(axis, dir)};
+                    const McWork item{descIndex, tx, ty, mc_work_march(axis, dir)};
                     if (path == device::Path::Lockstep) {
                         lockstep.push_back(item);
-                        continue;
+                        return;
                     }
                     const MarchWindow w = marchWindow(geometry, tx, ty, s.tile, axis, coreMin,
                                                       layout.size, config.lo, config.hi);
                     if (w.fast > sideCap || w.slow > sideCap) {  // footprint too large
                         ++stats.tilesFallback;
                         lockstep.push_back(item);
-                        continue;
+                        return;
                     }
                     // Launches share one window size: round up to limit their number.
                     auto round8 = [&](int v) { return std::min((v + 7) / 8 * 8, sideCap); };
                     march[{round8(w.fast), round8(w.slow)}].push_back(item);
-                }
+                });
+            }
+            stats.peakPoolBytes =
+                std::max<std::uint64_t>(stats.peakPoolBytes, st.slots.used() * slotBytes);
+            if (descs.empty())
+                continue;
+            raycaster.setBrickDescs(descs);
+            raycaster.launch(device::Path::Direct, direct);
+            raycaster.launch(device::Path::Lockstep, lockstep);
+            for (const auto& [size, items] : march)
+                raycaster.launch(device::Path::March, items, size.first, size.second);
+            stats.bricksRendered += descs.size();
+            ++stats.batches;
+            launchedInLayer = true;
+        }
+        if (launchedInLayer) {
+            ++stats.layers;
+            if (cullOccluded) {
+                raycaster.enqueueStoppedTiles();
+                flagsPending = true;
             }
         }
-        raycaster.launch(device::Path::Direct, direct);
-        raycaster.launch(device::Path::Lockstep, lockstep);
-        for (const auto& [size, items] : march) {
-            raycaster.launch(device::Path::March, items, size.first, size.second);
+        ++prog.layersDone;
+        if (progress) {
+            prog.bytesUploaded = raycaster.stats().brickBytesUploaded;
+            prog.seconds = secondsSince(frameStart);
+            progress(prog);
         }
     }
     const std::vector<float> accum = raycaster.finish();
-    stats.layers = layers.size();
+    stats.brickSeconds = brickSeconds;
     stats.launches = raycaster.stats().launches;
     stats.workGroups = raycaster.stats().workGroups;
     stats.uploadSeconds = raycaster.stats().uploadSeconds;
     stats.kernelSeconds = raycaster.stats().kernelSeconds;
     stats.readSeconds = raycaster.stats().readSeconds;
-    stats.bytesUploaded = raycaster.stats().bytesUploaded;
+    stats.bytesUploaded = raycaster.stats().brickBytesUploaded;
+    stats.controlBytesUploaded = raycaster.stats().controlBytesUploaded;
     stats.samples = raycaster.samples();
     stats.globalVoxelReads = raycaster.globalVoxelReads();
     stats.localBytesPerGroup = raycaster.stats().localBytesPerGroup;
+    if (!source.delayed())
+        stats.peakHostBytes = std::max(stats.peakHostBytes, source.baseBytes());
+    stats.peakRssBytes = peakRssBytes();
 
     io::Image image;
     image.width = geometry.width;

@@ -6,6 +6,7 @@
 #include "device/program.h"
 #include "device/raycaster.h"
 #include "filters/filter.h"
+#include "io/grid_source.h"
 #include "io/image.h"
 #include "render/camera.h"
 #include "render/frame.h"
@@ -14,6 +15,8 @@
 #include <openvdb/openvdb.h>
 
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -45,6 +48,15 @@ struct RenderSettings {
     /// Kernel path; empty: chosen per device (march where local memory is on chip, else
     /// lockstep).
     std::optional<device::Path> path;
+    /// Device memory the frame may use (brick pool, frame buffers, work lists), bytes;
+    /// 0: three quarters of the device's global memory.
+    std::uint64_t deviceMemory = 0;
+    /// Host memory for voxels: the loaded part of a delayed-loading grid plus brick staging,
+    /// bytes; 0: no limit.
+    std::uint64_t hostMemory = 0;
+    /// Skip the tiles, bricks and launches behind screen tiles whose rays have all stopped
+    /// (off only to compare images).
+    bool cullOccluded = true;
 };
 
 /// The path `auto` picks for a device.
@@ -64,13 +76,29 @@ struct RenderStats {
     double renderSeconds = 0.0;     ///< wall time of the whole frame
     std::uint64_t samples = 0;      ///< counted on the device
     std::uint64_t bricksTotal = 0;  ///< bricks covering the active topology
+    /// Bricks of the topology's bounding lattice box that cover no active topology.
+    std::uint64_t bricksCulledEmpty = 0;
     std::uint64_t bricksCulledFrustum = 0;
     std::uint64_t bricksCulledTransparent = 0;  ///< value range classifies as transparent
+    std::uint64_t bricksCulledOccluded = 0;     ///< every ray through the brick had stopped
     std::uint64_t bricksRendered = 0;
+    std::uint64_t bricksExtracted = 0;  ///< dense blocks copied out of the grid
+    std::uint64_t bricksUploaded = 0;   ///< bricks copied into the device pool
+    std::uint64_t bricksReused = 0;     ///< rendered from the pool without an upload
+    std::uint64_t batches = 0;          ///< groups of bricks that fit the pool at once
+    std::uint64_t poolSlots = 0;        ///< bricks the device pool holds
+    std::uint64_t peakPoolBytes = 0;    ///< most pool bytes holding bricks at once
+    std::uint64_t deviceBudgetBytes = 0;
+    std::uint64_t hostBudgetBytes = 0;  ///< 0: no limit
+    /// Most host bytes of voxels at once: the grid as loaded (OpenVDB's count) plus staging.
+    std::uint64_t peakHostBytes = 0;
+    std::uint64_t peakRssBytes = 0;  ///< the process's peak resident set size so far
+    std::uint64_t gridReleases = 0;  ///< times a delayed-loading grid dropped its loaded voxels
+    std::uint64_t controlBytesUploaded = 0;  ///< frame constants, TF, descriptors, work lists
     std::uint64_t layers = 0;
     std::uint64_t launches = 0;
     std::uint64_t workGroups = 0;
-    std::uint64_t bytesUploaded = 0;
+    std::uint64_t bytesUploaded = 0;     ///< brick voxels copied to the device
     std::uint64_t globalVoxelReads = 0;  ///< counted on the device
     std::uint64_t tiles = 0;             ///< work-groups (a screen tile inside a brick)
     std::uint64_t tilesFallback = 0;     ///< tiles the chosen path could not take
@@ -95,14 +123,58 @@ struct FramePlan {
 };
 FramePlan planFrame(const openvdb::FloatGrid& grid, const RenderSettings& settings);
 
+/// The value range of a grid's active values and tiles, read in pieces that keep a
+/// delayed-loading source within `hostBytes` (0: no limit): for presets over a file larger
+/// than the host budget. Empty when nothing is active.
+std::optional<std::pair<double, double>> streamedValueRange(io::GridSource& source,
+                                                            std::uint64_t hostBytes);
+
 /// Renders the frame with the C++ reference renderer (double precision, no bricks).
 io::Image renderReferenceFrame(const openvdb::FloatGrid& grid, const RenderSettings& settings);
 
 /// Checks the settings that do not depend on the grid; throws InputError naming the option.
 void validateSettings(const RenderSettings& settings);
 
-/// Renders one frame. Throws InputError for bad settings, DeviceError / NoDeviceError for
-/// device failures.
+/// Device bytes a frame needs besides its brick slots: frame buffers, and work lists for two
+/// batches in flight. The smallest workable --device-memory is this plus one brick slot (a
+/// slot: (B + halo)^3 floats and a 32-byte descriptor).
+std::uint64_t frameReserveBytes(int width, int height, int tile, std::size_t tfFloats);
+
+/// Where a frame is, for a progress display.
+struct RenderProgress {
+    std::uint64_t layersDone = 0, layers = 0;
+    std::uint64_t bricksDone = 0, bricks = 0;  ///< visible bricks dealt with (any outcome)
+    std::uint64_t bytesUploaded = 0;
+    double seconds = 0.0;  ///< since the frame started
+};
+using ProgressCallback = std::function<void(const RenderProgress&)>;
+
+/// Renders frames on one device, keeping bricks resident in the device pool between frames of
+/// the same source (least recently used bricks make room first), so that a second frame of
+/// the same view uploads nothing.
+class Renderer {
+  public:
+    Renderer(device::Context& context, device::ProgramCache& programs);
+    ~Renderer();
+    Renderer(const Renderer&) = delete;
+    Renderer& operator=(const Renderer&) = delete;
+
+    /// Renders one frame of `source` (a delayed-loading source may drop its loaded voxels to
+    /// stay within the host budget). Throws InputError for bad settings or budgets,
+    /// DeviceError / NoDeviceError for device failures.
+    io::Image render(io::GridSource& source,
+                     const RenderSettings& settings,
+                     RenderStats& stats,
+                     const ProgressCallback& progress = {});
+
+  private:
+    struct State;
+    device::Context& mContext;
+    device::ProgramCache& mPrograms;
+    std::unique_ptr<State> mState;
+};
+
+/// Renders one frame with a fresh Renderer (nothing resident before or after).
 io::Image renderFrame(const openvdb::FloatGrid& grid,
                       const RenderSettings& settings,
                       device::Context& context,

@@ -26,13 +26,27 @@ nlohmann::ordered_json toJson(const RenderStats& s, const OuterTimes& o) {
     j["total_seconds"] = o.totalSeconds;
     j["samples"] = s.samples;
     j["bricks_total"] = s.bricksTotal;
+    j["bricks_culled_empty"] = s.bricksCulledEmpty;
     j["bricks_culled_frustum"] = s.bricksCulledFrustum;
     j["bricks_culled_transparent"] = s.bricksCulledTransparent;
+    j["bricks_culled_occluded"] = s.bricksCulledOccluded;
     j["bricks_rendered"] = s.bricksRendered;
+    j["bricks_extracted"] = s.bricksExtracted;
+    j["bricks_uploaded"] = s.bricksUploaded;
+    j["bricks_reused"] = s.bricksReused;
+    j["batches"] = s.batches;
+    j["pool_slots"] = s.poolSlots;
+    j["peak_pool_bytes"] = s.peakPoolBytes;
+    j["device_budget_bytes"] = s.deviceBudgetBytes;
+    j["host_budget_bytes"] = s.hostBudgetBytes;
+    j["peak_host_bytes"] = s.peakHostBytes;
+    j["peak_rss_bytes"] = s.peakRssBytes;
+    j["grid_releases"] = s.gridReleases;
     j["layers"] = s.layers;
     j["launches"] = s.launches;
     j["work_groups"] = s.workGroups;
     j["bytes_uploaded"] = s.bytesUploaded;
+    j["control_bytes_uploaded"] = s.controlBytesUploaded;
     j["global_voxel_reads"] = s.globalVoxelReads;
     j["tiles"] = s.tiles;
     j["tiles_fallback"] = s.tilesFallback;
@@ -58,11 +72,31 @@ std::string statsText(const RenderStats& s, const OuterTimes& o) {
                   o.openSeconds, s.brickSeconds, s.buildSeconds, s.uploadSeconds, s.kernelSeconds,
                   s.readSeconds, o.writeSeconds, o.totalSeconds);
     out << line;
-    out << "bricks   " << s.bricksTotal << " total, " << s.bricksCulledFrustum
-        << " outside the view, " << s.bricksCulledTransparent << " transparent, "
-        << s.bricksRendered << " rendered in " << s.layers << " layers\n";
+    out << "bricks   " << s.bricksTotal << " total (" << s.bricksCulledEmpty << " empty left out), "
+        << s.bricksCulledFrustum << " outside the view, " << s.bricksCulledTransparent
+        << " transparent, " << s.bricksCulledOccluded << " occluded, " << s.bricksRendered
+        << " rendered in " << s.layers << " layers\n";
+    const double mibf = 1048576.0;
     std::snprintf(line, sizeof line,
-                  "work     %llu samples, %llu work-groups, %.1f MiB uploaded, "
+                  "pool     %llu slots (%.1f MiB peak of a %.1f MiB device budget), %llu batches, "
+                  "%llu extracted, %llu uploaded, %llu reused\n",
+                  static_cast<unsigned long long>(s.poolSlots), s.peakPoolBytes / mibf,
+                  s.deviceBudgetBytes / mibf, static_cast<unsigned long long>(s.batches),
+                  static_cast<unsigned long long>(s.bricksExtracted),
+                  static_cast<unsigned long long>(s.bricksUploaded),
+                  static_cast<unsigned long long>(s.bricksReused));
+    out << line;
+    std::snprintf(line, sizeof line,
+                  "host     %.1f MiB peak voxels and staging%s, peak RSS %.1f MiB, %llu grid "
+                  "releases\n",
+                  s.peakHostBytes / mibf,
+                  s.hostBudgetBytes
+                      ? (" (budget " + std::to_string(s.hostBudgetBytes >> 20) + " MiB)").c_str()
+                      : "",
+                  s.peakRssBytes / mibf, static_cast<unsigned long long>(s.gridReleases));
+    out << line;
+    std::snprintf(line, sizeof line,
+                  "work     %llu samples, %llu work-groups, %.1f MiB of bricks uploaded, "
                   "halo overhead %.1f %%\n",
                   static_cast<unsigned long long>(s.samples),
                   static_cast<unsigned long long>(s.workGroups), s.bytesUploaded / 1048576.0,

@@ -489,3 +489,28 @@ __kernel void mc_probe_classify(__global const float* restrict vox,
     mc_sample_rgbs(frame, tf, taps, frac, v, rgbs);
     out[i] = (float4)(rgbs[0], rgbs[1], rgbs[2], rgbs[3]);
 }
+
+/* Occlusion between layers: one work-item per screen tile of `frame->tile` pixels writes 1
+ * when every ray of the tile has stopped (its optical depth passed tauMax), so the host can
+ * leave out the tiles, bricks, uploads and launches behind it. A stopped ray takes no further
+ * samples, so leaving those tiles out does not change the image. */
+__kernel void mc_stopped_tiles(__global const float4* restrict accum,
+                               __constant McFrame* frame,
+                               int tilesX,
+                               int tilesY,
+                               __global uchar* restrict stopped) {
+    const int t = (int)get_global_id(0);
+    if (t >= tilesX * tilesY)
+        return;
+    const int tile = frame->tile;
+    const int x0 = (t % tilesX) * tile, y0 = (t / tilesX) * tile;
+    const int x1 = min(x0 + tile, frame->width), y1 = min(y0 + tile, frame->height);
+    uchar all = 1;
+    for (int y = y0; y < y1; ++y) {
+        for (int x = x0; x < x1; ++x) {
+            if (!(accum[2 * (y * frame->width + x)].w > frame->tauMax))
+                all = 0;
+        }
+    }
+    stopped[t] = all;
+}
