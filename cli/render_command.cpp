@@ -12,11 +12,14 @@
 #include "io/vdb_reader.h"
 #include "render/renderer.h"
 #include "render/stats.h"
+#include "render/turntable.h"
 #include "samples/synthetic.h"
 
 #include <boost/program_options.hpp>
 
 #include <chrono>
+#include <cstdio>
+#include <filesystem>
 #include <iostream>
 
 namespace po = boost::program_options;
@@ -48,8 +51,8 @@ int runRender(int argc, char** argv) {
     std::string input, output, grid, filter, transfer, tfRange, res, camera, translate, rotate,
         lookat, up, deviceSel, path, scene, statsJson, shading, light, deviceMemory, hostMemory;
     double densityScale, step, fov, frame, nearDepth, farDepth, cutoff, aoStrength, ambient,
-        diffuse, specular, shininess, bilateralSigma;
-    int brick, tile, aoRadius;
+        diffuse, specular, shininess, bilateralSigma, orbit;
+    int brick, tile, aoRadius, frames;
     po::options_description opts(
         "vdbmarch render [FILE.vdb] [options]\n\n"
         "Renders a float grid of FILE.vdb (or, with no file, a built-in "
@@ -123,6 +126,12 @@ int runRender(int argc, char** argv) {
             "kernel path: direct (a work-item per ray), lockstep (tile marches plane by plane), "
             "march (lockstep + marching cache in local memory), auto (march where local memory "
             "is on chip, else lockstep)")
+        ("frames", po::value(&frames)->default_value(1),
+            "turntable: render N frames orbiting the volume, written as NAME_0000.EXT, ... "
+            "(bricks stay resident between frames)")
+        ("orbit", po::value(&orbit)->default_value(360.0, "360"),
+            "turntable: degrees the camera turns over all frames, about its up axis through "
+            "the --lookat point (default: the volume's centre)")
         ("device-memory", po::value(&deviceMemory),
             "device memory for the brick pool, frame buffers and work lists, e.g. 512M or 2G "
             "(default: 3/4 of the device's global memory); bricks stream through the pool in "
@@ -204,10 +213,24 @@ int runRender(int argc, char** argv) {
         s.hostMemory = parseSize("host-memory", hostMemory);
     render::validateSettings(s);
 
+    if (frames < 1)
+        MC_THROW(InputError, "--frames ", frames, " must be at least 1");
+    // Frame i of a turntable goes to NAME_iiii.EXT.
+    auto outputOf = [&](const std::string& path, int i) {
+        if (frames == 1)
+            return path;
+        const std::filesystem::path p(path);
+        char number[16];
+        std::snprintf(number, sizeof number, "_%04d", i);
+        return (p.parent_path() / (p.stem().string() + number + p.extension().string())).string();
+    };
+
     // Fail on an unwritable output before the work, not after it.
-    io::checkWritable(output);
-    if (vm.count("stats-json"))
-        io::checkCanCreate(statsJson);
+    for (int i = 0; i < frames; ++i) {
+        io::checkWritable(outputOf(output, i));
+        if (vm.count("stats-json"))
+            io::checkCanCreate(outputOf(statsJson, i));
+    }
 
     render::OuterTimes outer;
     const auto openStart = Clock::now();
@@ -217,28 +240,38 @@ int runRender(int argc, char** argv) {
                                                : io::GridSource(io::readFloatGrid(input, grid));
     outer.openSeconds = secondsSince(openStart);
 
+    std::vector<render::CameraSettings> cameras{s.camera};
+    if (frames > 1)
+        cameras = render::orbitCameras(s.camera, source.grid(), frames, orbit);
+
     device::Context context(deviceSel);
     device::ProgramCache programs(context);
     render::Renderer renderer(context, programs);
-    render::RenderStats stats;
-    ProgressBar bar(!quiet);
-    io::Image image =
-        renderer.render(source, s, stats, [&](const render::RenderProgress& p) { bar.update(p); });
-    bar.done();
-    image.attributes["vdbmarch:input"] = input.empty() ? "built-in scene " + scene : input;
+    for (int i = 0; i < frames; ++i) {
+        const auto frameStart = Clock::now();
+        s.camera = cameras[i];
+        render::RenderStats stats;
+        ProgressBar bar(!quiet);
+        io::Image image = renderer.render(source, s, stats,
+                                          [&](const render::RenderProgress& p) { bar.update(p); });
+        bar.done();
+        image.attributes["vdbmarch:input"] = input.empty() ? "built-in scene " + scene : input;
 
-    const auto writeStart = Clock::now();
-    io::writeImage(output, image,
-                   vm.count("half") ? io::ExrPixelType::Half : io::ExrPixelType::Float);
-    outer.writeSeconds = secondsSince(writeStart);
-    outer.totalSeconds = secondsSince(start);
-    if (vm.count("stats"))
-        std::cerr << render::statsText(stats, outer);
-    if (vm.count("stats-json"))
-        io::writeTextAtomically(statsJson, render::statsJson(stats, outer));
-    if (!quiet && !vm.count("stats")) {
-        std::cerr << "vdbmarch render: wrote " << output << " (" << w << "x" << h << ", "
-                  << stats.samples << " samples, " << outer.totalSeconds << " s)\n";
+        const std::string out = outputOf(output, i);
+        const auto writeStart = Clock::now();
+        io::writeImage(out, image,
+                       vm.count("half") ? io::ExrPixelType::Half : io::ExrPixelType::Float);
+        outer.writeSeconds = secondsSince(writeStart);
+        outer.totalSeconds = secondsSince(i == 0 ? start : frameStart);
+        if (vm.count("stats"))
+            std::cerr << render::statsText(stats, outer);
+        if (vm.count("stats-json"))
+            io::writeTextAtomically(outputOf(statsJson, i), render::statsJson(stats, outer));
+        if (!quiet && !vm.count("stats")) {
+            std::cerr << "vdbmarch render: wrote " << out << " (" << w << "x" << h << ", "
+                      << stats.samples << " samples, " << outer.totalSeconds << " s)\n";
+        }
+        outer.openSeconds = 0.0;  // the file was opened once, for the first frame
     }
     return kExitOk;
 }

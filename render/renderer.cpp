@@ -395,6 +395,7 @@ io::Image Renderer::render(io::GridSource& source,
     const auto poolSlots = static_cast<std::uint32_t>(std::min<std::uint64_t>(
         {slotsFit, std::max<std::uint64_t>(set.keys.size(), 1), 0xffffffffu}));
     stats.deviceBudgetBytes = deviceBudget;
+    stats.deviceReserveBytes = frameBytes + workReserve;
     stats.poolSlots = poolSlots;
 
     // Host: the grid as loaded plus staging; a delayed grid drops its loaded voxels when full.

@@ -89,7 +89,8 @@ struct RenderStats {
     std::uint64_t poolSlots = 0;        ///< bricks the device pool holds
     std::uint64_t peakPoolBytes = 0;    ///< most pool bytes holding bricks at once
     std::uint64_t deviceBudgetBytes = 0;
-    std::uint64_t hostBudgetBytes = 0;  ///< 0: no limit
+    std::uint64_t deviceReserveBytes = 0;  ///< of the budget: frame buffers and work lists
+    std::uint64_t hostBudgetBytes = 0;     ///< 0: no limit
     /// Most host bytes of voxels at once: the grid as loaded (OpenVDB's count) plus staging.
     std::uint64_t peakHostBytes = 0;
     std::uint64_t peakRssBytes = 0;  ///< the process's peak resident set size so far

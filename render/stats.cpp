@@ -38,6 +38,7 @@ nlohmann::ordered_json toJson(const RenderStats& s, const OuterTimes& o) {
     j["pool_slots"] = s.poolSlots;
     j["peak_pool_bytes"] = s.peakPoolBytes;
     j["device_budget_bytes"] = s.deviceBudgetBytes;
+    j["device_reserve_bytes"] = s.deviceReserveBytes;
     j["host_budget_bytes"] = s.hostBudgetBytes;
     j["peak_host_bytes"] = s.peakHostBytes;
     j["peak_rss_bytes"] = s.peakRssBytes;

@@ -1,8 +1,9 @@
-// mc_make_samples <outdir> [--ml N]... [--seed S]
+// mc_make_samples <outdir> [--ml N]... [--sparse N]... [--seed S]
 //
 // Writes the synthetic grids of samples/synthetic.h as .vdb files (grid "density", fog volume):
 //   marschner_lobb_<N>.vdb (one per --ml, default 64), fog_sphere.vdb (radius 32 voxels),
-//   noise_cloud.vdb (128^3), sparse_scene.vdb (extent 256, 64 blobs).
+//   noise_cloud.vdb (128^3), sparse_scene.vdb (extent 256, 64 blobs), and sparse_<N>.vdb
+//   (extent N, 64 blobs) per --sparse.
 #include "io/errors.h"
 #include "io/vdb_reader.h"
 #include "samples/synthetic.h"
@@ -19,7 +20,7 @@ namespace {
 
 int usage(const char* msg) {
     std::cerr << "mc_make_samples: " << msg << "\n"
-              << "usage: mc_make_samples <outdir> [--ml N]... [--seed S]\n";
+              << "usage: mc_make_samples <outdir> [--ml N]... [--sparse N]... [--seed S]\n";
     return 2;
 }
 
@@ -45,7 +46,7 @@ int main(int argc, char** argv) {
     if (argc < 2)
         return usage("missing output folder");
     const std::filesystem::path outdir = argv[1];
-    std::vector<int> mlSizes;
+    std::vector<int> mlSizes, sparseSizes;
     std::uint32_t seed = 1;
     for (int i = 2; i < argc; ++i) {
         const std::string arg = argv[i];
@@ -54,6 +55,10 @@ int main(int argc, char** argv) {
             if (!parseInt(argv[++i], 2, 2048, v))
                 return usage("--ml takes an integer in [2, 2048]");
             mlSizes.push_back(static_cast<int>(v));
+        } else if (arg == "--sparse" && i + 1 < argc) {
+            if (!parseInt(argv[++i], 64, 1 << 20, v))
+                return usage("--sparse takes an integer in [64, 1048576]");
+            sparseSizes.push_back(static_cast<int>(v));
         } else if (arg == "--seed" && i + 1 < argc) {
             if (!parseInt(argv[++i], 0, 0xffffffffL, v))
                 return usage("--seed takes an integer");
@@ -80,6 +85,9 @@ int main(int argc, char** argv) {
         write(outdir / "fog_sphere.vdb", makeFogSphere(32.0));
         write(outdir / "noise_cloud.vdb", makeNoiseCloud(128, seed));
         write(outdir / "sparse_scene.vdb", makeSparseScene(256, 64, seed));
+        for (int n : sparseSizes) {
+            write(outdir / ("sparse_" + std::to_string(n) + ".vdb"), makeSparseScene(n, 64, seed));
+        }
     } catch (const vdbmarch::InputError& e) {
         std::cerr << "mc_make_samples: " << e.what() << "\n";
         return 2;
