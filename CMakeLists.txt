@@ -16,6 +16,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 option(MC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MC_WERROR "Treat warnings as errors" OFF)
 set(MC_SANITIZE "" CACHE STRING "Sanitizers, e.g. address;undefined")
+option(MC_FUZZ "Build the libFuzzer targets of tests/fuzz (clang only; scripts/fuzz.sh)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 # Debian ships OpenVDB's find module here rather than a config package.
@@ -53,4 +54,7 @@ target_link_libraries(mc_all INTERFACE mc_render mc_device mc_brick mc_filters m
 if(MC_BUILD_TESTS)
     enable_testing()
     add_subdirectory(tests)
+endif()
+if(MC_FUZZ)
+    add_subdirectory(tests/fuzz)
 endif()

@@ -1,5 +1,6 @@
 #include "brick/brick.h"
 
+#include "filters/voxel_policy.h"
 #include "io/errors.h"
 
 #include <openvdb/tools/Dense.h>
@@ -83,12 +84,20 @@ BrickRange extractBrick(const openvdb::FloatGrid& grid,
     // voxel with the grid). Serial: the caller runs bricks in parallel.
     openvdb::tools::Dense<float, openvdb::tools::LayoutXYZ> dense(box, dst);
     openvdb::tools::copyToDense(grid, dense, /*serial=*/true);
+    // The voxel policy (filters/voxel_policy.h) maps NaN, infinities and denormals to values
+    // every filter can take; the reference renderer's sampler applies the same function.
+    const float nan = filters::nanReplacement(grid.background());
     BrickRange r{std::numeric_limits<float>::max(), std::numeric_limits<float>::lowest()};
     const std::size_t n = layout.voxels();
     for (std::size_t i = 0; i < n; ++i) {
-        r.min = std::min(r.min, dst[i]);
-        r.max = std::max(r.max, dst[i]);
-        r.nonFinite |= std::isnan(dst[i]);
+        float v = dst[i];
+        if (filters::needsSanitizing(v)) {
+            r.nonFinite |= !std::isfinite(v);
+            v = filters::sanitizeVoxel(v, nan);
+            dst[i] = v;
+        }
+        r.min = std::min(r.min, v);
+        r.max = std::max(r.max, v);
     }
     return r;
 }

@@ -57,15 +57,18 @@ void validateLayout(const BrickLayout& layout);
 /// space are never produced.
 BrickSet coverActiveTopology(const openvdb::FloatGrid& grid, const BrickLayout& layout);
 
-/// Value range of one extracted brick (core and halo).
+/// Value range of one extracted brick (core and halo), after the voxel policy.
 struct BrickRange {
     float min = 0.0f;
     float max = 0.0f;
-    bool nonFinite = false;  ///< a NaN voxel (min/max ignore it); infinities are in min/max
+    /// The grid had a NaN or infinite voxel here (replaced by the voxel policy; min/max hold
+    /// the replacements).
+    bool nonFinite = false;
 };
 
 /// Copies the dense block of brick `key` into dst (layout.voxels() floats, x fastest, then y,
-/// then z, starting at paddedBox(key).min()), and returns its value range.
+/// then z, starting at paddedBox(key).min()), maps every value through the voxel policy
+/// (filters/voxel_policy.h: NaN, infinities, huge values, denormals), and returns its range.
 BrickRange extractBrick(const openvdb::FloatGrid& grid,
                         const BrickLayout& layout,
                         const openvdb::Coord& key,

@@ -190,6 +190,8 @@ int runRender(int argc, char** argv) {
     if (path != "auto")
         s.path = device::parsePath(path);
     render::validateSettings(s);
+    for (const std::string& warning : render::settingsWarnings(s))
+        std::cerr << "vdbmarch render: warning: " << warning << "\n";
 
     // Fail on an unwritable output before the work, not after it.
     io::checkWritable(output);

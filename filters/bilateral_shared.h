@@ -27,7 +27,7 @@ MC_FN mc_real mc_bilateral_eval(
                 for (mc_i32 x = -1; x <= 1; ++x) {
                     const mc_real v = taps[((cz + z + o) * n + (cy + y + o)) * n + (cx + x + o)];
                     const mc_real dv = v - vc;
-                    const mc_real w = ws[x * x + y * y + z * z] * mc_exp(-dv * dv * rangeK);
+                    const mc_real w = ws[x * x + y * y + z * z] * mc_exp(-(dv * rangeK) * dv);
                     num += w * v;
                     den += w;
                 }

@@ -14,12 +14,18 @@
 /* view: unit world-space direction towards the eye. */
 MC_FN void mc_shade(
     const MC_CONST McShading* s, const mc_real* g, const mc_real* view, mc_real ao, mc_real* rgb) {
+    /* Lengths are taken of the gradient divided by its largest component, so that squares
+     * neither overflow for huge values (up to the voxel limit of filters/voxel_policy.h) nor
+     * underflow for tiny ones; only the direction of nw is used. */
+    const mc_real gm = mc_fmax(mc_fabs(g[0]), mc_fmax(mc_fabs(g[1]), mc_fabs(g[2])));
+    const mc_real gs = gm > MC_REAL(0.0) ? MC_REAL(1.0) / gm : MC_REAL(0.0);
+    const mc_real u[3] = {g[0] * gs, g[1] * gs, g[2] * gs};
     mc_real nw[3];
     for (mc_i32 r = 0; r < 3; ++r) {
-        nw[r] = (mc_real)s->gradToWorld[4 * r] * g[0] + (mc_real)s->gradToWorld[4 * r + 1] * g[1] +
-                (mc_real)s->gradToWorld[4 * r + 2] * g[2];
+        nw[r] = (mc_real)s->gradToWorld[4 * r] * u[0] + (mc_real)s->gradToWorld[4 * r + 1] * u[1] +
+                (mc_real)s->gradToWorld[4 * r + 2] * u[2];
     }
-    const mc_real gi = mc_sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+    const mc_real gi = gm * mc_sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
     const mc_real ka = (mc_real)s->ka, kd = (mc_real)s->kd;
     if (!(gi > (mc_real)s->minGradient)) {
         for (mc_i32 c = 0; c < 3; ++c)

@@ -1,5 +1,7 @@
 #include "render/reference_renderer.h"
 
+#include "filters/voxel_policy.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -40,9 +42,11 @@ io::Image renderReference(const openvdb::FloatGrid& grid,
         tbb::blocked_range<int>(0, g.height), [&](const tbb::blocked_range<int>& rows) {
             openvdb::FloatGrid::ConstAccessor acc = grid.getConstAccessor();
             const openvdb::Coord O = g.origin;
+            // The voxel policy the bricks apply (filters/voxel_policy.h).
+            const float nan = filters::nanReplacement(grid.background());
             auto fetch = [&](int i, int j, int k) {
-                return static_cast<double>(
-                    acc.getValue(openvdb::Coord(i + O.x(), j + O.y(), k + O.z())));
+                return static_cast<double>(filters::sanitizeVoxel(
+                    acc.getValue(openvdb::Coord(i + O.x(), j + O.y(), k + O.z())), nan));
             };
             std::uint64_t localSamples = 0;
             for (int py = rows.begin(); py != rows.end(); ++py) {

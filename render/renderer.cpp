@@ -2,6 +2,7 @@
 
 #include "brick/brick.h"
 #include "brick/order.h"
+#include "filters/voxel_policy.h"
 #include "io/errors.h"
 #include "render/frame.h"
 #include "render/reference_renderer.h"
@@ -14,6 +15,7 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <sstream>
 
 namespace vdbmarch::render {
 
@@ -21,6 +23,24 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t) {
     return std::chrono::duration<double>(Clock::now() - t).count();
+}
+}  // namespace
+
+namespace {
+// Range of the active values as the voxel policy maps them (filters/voxel_policy.h), ignoring
+// NaN and infinities: a single Inf voxel must not stretch the preset over [0, limit] and make
+// the rest of the grid transparent (+Inf classifies like the top of the range instead).
+openvdb::math::MinMax<float> activeValueRange(const openvdb::FloatGrid& grid) {
+    const openvdb::math::MinMax<float> mm = openvdb::tools::minMax(grid.tree());
+    if (!filters::needsSanitizing(mm.min()) && !filters::needsSanitizing(mm.max()))
+        return mm;  // the common case: nothing for the policy to change
+    openvdb::math::MinMax<float> out;
+    for (auto it = grid.tree().cbeginValueOn(); it; ++it) {
+        const float v = *it;
+        if (std::isfinite(v))
+            out.add(filters::sanitizeVoxel(v, 0.0f));
+    }
+    return out;
 }
 }  // namespace
 
@@ -38,7 +58,7 @@ TransferFunction resolveTransferFunction(const RenderSettings& s, const openvdb:
         lo = 0.0;
         hi = 1.0;
         if (grid.activeVoxelCount() > 0 || grid.tree().activeTileCount() > 0) {
-            const openvdb::math::MinMax<float> mm = openvdb::tools::minMax(grid.tree());
+            const openvdb::math::MinMax<float> mm = activeValueRange(grid);
             lo = std::min(0.0, static_cast<double>(mm.min()));
             hi = static_cast<double>(mm.max());
             if (!std::isfinite(lo))
@@ -115,8 +135,10 @@ void validateSettings(const RenderSettings& s) {
     if (!(s.cutoff >= 0.0 && s.cutoff < 1.0)) {
         MC_THROW(InputError, "--cutoff ", s.cutoff, " must lie in [0, 1)");
     }
-    if (!(s.step > 0.0) || !std::isfinite(s.step)) {
-        MC_THROW(InputError, "--step ", s.step, " must be a positive number of voxels");
+    if (!(s.step >= kMinStep && s.step <= kMaxStep)) {
+        MC_THROW(InputError, "--step ", s.step,
+                 " is out of range: accepted are positive steps from ", kMinStep, " to ", kMaxStep,
+                 " voxels");
     }
     if (!(s.densityScale >= 0.0) || !std::isfinite(s.densityScale)) {
         MC_THROW(InputError, "--density-scale ", s.densityScale, " must be zero or positive");
@@ -140,6 +162,17 @@ void validateSettings(const RenderSettings& s) {
     }
     // Camera options are checked against a unit box: the volume does not change their validity.
     resolveCamera(s.camera, openvdb::BBoxd(openvdb::Vec3d(0.0), openvdb::Vec3d(1.0)));
+}
+
+std::vector<std::string> settingsWarnings(const RenderSettings& s) {
+    std::vector<std::string> out;
+    if (s.step > kLargeStep) {
+        std::ostringstream m;
+        m << "--step " << s.step << " is longer than " << kLargeStep
+          << " voxels: features thinner than a step can be missed";
+        out.push_back(m.str());
+    }
+    return out;
 }
 
 io::Image renderFrame(const openvdb::FloatGrid& grid,

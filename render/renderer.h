@@ -17,6 +17,7 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace vdbmarch::render {
 
@@ -98,8 +99,19 @@ FramePlan planFrame(const openvdb::FloatGrid& grid, const RenderSettings& settin
 /// Renders the frame with the C++ reference renderer (double precision, no bricks).
 io::Image renderReferenceFrame(const openvdb::FloatGrid& grid, const RenderSettings& settings);
 
+/// Accepted --step range in voxels. Below kMinStep float sample positions and the kernels'
+/// 32-bit plane indices stop resolving the step; above kMaxStep the optical depth of a
+/// segment could overflow.
+constexpr double kMinStep = 1e-3, kMaxStep = 1e6;
+/// Steps above this many voxels are accepted with a warning.
+constexpr double kLargeStep = 8.0;
+
 /// Checks the settings that do not depend on the grid; throws InputError naming the option.
 void validateSettings(const RenderSettings& settings);
+
+/// Settings that are valid but likely not what the user wants (e.g. a very large --step), one
+/// line each, for the CLI to print.
+std::vector<std::string> settingsWarnings(const RenderSettings& settings);
 
 /// Renders one frame. Throws InputError for bad settings, DeviceError / NoDeviceError for
 /// device failures.

@@ -19,8 +19,12 @@ struct ControlPoint {
     double r, g, b, sigma;
 };
 
-// Samples piecewise-linear control points at kTableSize evenly spaced positions.
-std::vector<float> tabulate(const std::vector<ControlPoint>& pts) {
+// Samples piecewise-linear control points at kTableSize evenly spaced positions. Extinction
+// is capped at kSigmaOpaque so that the table holds finite floats only: the lookup interpolates
+// a + w (b - a), which an infinite entry would turn into NaN.
+std::vector<float> tabulate(std::vector<ControlPoint> pts) {
+    for (ControlPoint& p : pts)
+        p.sigma = std::min(p.sigma, kSigmaOpaque);
     std::vector<float> table(4 * kTableSize);
     std::size_t seg = 0;
     for (int i = 0; i < kTableSize; ++i) {

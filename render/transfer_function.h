@@ -23,6 +23,11 @@
 
 namespace vdbmarch::render {
 
+/// Largest extinction a table holds, per voxel: larger ones (a huge --density-scale) are
+/// capped here. Opaque in practice: a segment of 1e-20 voxel already has an optical depth of
+/// 1e10.
+constexpr double kSigmaOpaque = 1e30;
+
 struct TransferFunction {
     std::string name;
     double lo = 0.0, hi = 1.0;  ///< value range the table spans
