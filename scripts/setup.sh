@@ -10,6 +10,7 @@ packages=(
     libopenexr-dev libboost-program-options-dev libgtest-dev
     nlohmann-json3-dev libpng-dev
     libopenvdb-tools
+    clang libclang-rt-dev
 )
 
 missing=()

@@ -23,7 +23,7 @@ out = sys.argv[1]
 # Test -> (case, expectation): the rows of docs/STABILITY.md.
 rows = [
  ("VoxelPolicy.MapsEveryKindOfValue", "NaN, +-Inf, 1e38, denormal voxels",
-  "NaN -> background, +-Inf and |v| > 1e37 -> +-1e37, denormal -> 0, others unchanged"),
+  "NaN -> background, +-Inf and abs(v) > 1e37 -> +-1e37, denormal -> 0, others unchanged"),
  ("VoxelPolicy.BrickExtractionAppliesIt", "policy at brick extraction",
   "every extracted voxel finite and mapped; brick range flags the non-finite source"),
  ("VoxelPolicy.FiltersStayFiniteAtTheLimit", "taps of +-1e37, every filter + AO + shading",
