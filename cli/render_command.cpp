@@ -212,6 +212,8 @@ int runRender(int argc, char** argv) {
     if (vm.count("host-memory"))
         s.hostMemory = parseSize("host-memory", hostMemory);
     render::validateSettings(s);
+    for (const std::string& warning : render::settingsWarnings(s))
+        std::cerr << "vdbmarch render: warning: " << warning << "\n";
 
     if (frames < 1)
         MC_THROW(InputError, "--frames ", frames, " must be at least 1");

@@ -3,6 +3,7 @@
 #include "brick/brick.h"
 #include "brick/order.h"
 #include "brick/slot_cache.h"
+#include "filters/voxel_policy.h"
 #include "io/errors.h"
 #include "render/frame.h"
 #include "render/reference_renderer.h"
@@ -40,6 +41,22 @@ std::pair<double, double> presetRange(double min, double max) {
         hi = lo + 1.0;
     return {lo, hi};
 }
+
+// Range of the active values as the voxel policy maps them (filters/voxel_policy.h), ignoring
+// NaN and infinities: a single Inf voxel must not stretch the preset over [0, limit] and make
+// the rest of the grid transparent (+Inf classifies like the top of the range instead).
+openvdb::math::MinMax<float> activeValueRange(const openvdb::FloatGrid& grid) {
+    const openvdb::math::MinMax<float> mm = openvdb::tools::minMax(grid.tree());
+    if (!filters::needsSanitizing(mm.min()) && !filters::needsSanitizing(mm.max()))
+        return mm;  // the common case: nothing for the policy to change
+    openvdb::math::MinMax<float> out;
+    for (auto it = grid.tree().cbeginValueOn(); it; ++it) {
+        const float v = *it;
+        if (std::isfinite(v))
+            out.add(filters::sanitizeVoxel(v, 0.0f));
+    }
+    return out;
+}
 }  // namespace
 
 TransferFunction resolveTransferFunction(const RenderSettings& s, const openvdb::FloatGrid& grid) {
@@ -53,7 +70,7 @@ TransferFunction resolveTransferFunction(const RenderSettings& s, const openvdb:
         lo = s.tfRange->first;
         hi = s.tfRange->second;
     } else if (grid.activeVoxelCount() > 0 || grid.tree().activeTileCount() > 0) {
-        const openvdb::math::MinMax<float> mm = openvdb::tools::minMax(grid.tree());
+        const openvdb::math::MinMax<float> mm = activeValueRange(grid);
         std::tie(lo, hi) = presetRange(mm.min(), mm.max());
     }
     return makeTransferPreset(s.transfer, lo, hi, s.densityScale);
@@ -124,8 +141,10 @@ void validateSettings(const RenderSettings& s) {
     if (!(s.cutoff >= 0.0 && s.cutoff < 1.0)) {
         MC_THROW(InputError, "--cutoff ", s.cutoff, " must lie in [0, 1)");
     }
-    if (!(s.step > 0.0) || !std::isfinite(s.step)) {
-        MC_THROW(InputError, "--step ", s.step, " must be a positive number of voxels");
+    if (!(s.step >= kMinStep && s.step <= kMaxStep)) {
+        MC_THROW(InputError, "--step ", s.step,
+                 " is out of range: accepted are positive steps from ", kMinStep, " to ", kMaxStep,
+                 " voxels");
     }
     if (!(s.densityScale >= 0.0) || !std::isfinite(s.densityScale)) {
         MC_THROW(InputError, "--density-scale ", s.densityScale, " must be zero or positive");
@@ -200,9 +219,11 @@ std::optional<std::pair<double, double>> streamedValueRange(io::GridSource& sour
     using Leaf = openvdb::FloatTree::LeafNodeType;
     float lo = std::numeric_limits<float>::infinity(), hi = -lo;
     bool any = false;
+    // The policy of activeValueRange: finite values only, as the voxel policy maps them.
     auto take = [&](float v) {
-        if (std::isnan(v))
+        if (!std::isfinite(v))
             return;
+        v = filters::sanitizeVoxel(v, 0.0f);
         lo = std::min(lo, v);
         hi = std::max(hi, v);
         any = true;
@@ -231,8 +252,8 @@ std::optional<std::pair<double, double>> streamedValueRange(io::GridSource& sour
             [&](const tbb::blocked_range<std::size_t>& rr, Range acc) {
                 for (std::size_t i = rr.begin(); i != rr.end(); ++i) {
                     for (auto v = leaves[i]->cbeginValueOn(); v; ++v) {
-                        const float x = *v;
-                        if (std::isnan(x))
+                        const float x = filters::sanitizeVoxel(*v, 0.0f);
+                        if (!std::isfinite(*v))
                             continue;
                         acc.first = std::min(acc.first, x);
                         acc.second = std::max(acc.second, x);
@@ -281,6 +302,17 @@ Renderer::Renderer(device::Context& context, device::ProgramCache& programs)
     : mContext(context), mPrograms(programs), mState(std::make_unique<State>(context, programs)) {}
 
 Renderer::~Renderer() = default;
+
+std::vector<std::string> settingsWarnings(const RenderSettings& s) {
+    std::vector<std::string> out;
+    if (s.step > kLargeStep) {
+        std::ostringstream m;
+        m << "--step " << s.step << " is longer than " << kLargeStep
+          << " voxels: features thinner than a step can be missed";
+        out.push_back(m.str());
+    }
+    return out;
+}
 
 io::Image renderFrame(const openvdb::FloatGrid& grid,
                       const RenderSettings& s,
