@@ -733,6 +733,11 @@ io::Image Renderer::render(io::GridSource& source,
     image.attributes["vdbmarch:transfer"] = tf.name;
     image.attributes["vdbmarch:camera"] = camera.asOptions();
     stats.renderSeconds = secondsSince(frameStart);
+    // Host work (bricking, enqueueing copies) and device work (kernels) that ran at the same
+    // time: their sum beyond the frame's wall time.
+    stats.overlapSeconds =
+        std::max(0.0, stats.brickSeconds + stats.uploadSeconds + stats.kernelSeconds +
+                          stats.readSeconds + stats.buildSeconds - stats.renderSeconds);
     return image;
 }
 

@@ -74,7 +74,10 @@ struct RenderStats {
     double uploadSeconds = 0.0;
     double kernelSeconds = 0.0;
     double readSeconds = 0.0;
-    double renderSeconds = 0.0;     ///< wall time of the whole frame
+    double renderSeconds = 0.0;  ///< wall time of the whole frame
+    /// Seconds of host bricking and device kernels that overlapped (their sum past the wall
+    /// time of the frame).
+    double overlapSeconds = 0.0;
     std::uint64_t samples = 0;      ///< counted on the device
     std::uint64_t bricksTotal = 0;  ///< bricks covering the active topology
     /// Bricks of the topology's bounding lattice box that cover no active topology.

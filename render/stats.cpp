@@ -22,6 +22,7 @@ nlohmann::ordered_json toJson(const RenderStats& s, const OuterTimes& o) {
     j["kernel_seconds"] = s.kernelSeconds;
     j["read_seconds"] = s.readSeconds;
     j["render_seconds"] = s.renderSeconds;
+    j["overlap_seconds"] = s.overlapSeconds;
     j["write_seconds"] = o.writeSeconds;
     j["total_seconds"] = o.totalSeconds;
     j["samples"] = s.samples;
@@ -63,15 +64,16 @@ std::string statsJson(const RenderStats& s, const OuterTimes& o) {
 
 std::string statsText(const RenderStats& s, const OuterTimes& o) {
     std::ostringstream out;
-    char line[160];
+    char line[256];
     out << "device   " << s.device << "\n";
     out << "path     " << s.path << ", filter " << s.filter << ", bricks " << s.brickSize
         << "^3 + halo " << s.haloLo << "/" << s.haloHi << "\n";
     std::snprintf(line, sizeof line,
                   "time     open %.3f s, bricks %.3f s, build %.3f s, upload %.3f s, kernels "
-                  "%.3f s, read %.3f s, write %.3f s, total %.3f s\n",
+                  "%.3f s, read %.3f s, write %.3f s, total %.3f s (%.3f s of bricking and "
+                  "kernels overlapped)\n",
                   o.openSeconds, s.brickSeconds, s.buildSeconds, s.uploadSeconds, s.kernelSeconds,
-                  s.readSeconds, o.writeSeconds, o.totalSeconds);
+                  s.readSeconds, o.writeSeconds, o.totalSeconds, s.overlapSeconds);
     out << line;
     out << "bricks   " << s.bricksTotal << " total (" << s.bricksCulledEmpty << " empty left out), "
         << s.bricksCulledFrustum << " outside the view, " << s.bricksCulledTransparent
