@@ -3,7 +3,7 @@ project(vdbmarch VERSION 0.1.0 LANGUAGES CXX)
 
 # Volume ray-casting of OpenVDB grids with an explicit marching cache (Joensson et al. 2012).
 # Libraries follow the folders; dependencies point one way:
-#   cli -> render -> device -> (brick, filters) -> io
+#   cli -> tools -> render -> device -> (brick, filters) -> io
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
     set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -44,11 +44,12 @@ add_subdirectory(brick)
 add_subdirectory(device)
 add_subdirectory(render)
 add_subdirectory(samples)
+add_subdirectory(tools)
 add_subdirectory(cli)
 
 # Everything a test or tool may link.
 add_library(mc_all INTERFACE)
-target_link_libraries(mc_all INTERFACE mc_render mc_device mc_brick mc_filters mc_io mc_samples)
+target_link_libraries(mc_all INTERFACE mc_render mc_device mc_brick mc_filters mc_io mc_samples mc_tools)
 
 if(MC_BUILD_TESTS)
     enable_testing()

@@ -5,4 +5,6 @@
 namespace vdbmarch::cli {
 int runRender(int argc, char** argv);
 int runInfo(int argc, char** argv);
+int runTune(int argc, char** argv);
+int runBench(int argc, char** argv);
 }  // namespace vdbmarch::cli

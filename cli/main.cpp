@@ -20,6 +20,8 @@ struct Command {
 const Command kCommands[] = {
     {"render", vdbmarch::cli::runRender, "render a VDB grid (or a built-in scene) to an image"},
     {"info", vdbmarch::cli::runInfo, "list the grids of a VDB file, or the OpenCL devices"},
+    {"tune", vdbmarch::cli::runTune, "find the fastest brick size, tile size and path for a scene"},
+    {"bench", vdbmarch::cli::runBench, "error against run time of each filter, path and step"},
 };
 
 void usage(std::ostream& out) {

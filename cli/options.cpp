@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <sstream>
 #include <vector>
 
@@ -75,6 +76,53 @@ std::pair<double, double> parseRange(const std::string& option, const std::strin
     if (!(v[1] > v[0]))
         MC_THROW(InputError, "--", option, " '", text, "': needs LO < HI");
     return {v[0], v[1]};
+}
+
+std::vector<std::string> parseNameList(const std::string& option, const std::string& text) {
+    std::vector<std::string> out;
+    std::size_t start = 0;
+    while (true) {
+        const std::size_t end = text.find(',', start);
+        const std::string part = text.substr(start, end == std::string::npos ? end : end - start);
+        if (part.empty())
+            MC_THROW(InputError, "--", option, " '", text, "' has an empty item");
+        out.push_back(part);
+        if (end == std::string::npos)
+            break;
+        start = end + 1;
+    }
+    return out;
+}
+
+std::vector<double> parseNumberList(const std::string& option,
+                                    const std::string& text,
+                                    bool whole) {
+    std::vector<double> out;
+    for (const std::string& part : parseNameList(option, text)) {
+        char* stop = nullptr;
+        const double v = std::strtod(part.c_str(), &stop);
+        if (stop != part.c_str() + part.size() || !std::isfinite(v) ||
+            (whole && (v != std::floor(v) || std::abs(v) > 1e9))) {
+            MC_THROW(InputError, "--", option, " '", text, "': '", part, "' is not ",
+                     whole ? "a whole number" : "a number");
+        }
+        out.push_back(v);
+    }
+    return out;
+}
+
+void storeConfigFile(const std::string& path,
+                     const boost::program_options::options_description& options,
+                     boost::program_options::variables_map& vm) {
+    namespace po = boost::program_options;
+    std::ifstream in(path);
+    if (!in)
+        MC_THROW(InputError, "--config '", path, "' cannot be read");
+    try {
+        po::store(po::parse_config_file(in, options), vm);
+    } catch (const po::error& e) {
+        MC_THROW(InputError, "--config '", path, "': ", e.what());
+    }
 }
 
 }  // namespace vdbmarch::cli

@@ -7,6 +7,7 @@
 
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace vdbmarch::cli {
 
@@ -21,5 +22,18 @@ boost::program_options::variables_map parseWithInput(
 openvdb::Vec3d parseVec3(const std::string& option, const std::string& text);
 std::pair<int, int> parseResolution(const std::string& option, const std::string& text);
 std::pair<double, double> parseRange(const std::string& option, const std::string& text);
+
+/// "a,b,c" -> its comma-separated items (none empty). Throws InputError naming the option.
+std::vector<std::string> parseNameList(const std::string& option, const std::string& text);
+/// "1,0.5,0.25" -> numbers; "8,16" with `whole` -> whole numbers only.
+std::vector<double> parseNumberList(const std::string& option,
+                                    const std::string& text,
+                                    bool whole = false);
+
+/// Reads a config file of `key = value` lines ('#' comments) with the options' names into
+/// `vm`; values already given on the command line win. Throws InputError naming the file.
+void storeConfigFile(const std::string& path,
+                     const boost::program_options::options_description& options,
+                     boost::program_options::variables_map& vm);
 
 }  // namespace vdbmarch::cli

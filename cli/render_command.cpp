@@ -44,7 +44,7 @@ openvdb::FloatGrid::Ptr builtinScene(const std::string& name) {
 
 int runRender(int argc, char** argv) {
     std::string input, output, grid, filter, transfer, tfRange, res, camera, translate, rotate,
-        lookat, up, deviceSel, path, scene, statsJson, shading, light;
+        lookat, up, deviceSel, path, scene, statsJson, shading, light, config;
     double densityScale, step, fov, frame, nearDepth, farDepth, cutoff, aoStrength, ambient,
         diffuse, specular, shininess, bilateralSigma;
     int brick, tile, aoRadius;
@@ -123,9 +123,14 @@ int runRender(int argc, char** argv) {
             "is on chip, else lockstep)")
         ("stats", "print timings and counts to stderr")
         ("stats-json", po::value(&statsJson), "write the statistics as JSON to this file")
-        ("quiet,q", "print nothing but errors");
+        ("quiet,q", "print nothing but errors")
+        ("config", po::value(&config),
+            "read options from this file ('key = value' lines with these options' names, e.g. "
+            "written by 'vdbmarch tune --write-config'); the command line wins");
     // clang-format on
     po::variables_map vm = parseWithInput(argc, argv, opts, input);
+    if (vm.count("config") && !vm.count("help"))
+        storeConfigFile(vm["config"].as<std::string>(), opts, vm);
     if (vm.count("help")) {
         std::cout << opts
                   << "\nExit codes: 0 success, 1 run-time failure (I/O, device), 2 bad "

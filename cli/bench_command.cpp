@@ -1,0 +1,132 @@
+// vdbmarch bench: options -> tools::BenchOptions -> tools::runBench -> table, CSV, JSON, figure.
+#include "cli/commands.h"
+#include "cli/exit_codes.h"
+#include "cli/options.h"
+#include "cli/scene_options.h"
+#include "device/context.h"
+#include "filters/filter.h"
+#include "io/atomic_file.h"
+#include "io/errors.h"
+#include "io/image.h"
+#include "tools/bench.h"
+
+#include <boost/program_options.hpp>
+
+#include <algorithm>
+#include <iostream>
+#include <unistd.h>
+
+namespace po = boost::program_options;
+
+namespace vdbmarch::cli {
+
+int runBench(int argc, char** argv) {
+    SceneOptions scene;
+    std::string filterList, pathList, stepList, reference, csv, json, figure;
+    double referenceStep, figureStep, gain;
+    int repeats, supersample, brick, tile;
+    po::options_description opts(
+        "vdbmarch bench [FILE.vdb] [options]\n\n"
+        "Renders a scene with each value filter, kernel path and step and prints, side by "
+        "side, the error against a reference (RMSE, max abs, PSNR of colour and alpha) and the "
+        "median run time. The marschner-lobb scene is compared with its analytic function "
+        "integrated along the same rays; any other scene with the C++ reference renderer at a "
+        "fine step.\n\nOptions");
+    opts.add_options()("help,h", "print this help and exit");
+    scene.add(opts, "256x256", 0.0);
+    // clang-format off
+    opts.add_options()
+        ("filters", po::value(&filterList)->default_value("trilinear,catmull-rom,bspline"),
+            "value filters to compare (trilinear, catmull-rom, bspline, bilateral)")
+        ("paths", po::value(&pathList)->default_value("direct,lockstep,march"),
+            "kernel paths to time")
+        ("steps", po::value(&stepList)->default_value("2,1,0.5,0.25"),
+            "steps to try, voxels")
+        ("repeats", po::value(&repeats)->default_value(3), "timed renders per configuration")
+        ("brick", po::value(&brick)->default_value(32), "brick core edge in voxels")
+        ("tile", po::value(&tile)->default_value(8), "work-group tile edge in pixels")
+        ("reference", po::value(&reference)->default_value("auto"),
+            "analytic (marschner-lobb only), grid (the C++ reference renderer), or auto "
+            "(analytic where the scene has it)")
+        ("reference-step", po::value(&referenceStep)->default_value(0.0, "0"),
+            "grid reference: its step in voxels (0: the smallest step / 4)")
+        ("supersample", po::value(&supersample)->default_value(1),
+            "grid reference: S x S rays per pixel, averaged")
+        ("csv", po::value(&csv), "write the results as CSV to this file")
+        ("json", po::value(&json), "write the results as JSON to this file")
+        ("figure", po::value(&figure),
+            "write a PNG: reference and each filter's render (top), error maps (bottom)")
+        ("figure-step", po::value(&figureStep)->default_value(1.0, "1"),
+            "the step the figure shows (one of --steps)")
+        ("error-gain", po::value(&gain)->default_value(10.0, "10"),
+            "error maps show the largest channel error times this")
+        ("quiet,q", "print nothing but errors");
+    // clang-format on
+    po::variables_map vm = parseWithInput(argc, argv, opts, scene.input);
+    if (vm.count("help")) {
+        std::cout << opts
+                  << "\nExit codes: 0 success, 1 run-time failure (I/O, device), 2 bad "
+                     "usage or input, 3 no usable OpenCL device or kernel build failure.\n";
+        return kExitOk;
+    }
+    po::notify(vm);
+    const bool quiet = vm.count("quiet") > 0;
+
+    tools::BenchOptions o;
+    scene.apply(vm, o.base);
+    o.scene = scene.name();
+    o.base.brickSize = brick;
+    o.base.tile = tile;
+    o.filters.clear();
+    for (const std::string& f : parseNameList("filters", filterList))
+        o.filters.push_back(filters::parseFilter(f).kind);
+    o.paths.clear();
+    for (const std::string& p : parseNameList("paths", pathList))
+        o.paths.push_back(device::parsePath(p));
+    o.steps = parseNumberList("steps", stepList);
+    o.repeats = repeats;
+    o.referenceStep = referenceStep;
+    o.supersample = supersample;
+    if (reference == "analytic" || (reference == "auto" && scene.isMarschnerLobb())) {
+        if (!scene.isMarschnerLobb())
+            MC_THROW(InputError, "--reference analytic needs --scene marschner-lobb and no FILE");
+        o.analytic = tools::marschnerLobbField(scene.mlSize);
+    } else if (reference != "grid" && reference != "auto") {
+        MC_THROW(InputError, "--reference '", reference,
+                 "' is not known (accepted: auto, analytic, grid)");
+    }
+    if (!(gain > 0.0))
+        MC_THROW(InputError, "--error-gain ", gain, " must be positive");
+    if (vm.count("figure")) {
+        if (std::find(o.steps.begin(), o.steps.end(), figureStep) == o.steps.end())
+            MC_THROW(InputError, "--figure-step ", figureStep, " is not one of --steps");
+        io::checkWritable(figure);
+    }
+    for (const std::string* out : {&csv, &json}) {
+        if (!out->empty())
+            io::checkCanCreate(*out);
+    }
+    if (!quiet && ::isatty(STDERR_FILENO))
+        o.progress = [](const std::string& what) {
+            std::cerr << "\rbench: " << what << "        ";
+        };
+
+    const openvdb::FloatGrid::Ptr grid = scene.load();
+    device::Context context(scene.device);
+    device::ProgramCache programs(context);
+    const tools::BenchReport report = tools::runBench(*grid, o, context, programs);
+    if (o.progress)
+        std::cerr << "\n";
+
+    if (!quiet)
+        std::cout << tools::benchTable(report);
+    if (!csv.empty())
+        io::writeTextAtomically(csv, tools::benchCsv(report));
+    if (!json.empty())
+        io::writeTextAtomically(json, tools::benchJson(report));
+    if (vm.count("figure"))
+        io::writeImage(figure, tools::benchFigure(report, figureStep, gain));
+    return kExitOk;
+}
+
+}  // namespace vdbmarch::cli

@@ -1,0 +1,131 @@
+// vdbmarch tune: options -> tools::TuneOptions -> tools::runTune -> table, CSV, JSON, config.
+#include "cli/commands.h"
+#include "cli/exit_codes.h"
+#include "cli/options.h"
+#include "cli/scene_options.h"
+#include "device/context.h"
+#include "filters/filter.h"
+#include "io/atomic_file.h"
+#include "io/errors.h"
+#include "tools/tune.h"
+
+#include <boost/program_options.hpp>
+
+#include <cstdio>
+#include <iostream>
+#include <unistd.h>
+
+namespace po = boost::program_options;
+
+namespace vdbmarch::cli {
+
+int runTune(int argc, char** argv) {
+    SceneOptions scene;
+    std::string filter, bricks, tiles, steps, paths, csv, json, configOut;
+    double step, earlyStop;
+    int views, repeats;
+    po::options_description opts(
+        "vdbmarch tune [FILE.vdb] [options]\n\n"
+        "Renders a scene with every combination of brick size, tile size (and, if asked, step "
+        "and kernel path), each several times, and prints a table, fastest first, with the "
+        "recommendation. After the first run of a configuration, one slower than "
+        "--early-stop times the best median so far is not run again. Configurations the "
+        "renderer refuses are listed as skipped, with the reason.\n\nOptions");
+    opts.add_options()("help,h", "print this help and exit");
+    scene.add(opts, "1920x1080", 1e-3);
+    // clang-format off
+    opts.add_options()
+        ("filter", po::value(&filter)->default_value("trilinear"),
+            ("reconstruction filter: " + filters::filterNames()).c_str())
+        ("step", po::value(&step)->default_value(1.0, "1"),
+            "distance between sample planes, in voxels, when --steps is not given")
+        ("bricks", po::value(&bricks)->default_value("8,16,32,64,128"),
+            "brick core edges to try, voxels (multiples of 8, 8 to 512)")
+        ("tiles", po::value(&tiles)->default_value("4,8,16"), "tile edges to try, pixels")
+        ("steps", po::value(&steps),
+            "steps to try, voxels (a larger step is faster and less accurate: see bench)")
+        ("paths", po::value(&paths)->default_value("auto"),
+            "kernel paths to try: direct, lockstep, march, or auto (the device's default)")
+        ("views", po::value(&views)->default_value(1),
+            "orbit of N views about the volume's vertical axis; a frame renders them all")
+        ("repeats", po::value(&repeats)->default_value(3), "renders per configuration")
+        ("early-stop", po::value(&earlyStop)->default_value(2.0, "2"),
+            "do not repeat a configuration whose first run is slower than this times the best "
+            "median (0: repeat all)")
+        ("csv", po::value(&csv), "write the results as CSV to this file")
+        ("json", po::value(&json), "write the results as JSON to this file")
+        ("write-config", po::value(&configOut),
+            "write the recommendation to this file, for 'vdbmarch render --config FILE'")
+        ("quiet,q", "print nothing but errors");
+    // clang-format on
+    po::variables_map vm = parseWithInput(argc, argv, opts, scene.input);
+    if (vm.count("help")) {
+        std::cout << opts
+                  << "\nExit codes: 0 success, 1 run-time failure (I/O, device), 2 bad "
+                     "usage or input, 3 no usable OpenCL device or kernel build failure.\n";
+        return kExitOk;
+    }
+    po::notify(vm);
+    const bool quiet = vm.count("quiet") > 0;
+
+    tools::TuneOptions o;
+    scene.apply(vm, o.base);
+    o.base.filter = filters::parseFilter(filter).kind;
+    o.base.step = step;
+    o.bricks.clear();
+    for (double b : parseNumberList("bricks", bricks, true))
+        o.bricks.push_back(static_cast<int>(b));
+    o.tiles.clear();
+    for (double t : parseNumberList("tiles", tiles, true))
+        o.tiles.push_back(static_cast<int>(t));
+    if (vm.count("steps"))
+        o.steps = parseNumberList("steps", steps);
+    for (const std::string& p : parseNameList("paths", paths)) {
+        if (p == "auto") {
+            if (parseNameList("paths", paths).size() > 1)
+                MC_THROW(InputError, "--paths: 'auto' cannot be combined with other paths");
+            break;
+        }
+        o.paths.push_back(device::parsePath(p));
+    }
+    o.views = views;
+    o.repeats = repeats;
+    o.earlyStopFactor = earlyStop;
+    render::validateSettings(o.base);
+    for (const std::string* out : {&csv, &json, &configOut}) {
+        if (!out->empty())
+            io::checkCanCreate(*out);
+    }
+
+    const bool progress = !quiet && ::isatty(STDERR_FILENO);
+    if (progress) {
+        o.progress = [](const tools::TuneProgress& p) {
+            const tools::TuneConfig& c = p.last->config;
+            std::fprintf(stderr, "\rtune: %d/%d  %s brick %d tile %d step %g: %s   ", p.done,
+                         p.total, device::pathName(c.path), c.brickSize, c.tile, c.step,
+                         p.last->outcome == tools::TuneOutcome::Skipped ? "skipped" : "done");
+            if (p.done == p.total)
+                std::fprintf(stderr, "\n");
+            std::fflush(stderr);
+        };
+    }
+
+    const openvdb::FloatGrid::Ptr grid = scene.load();
+    device::Context context(scene.device);
+    device::ProgramCache programs(context);
+    const tools::TuneReport report = tools::runTune(*grid, o, context, programs);
+
+    if (!quiet)
+        std::cout << "scene " << scene.name() << "\n" << tools::tuneTable(report);
+    if (!csv.empty())
+        io::writeTextAtomically(csv, tools::tuneCsv(report));
+    if (!json.empty())
+        io::writeTextAtomically(json, tools::tuneJson(report));
+    if (!report.best)
+        MC_THROW(InputError, "no configuration could be measured: every one was skipped");
+    if (!configOut.empty())
+        io::writeTextAtomically(configOut, tools::recommendationConfig(report));
+    return kExitOk;
+}
+
+}  // namespace vdbmarch::cli
