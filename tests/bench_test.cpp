@@ -74,7 +74,8 @@ TEST(AnalyticReference, AgreesWithTheReferenceRendererOnAFineGrid) {
         tools::renderAnalytic(plan, grid->transform(), tools::marschnerLobbField(n), 0.125);
     const io::Image reference = render::renderReferenceFrame(*grid, s);
     const tools::ImageError e = tools::compareImages(reference, analytic);
-    EXPECT_LT(e.rmse, 5e-3) << "max " << e.maxAbs;
+    EXPECT_LT(e.rmse, 2.5e-4) << "max " << e.maxAbs;  // measured: 6.5e-5
+    EXPECT_LT(e.maxAbs, 1e-3);
     EXPECT_LT(e.alphaRmse, 5e-3) << "max " << e.alphaMaxAbs;
 }
 

@@ -1,0 +1,134 @@
+// The tune tool on the device: the recommendation is the fastest measured configuration,
+// impossible configurations are skipped with their reason (and the device keeps working), and
+// the early-stop rule drops configurations far slower than the best.
+#include "io/errors.h"
+#include "samples/synthetic.h"
+#include "tests/support/test_support.h"
+#include "tools/tune.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+using namespace vdbmarch;
+
+namespace {
+tools::TuneOptions smallOptions() {
+    tools::TuneOptions o;
+    o.base.camera.width = 40;
+    o.base.camera.height = 32;
+    o.base.densityScale = 0.2;
+    o.repeats = 2;
+    return o;
+}
+}  // namespace
+
+TEST(Tune, RecommendsTheFastestMeasuredConfiguration) {
+    MC_REQUIRE_OPENCL();
+    openvdb::FloatGrid::Ptr grid = samples::makeMarschnerLobb(33);
+    tools::TuneOptions o = smallOptions();
+    o.bricks = {8, 16, 32};
+    o.tiles = {4, 8};
+    o.paths = {device::Path::Lockstep, device::Path::March};
+    o.earlyStopFactor = 0.0;  // every configuration measured fully
+    int calls = 0;
+    o.progress = [&](const tools::TuneProgress& p) {
+        ++calls;
+        EXPECT_EQ(p.done, calls);
+        EXPECT_EQ(p.total, 12);
+    };
+    const tools::TuneReport r =
+        tools::runTune(*grid, o, *test::openclContext(), *test::programCache());
+    EXPECT_EQ(calls, 12);
+    ASSERT_EQ(r.results.size(), 12u);
+    ASSERT_TRUE(r.best.has_value());
+    const tools::TuneResult& best = r.results[*r.best];
+    EXPECT_EQ(best.outcome, tools::TuneOutcome::Measured);
+    for (const tools::TuneResult& x : r.results) {
+        ASSERT_EQ(x.outcome, tools::TuneOutcome::Measured);
+        ASSERT_EQ(x.times.size(), 2u);
+        EXPECT_LE(best.median, x.median);
+        EXPECT_LE(x.minimum, x.median);
+        EXPECT_LE(x.median, x.maximum);
+        EXPECT_GT(x.counts.bytesUploaded, 0u);
+        EXPECT_GT(x.counts.tiles, 0u);
+        // Local memory is used by march launches only.
+        EXPECT_EQ(x.counts.localBytesPerGroup > 0, x.config.path == device::Path::March)
+            << device::pathName(x.config.path);
+    }
+    // Best first.
+    for (std::size_t i = 1; i < r.results.size(); ++i)
+        EXPECT_LE(r.results[i - 1].median, r.results[i].median);
+    // Smaller bricks carry more halo per core voxel.
+    auto halo = [&](int brick) {
+        for (const tools::TuneResult& x : r.results)
+            if (x.config.brickSize == brick)
+                return x.counts.haloOverhead;
+        return -1.0;
+    };
+    EXPECT_GT(halo(8), halo(16));
+    EXPECT_GT(halo(16), halo(32));
+    EXPECT_NE(
+        tools::tuneTable(r).find("recommended: --brick " + std::to_string(best.config.brickSize)),
+        std::string::npos);
+}
+
+TEST(Tune, ImpossibleConfigurationsAreSkippedWithTheirReason) {
+    MC_REQUIRE_OPENCL();
+    openvdb::FloatGrid::Ptr grid = samples::makeFogSphere(8.0);
+    tools::TuneOptions o = smallOptions();
+    o.bricks = {12, 8};
+    o.tiles = {3, 8};
+    o.repeats = 1;
+    const tools::TuneReport r =
+        tools::runTune(*grid, o, *test::openclContext(), *test::programCache());
+    ASSERT_EQ(r.results.size(), 4u);
+    ASSERT_TRUE(r.best.has_value());
+    // The one possible configuration ran after three refused ones, and is recommended.
+    EXPECT_EQ(r.results[*r.best].config.brickSize, 8);
+    EXPECT_EQ(r.results[*r.best].config.tile, 8);
+    int skipped = 0;
+    for (const tools::TuneResult& x : r.results) {
+        if (x.outcome != tools::TuneOutcome::Skipped)
+            continue;
+        ++skipped;
+        EXPECT_TRUE(x.times.empty());
+        if (x.config.tile == 3) {
+            EXPECT_NE(x.reason.find("--tile 3"), std::string::npos) << x.reason;
+        } else {
+            EXPECT_NE(x.reason.find("brick size 12"), std::string::npos) << x.reason;
+        }
+    }
+    EXPECT_EQ(skipped, 3);
+    EXPECT_NE(tools::tuneTable(r).find("skipped: brick size 12"), std::string::npos);
+    EXPECT_NE(tools::tuneCsv(r).find("skipped"), std::string::npos);
+
+    // Nothing possible: no recommendation.
+    o.bricks = {12};
+    const tools::TuneReport none =
+        tools::runTune(*grid, o, *test::openclContext(), *test::programCache());
+    EXPECT_FALSE(none.best.has_value());
+    EXPECT_THROW(tools::recommendationConfig(none), InputError);
+}
+
+TEST(Tune, StopsEarlyOnConfigurationsFarSlowerThanTheBest) {
+    MC_REQUIRE_OPENCL();
+    openvdb::FloatGrid::Ptr grid = samples::makeMarschnerLobb(41);
+    tools::TuneOptions o = smallOptions();
+    o.base.camera.width = 64;
+    o.base.camera.height = 64;
+    o.bricks = {16};
+    o.tiles = {8};
+    o.steps = {4.0, 1.0 / 32.0};  // the second takes 128 times the samples
+    o.repeats = 3;
+    o.earlyStopFactor = 2.0;
+    const tools::TuneReport r =
+        tools::runTune(*grid, o, *test::openclContext(), *test::programCache());
+    ASSERT_EQ(r.results.size(), 2u);
+    EXPECT_EQ(r.results[0].config.step, 4.0);
+    EXPECT_EQ(r.results[0].outcome, tools::TuneOutcome::Measured);
+    EXPECT_EQ(r.results[0].times.size(), 3u);
+    EXPECT_EQ(r.results[1].outcome, tools::TuneOutcome::StoppedEarly);
+    EXPECT_EQ(r.results[1].times.size(), 1u);
+    EXPECT_GT(r.results[1].times[0], 2.0 * r.results[0].median);
+}
