@@ -1,0 +1,181 @@
+// The tune and bench subcommands end to end: outputs, the recommendation file and its use by
+// 'render --config' (the same image as the explicit options; the command line wins), and bad
+// input with exit code 2 and nothing written.
+#include "io/image.h"
+#include "tests/support/test_support.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+using namespace vdbmarch;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kOk = 0;
+constexpr int kUsage = 2;
+
+std::string readText(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+std::string quote(const std::string& s) {
+    return "'" + s + "'";
+}
+
+// "key = value" lines of a config file.
+std::map<std::string, std::string> configValues(const std::string& text) {
+    std::map<std::string, std::string> m;
+    std::istringstream in(text);
+    std::string line;
+    while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '#')
+            continue;
+        const std::size_t eq = line.find(" = ");
+        if (eq != std::string::npos)
+            m[line.substr(0, eq)] = line.substr(eq + 3);
+    }
+    return m;
+}
+
+}  // namespace
+
+TEST(CliTune, WritesTablesAndAConfigThatRenderUses) {
+    test::TempDir dir;
+    const std::string csv = dir.file("t.csv"), json = dir.file("t.json"),
+                      cfg = dir.file("best.cfg");
+    const test::CommandResult r = test::runVdbmarch(
+        "tune --scene marschner-lobb --res 40x32 --bricks 8,16 --tiles 4,8 --steps 1,2 "
+        "--paths lockstep,direct --repeats 1 --csv " +
+        quote(csv) + " --json " + quote(json) + " --write-config " + quote(cfg));
+    if (r.exitCode == 3)
+        GTEST_SKIP() << "no OpenCL device";
+    ASSERT_EQ(r.exitCode, kOk) << r.output;
+    EXPECT_NE(r.output.find("recommended: --brick"), std::string::npos) << r.output;
+
+    const nlohmann::json j = nlohmann::json::parse(readText(json));
+    ASSERT_EQ(j["results"].size(), 16u);
+    const nlohmann::json& rec = j["recommended"];
+    // The recommendation is the first result and the fastest measured one.
+    EXPECT_EQ(rec["brick"], j["results"][0]["brick"]);
+    for (const auto& e : j["results"]) {
+        if (e["outcome"] == "measured")
+            EXPECT_LE(rec["median_s"].get<double>(), e["median_s"].get<double>());
+    }
+    const std::string csvText = readText(csv);
+    EXPECT_EQ(std::count(csvText.begin(), csvText.end(), '\n'), 17) << csvText;
+
+    const std::map<std::string, std::string> values = configValues(readText(cfg));
+    ASSERT_EQ(values.size(), 4u) << readText(cfg);
+    EXPECT_EQ(values.at("brick"), std::to_string(rec["brick"].get<int>()));
+    EXPECT_EQ(values.at("path"), rec["path"].get<std::string>());
+
+    // render --config gives the image of the explicit options.
+    const std::string a = dir.file("config.exr"), b = dir.file("explicit.exr");
+    const std::string scene = "render --scene marschner-lobb --res 40x32 -q ";
+    const test::CommandResult ra =
+        test::runVdbmarch(scene + "--config " + quote(cfg) + " -o " + quote(a));
+    ASSERT_EQ(ra.exitCode, kOk) << ra.output;
+    const test::CommandResult rb = test::runVdbmarch(
+        scene + "--brick " + values.at("brick") + " --tile " + values.at("tile") + " --step " +
+        values.at("step") + " --path " + values.at("path") + " -o " + quote(b));
+    ASSERT_EQ(rb.exitCode, kOk) << rb.output;
+    const io::Image ia = io::readExr(a), ib = io::readExr(b);
+    EXPECT_EQ(ia.rgba, ib.rgba);
+    for (const char* key : {"vdbmarch:brick", "vdbmarch:step", "vdbmarch:path"})
+        EXPECT_EQ(ia.attributes.at(key), ib.attributes.at(key)) << key;
+    EXPECT_EQ(ia.attributes.at("vdbmarch:brick"), values.at("brick"));
+
+    // The command line wins over the file.
+    const std::string other = values.at("brick") == "8" ? "16" : "8";
+    const std::string c = dir.file("override.exr");
+    const test::CommandResult rc = test::runVdbmarch(scene + "--config " + quote(cfg) +
+                                                     " --brick " + other + " -o " + quote(c));
+    ASSERT_EQ(rc.exitCode, kOk) << rc.output;
+    EXPECT_EQ(io::readExr(c).attributes.at("vdbmarch:brick"), other);
+    EXPECT_EQ(io::readExr(c).attributes.at("vdbmarch:path"), values.at("path"));
+}
+
+TEST(CliTune, BadInputIsAUsageErrorAndWritesNothing) {
+    test::TempDir dir;
+    const std::string cfg = dir.file("best.cfg"), csv = dir.file("t.csv");
+    const test::CommandResult none = test::runVdbmarch(
+        "tune --scene sphere --res 16x16 --bricks 12 --tiles 8 --repeats 1 --write-config " +
+        quote(cfg));
+    if (none.exitCode == 3)
+        GTEST_SKIP() << "no OpenCL device";
+    EXPECT_EQ(none.exitCode, kUsage) << none.output;
+    EXPECT_NE(none.output.find("no configuration could be measured"), std::string::npos)
+        << none.output;
+    EXPECT_NE(none.output.find("skipped: brick size 12"), std::string::npos) << none.output;
+    EXPECT_FALSE(fs::exists(cfg));
+
+    for (const std::string& args :
+         {std::string("tune --bricks 8,x"), std::string("tune --repeats 0"),
+          std::string("tune --paths auto,march"), std::string("tune --paths sideways"),
+          std::string("tune --views 0 --res 8x8"), std::string("tune --early-stop 0.5")}) {
+        const test::CommandResult r = test::runVdbmarch(args + " --csv " + quote(csv));
+        EXPECT_EQ(r.exitCode, kUsage) << args << "\n" << r.output;
+        EXPECT_FALSE(fs::exists(csv)) << args;
+    }
+
+    // render --config: a missing file and an unknown key name the file.
+    const std::string missing = dir.file("missing.cfg"), bad = dir.file("bad.cfg");
+    std::ofstream(bad) << "brick = 16\ncolour = red\n";
+    for (const std::string& file : {missing, bad}) {
+        const std::string out = dir.file("x.exr");
+        const test::CommandResult r =
+            test::runVdbmarch("render --res 8x8 --config " + quote(file) + " -o " + quote(out));
+        EXPECT_EQ(r.exitCode, kUsage) << r.output;
+        EXPECT_NE(r.output.find(file), std::string::npos) << r.output;
+        EXPECT_FALSE(fs::exists(out));
+    }
+}
+
+TEST(CliBench, WritesTableCsvJsonAndFigure) {
+    test::TempDir dir;
+    const std::string csv = dir.file("b.csv"), json = dir.file("b.json"), fig = dir.file("f.png");
+    const test::CommandResult r = test::runVdbmarch(
+        "bench --scene marschner-lobb --ml-size 21 --res 24x24 --steps 1,0.5 --paths lockstep "
+        "--repeats 1 --transfer " +
+        quote(std::string(MC_SOURCE_DIR) + "/samples/tf_ml_band.txt") +
+        " --density-scale 1 --camera ortho --frame 1.6 --csv " + quote(csv) + " --json " +
+        quote(json) + " --figure " + quote(fig) + " --figure-step 0.5");
+    if (r.exitCode == 3)
+        GTEST_SKIP() << "no OpenCL device";
+    ASSERT_EQ(r.exitCode, kOk) << r.output;
+    EXPECT_NE(r.output.find("analytic"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("catmull-rom"), std::string::npos) << r.output;
+    const nlohmann::json j = nlohmann::json::parse(readText(json));
+    EXPECT_EQ(j["runs"].size(), 6u);
+    EXPECT_LT(j["reference_change_on_halving"].get<double>(), 1e-3);
+    const std::string csvText = readText(csv);
+    EXPECT_EQ(std::count(csvText.begin(), csvText.end(), '\n'), 7) << csvText;
+    EXPECT_GT(fs::file_size(fig), 100u);
+}
+
+TEST(CliBench, BadInputIsAUsageError) {
+    test::TempDir dir;
+    const std::string fig = dir.file("f.png");
+    for (const std::string& args :
+         {std::string("bench --filters gradient"), std::string("bench --steps 1 --figure-step 2"),
+          std::string("bench --scene cloud --reference analytic"),
+          std::string("bench --reference nope"), std::string("bench --paths warp"),
+          std::string("bench --supersample 0 --scene sphere --reference grid")}) {
+        const test::CommandResult r =
+            test::runVdbmarch(args + " --res 8x8 --repeats 1 --figure " + quote(fig));
+        if (r.exitCode == 3)
+            GTEST_SKIP() << "no OpenCL device";
+        EXPECT_EQ(r.exitCode, kUsage) << args << "\n" << r.output;
+        EXPECT_FALSE(fs::exists(fig)) << args;
+    }
+}
