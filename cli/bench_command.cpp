@@ -49,7 +49,9 @@ int runBench(int argc, char** argv) {
             "analytic (marschner-lobb only), grid (the C++ reference renderer), or auto "
             "(analytic where the scene has it)")
         ("reference-step", po::value(&referenceStep)->default_value(0.0, "0"),
-            "grid reference: its step in voxels (0: the smallest step / 4)")
+            "reference step in voxels: analytic, its quadrature step h (0: 1/16; it is also "
+            "computed at h/2, which is used, and the change is reported); grid, its sampling "
+            "step (0: the smallest step / 4)")
         ("supersample", po::value(&supersample)->default_value(1),
             "grid reference: S x S rays per pixel, averaged")
         ("csv", po::value(&csv), "write the results as CSV to this file")

@@ -10,6 +10,7 @@ packages=(
     libopenexr-dev libboost-program-options-dev libgtest-dev
     nlohmann-json3-dev libpng-dev
     libopenvdb-tools
+    python3-matplotlib
 )
 
 missing=()

@@ -143,12 +143,12 @@ BenchReport runBench(const openvdb::FloatGrid& grid,
     if (o.analytic) {
         say("analytic reference");
         const render::FramePlan plan = render::planFrame(grid, base);
-        const io::Image coarse = renderAnalytic(plan, grid.transform(), *o.analytic, kAnalyticStep);
-        const io::Image fine =
-            renderAnalytic(plan, grid.transform(), *o.analytic, kAnalyticStep / 2.0);
+        const double h = o.referenceStep > 0.0 ? o.referenceStep : kAnalyticStep;
+        const io::Image coarse = renderAnalytic(plan, grid.transform(), *o.analytic, h);
+        const io::Image fine = renderAnalytic(plan, grid.transform(), *o.analytic, h / 2.0);
         const ImageError change = compareImages(coarse, fine);
         report.referenceChange = std::max(change.maxAbs, change.alphaMaxAbs);
-        report.referenceStep = kAnalyticStep / 2.0;
+        report.referenceStep = h / 2.0;
         report.reference = "analytic field, midpoint quadrature";
         for (filters::FilterKind k : o.filters)
             report.references.emplace_back(k, fine);

@@ -4,8 +4,8 @@
 //
 // References:
 //  - a field known in closed form (Marschner-Lobb): tools/analytic_reference.h, one reference
-//    for every filter, computed at kAnalyticStep and at half of it; the larger change of the
-//    two is reported (the tolerance the tests check).
+//    for every filter, computed at a quadrature step h (kAnalyticStep unless asked) and at h/2;
+//    the h/2 image is the reference and the largest change between the two is reported.
 //  - any other grid: the C++ reference renderer (double precision, no bricks) with the same
 //    filter at a fine step (`referenceStep`), optionally supersampled S x S per pixel and
 //    averaged; it measures the error the step and the device's float arithmetic add to each
@@ -53,8 +53,11 @@ struct BenchOptions {
     int repeats = 3;
     /// The scene's field in closed form, if it has one.
     std::optional<AnalyticField> analytic;
-    double referenceStep = 0.0;  ///< grid reference: 0 means the smallest step / 4
-    int supersample = 1;         ///< grid reference: S x S rays per pixel
+    /// Analytic reference: its quadrature step (0: kAnalyticStep); it is also computed at half
+    /// of it, and the finer one is used. Grid reference: its sampling step (0: the smallest
+    /// benched step / 4).
+    double referenceStep = 0.0;
+    int supersample = 1;  ///< grid reference: S x S rays per pixel
     std::function<void(const std::string&)> progress;
 };
 

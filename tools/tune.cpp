@@ -144,12 +144,16 @@ TuneReport runTune(const openvdb::FloatGrid& grid,
         return seconds;
     };
 
-    // Warm-up, untimed: builds the program and touches the allocator, so the first
-    // configuration is not charged for it. Its errors show when that configuration runs.
-    try {
-        renderOnce(configs.front(), nullptr);
-    } catch (const InputError&) {
-    } catch (const DeviceError&) {
+    // Warm-up, untimed, with the first configuration the renderer accepts: builds the program
+    // and touches the allocator, so the first measured configuration is not charged for it.
+    // Errors are reported when their configuration runs.
+    for (const TuneConfig& c : configs) {
+        try {
+            renderOnce(c, nullptr);
+            break;
+        } catch (const InputError&) {
+        } catch (const DeviceError&) {
+        }
     }
 
     double bestMedian = 0.0;
