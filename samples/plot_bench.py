@@ -35,7 +35,7 @@ def main():
                              sharey=True, squeeze=False)
     for ax, path in zip(axes[0], paths):
         for filt, pts in runs[path].items():
-            pts.sort()
+            pts.sort(key=lambda p: -float(p[2]))  # coarse to fine step
             ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", label=filt)
             for t, e, step in pts:
                 ax.annotate(step, (t, e), textcoords="offset points", xytext=(3, 3),

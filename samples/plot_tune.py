@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Plots a `vdbmarch tune --csv` file: median frame time against brick size, one line per tile
-size (and per path and step when the sweep had several), with min..max error bars.
+size (and per path and step when the sweep had several), with min..max error bars; hollow
+markers are configurations the early-stop rule ran once.
 
 usage: plot_tune.py TUNE.csv OUT.png [--title TEXT]
 Needs matplotlib (Debian: python3-matplotlib, installed by scripts/setup.sh).
@@ -50,11 +51,13 @@ def main():
         ys = [p[1] for p in pts]
         err = [[p[1] - p[2] for p in pts], [p[3] - p[1] for p in pts]]
         line = ax.errorbar(xs, ys, yerr=err, marker="o", capsize=3, label=label)
+        colour = line[0].get_color()
         # Configurations stopped early ran once: hollow markers.
         early = [p for p in pts if p[4]]
         if early:
-            ax.plot([p[0] for p in early], [p[1] for p in early], "o", mfc="white",
-                    mec=line[0].get_color())
+            ax.plot([p[0] for p in early], [p[1] for p in early], linestyle="none",
+                    marker="o", markerfacecolor="white", markeredgecolor=colour,
+                    color=colour, zorder=3)
     ax.set_xscale("log", base=2)
     ax.set_xticks(sorted({b for v in lines.values() for b, *_ in v}))
     ax.get_xaxis().set_major_formatter(matplotlib.ticker.ScalarFormatter())

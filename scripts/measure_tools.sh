@@ -29,7 +29,7 @@ done
 
 # A real file: the C++ reference renderer with the same filter at step 0.125 is the reference.
 mri="$DATA/mri_head_unc_brainsmall.vdb"
-"$VDBMARCH" bench "$mri" --transfer mri --tf-range 0,1 --density-scale 0.5 --translate 0,0,260 \
+"$VDBMARCH" bench "$mri" --transfer mri --tf-range 0,1 --density-scale 0.5 --translate 0,0,190 \
     --res 128x128 --steps 2,1,0.5 --reference-step 0.125 --figure-step 0.5 --error-gain 20 \
     --csv "$OUT/bench_mri.csv" --json "$OUT/bench_mri.json" \
     --figure docs/images/bench_mri.png | tee "$OUT/bench_mri.txt"
