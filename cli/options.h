@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace vdbmarch::cli {
 
@@ -25,5 +26,18 @@ std::pair<double, double> parseRange(const std::string& option, const std::strin
 /// A memory size: a positive number with an optional binary suffix K, M, G or T (optionally
 /// followed by B or iB), e.g. "256M", "1.5G", "1048576". Returns bytes.
 std::uint64_t parseSize(const std::string& option, const std::string& text);
+
+/// "a,b,c" -> its comma-separated items (none empty). Throws InputError naming the option.
+std::vector<std::string> parseNameList(const std::string& option, const std::string& text);
+/// "1,0.5,0.25" -> numbers; "8,16" with `whole` -> whole numbers only.
+std::vector<double> parseNumberList(const std::string& option,
+                                    const std::string& text,
+                                    bool whole = false);
+
+/// Reads a config file of `key = value` lines ('#' comments) with the options' names into
+/// `vm`; values already given on the command line win. Throws InputError naming the file.
+void storeConfigFile(const std::string& path,
+                     const boost::program_options::options_description& options,
+                     boost::program_options::variables_map& vm);
 
 }  // namespace vdbmarch::cli

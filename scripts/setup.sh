@@ -11,6 +11,7 @@ packages=(
     nlohmann-json3-dev libpng-dev
     libopenvdb-tools
     clang libclang-rt-dev
+    python3-matplotlib
 )
 
 missing=()
