@@ -27,7 +27,7 @@ double secondsSince(Clock::time_point t) {
     return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-const char* kScenes = "cloud, sphere, marschner-lobb, sparse";
+const char* kScenes = "cloud, sphere, marschner-lobb, sparse, levelset";
 
 openvdb::FloatGrid::Ptr builtinScene(const std::string& name) {
     if (name == "cloud")
@@ -38,15 +38,17 @@ openvdb::FloatGrid::Ptr builtinScene(const std::string& name) {
         return samples::makeMarschnerLobb(41);
     if (name == "sparse")
         return samples::makeSparseScene(512, 60, 3);
+    if (name == "levelset")
+        return samples::makeLevelSetSphere(40.0);
     MC_THROW(InputError, "unknown --scene '", name, "' (accepted: ", kScenes, ")");
 }
 }  // namespace
 
 int runRender(int argc, char** argv) {
     std::string input, output, grid, filter, transfer, tfRange, res, camera, translate, rotate,
-        lookat, up, deviceSel, path, scene, statsJson, shading, light;
+        lookat, up, deviceSel, path, scene, statsJson, shading, light, mode, shader;
     double densityScale, step, fov, frame, nearDepth, farDepth, cutoff, aoStrength, ambient,
-        diffuse, specular, shininess, bilateralSigma;
+        diffuse, specular, shininess, bilateralSigma, isovalue, depthOpacity;
     int brick, tile, aoRadius;
     po::options_description opts(
         "vdbmarch render [FILE.vdb] [options]\n\n"
@@ -62,6 +64,22 @@ int runRender(int argc, char** argv) {
         ("grid", po::value(&grid), "name of the grid to render (default: the first float grid)")
         ("scene", po::value(&scene)->default_value("cloud"),
             (std::string("built-in scene rendered when no FILE is given: ") + kScenes).c_str())
+        ("mode", po::value(&mode),
+            "dvr (emission-absorption), mip (maximum intensity projection) or iso (first "
+            "crossing of --isovalue, shaded by --shader) (default: iso for level-set grids, dvr "
+            "otherwise)")
+        ("isovalue", po::value(&isovalue),
+            "iso: the surface's value, in the grid's value units (default: 0 for level sets, "
+            "the middle of the transfer function range for fog volumes)")
+        ("shader", po::value(&shader)->default_value("phong"),
+            "iso: phong (Blinn-Phong, --light etc.), diffuse (light at the eye), matte (flat), "
+            "normal (world normal as colour) or position (world position in the bounding box "
+            "as colour)")
+        ("depth-opacity", po::value(&depthOpacity)->default_value(render::kDefaultDepthOpacity,
+                                                                   "0.1"),
+            "dvr: accumulated opacity (0 to 1, exclusive) at which the EXR depth channel Z is "
+            "taken")
+        ("print-camera", "print the resolved camera as options that reproduce it, then render")
         ("filter", po::value(&filter)->default_value("trilinear"),
             ("reconstruction filter: " + filters::filterNames()).c_str())
         ("shading", po::value(&shading)->default_value("auto"),
@@ -162,6 +180,12 @@ int runRender(int argc, char** argv) {
     if (vm.count("tf-range"))
         s.tfRange = parseRange("tf-range", tfRange);
     s.densityScale = densityScale;
+    if (vm.count("mode"))
+        s.mode = render::parseMode(mode);
+    if (vm.count("isovalue"))
+        s.isovalue = isovalue;
+    s.shader = render::parseShader(shader);
+    s.depthOpacity = depthOpacity;
     s.step = step;
     s.cutoff = cutoff;
     s.brickSize = brick;
@@ -205,6 +229,8 @@ int runRender(int argc, char** argv) {
         volume = io::readFloatGrid(input, grid);
     }
     outer.openSeconds = secondsSince(openStart);
+    if (vm.count("print-camera"))
+        std::cout << render::planFrame(*volume, s).camera.asOptions() << std::endl;
 
     device::Context context(deviceSel);
     device::ProgramCache programs(context);

@@ -13,6 +13,7 @@ set(MC_RAYCAST_CL_SOURCES
     ${PROJECT_SOURCE_DIR}/filters/transfer_shared.h
     ${PROJECT_SOURCE_DIR}/filters/ambient_occlusion_shared.h
     ${PROJECT_SOURCE_DIR}/filters/shading_shared.h
+    ${PROJECT_SOURCE_DIR}/filters/surface_shared.h
     ${PROJECT_SOURCE_DIR}/filters/classify_shared.h
     ${PROJECT_SOURCE_DIR}/filters/filter_select_shared.h
     ${PROJECT_SOURCE_DIR}/device/kernels/raycast.cl)

@@ -19,6 +19,22 @@
 #include "device/cl_compat.h"
 #include "filters/shading_params_shared.h"
 
+/* Render modes (--mode) and what the two accumulators of a pixel, acc and aux (float4 each),
+ * hold in each:
+ *   MC_MODE_DVR  emission-absorption: acc (r, g, b, tau) premultiplied colour and optical depth;
+ *                aux (Kahan compensation of tau, depth, depth taken (0/1), unused). The depth is
+ *                the t of the first sample at which tau reaches depthTau.
+ *   MC_MODE_MIP  maximum intensity projection: acc the premultiplied colour of the largest value
+ *                so far (mc_mip_colour); aux (unused, t of that sample, sampled (0/1), value).
+ *   MC_MODE_ISO  first crossing of the isovalue: before the hit acc (gradient of the previous
+ *                sample, 0) and aux (plane k of the previous sample, unused, previous sample
+ *                taken (0/1), its value); after it acc (shaded colour, 1) and aux (unused, t of
+ *                the hit, 1, unused). Keeping the previous sample lets a crossing bracketed by
+ *                samples of two bricks be refined exactly as within one brick. */
+#define MC_MODE_DVR 0
+#define MC_MODE_MIP 1
+#define MC_MODE_ISO 2
+
 /* Pixels per side of the blocks that share a sampling axis; work-group tiles divide it. */
 #define MC_AXIS_BLOCK 16
 
@@ -41,8 +57,15 @@ typedef struct McFrame {
     mc_i32 tfSize;             /* entries in the TF table */
     mc_i32 brickSize;          /* core edge B of every brick */
     mc_i32 brickDim;           /* dense block edge B + lo + hi */
-    mc_i32 pad0, pad1;
+    mc_i32 mode;               /* MC_MODE_* */
+    mc_i32 pad1;
     float indexToWorld[12]; /* rows of the 3x3 linear part, padded to 4 (view directions) */
+    float isovalue;         /* iso: the value of the surface */
+    float insideSign;       /* iso: +1 inside where value >= isovalue (fog), -1 where <= (sets) */
+    float background;       /* the grid's background: every tap of a sample outside all bricks */
+    float depthTau;         /* dvr: optical depth at which the depth channel is taken */
+    float mipAlphaScale;    /* mip: opacity per unit of sigma (1 / the TF's peak sigma) */
+    float pad2, pad3, pad4;
     McShading shading;
 } McFrame;
 

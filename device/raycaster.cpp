@@ -72,7 +72,7 @@ void Raycaster::beginFrame(const McFrame& frame, const std::vector<float>& tfTab
                                   const_cast<McFrame*>(&frame));
         mTf = cl::Buffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                          tfTable.size() * sizeof(float), const_cast<float*>(tfTable.data()));
-        // Two float4 a pixel: (r, g, b, tau) and (compensation of tau, unused).
+        // Two float4 a pixel (device/frame_shared.h: what they hold in each mode).
         mAccum = cl::Buffer(ctx, CL_MEM_READ_WRITE, pixels * 8 * sizeof(float));
         mContext.queue().enqueueFillBuffer(mAccum, 0.0f, 0, pixels * 8 * sizeof(float));
         mCounters = cl::Buffer(ctx, CL_MEM_READ_WRITE, 2 * MC_COUNTER_SLOTS * sizeof(cl_uint));
@@ -155,7 +155,7 @@ void Raycaster::addEventTime(cl::Event& e, double& seconds) {
     seconds += static_cast<double>(t1 - t0) * 1e-9;
 }
 
-std::vector<float> Raycaster::finish() {
+std::vector<float> Raycaster::finish(std::vector<float>* aux) {
     const std::size_t pixels = static_cast<std::size_t>(mFrame.width) * mFrame.height;
     std::vector<float> both(pixels * 8), out(pixels * 4);
     try {
@@ -168,6 +168,11 @@ std::vector<float> Raycaster::finish() {
         for (std::size_t i = 0; i < pixels; ++i) {
             // The compensation is below tau's last bit: folding it in changes nothing visible.
             std::copy_n(&both[8 * i], 4, &out[4 * i]);
+        }
+        if (aux) {
+            aux->resize(pixels * 4);
+            for (std::size_t i = 0; i < pixels; ++i)
+                std::copy_n(&both[8 * i + 4], 4, &(*aux)[4 * i]);
         }
         std::vector<cl_uint> counters(2 * MC_COUNTER_SLOTS);
         mContext.queue().enqueueReadBuffer(mCounters, CL_TRUE, 0, counters.size() * sizeof(cl_uint),

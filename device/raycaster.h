@@ -12,7 +12,8 @@
 
 namespace vdbmarch::device {
 
-static_assert(sizeof(McFrame) == 6 * 16 + 16 * 4 + 12 * 4 + 24 * 4,
+static_assert(sizeof(McShading) == 36 * 4, "McShading layout changed: update the device");
+static_assert(sizeof(McFrame) == 6 * 16 + 16 * 4 + 12 * 4 + 8 * 4 + sizeof(McShading),
               "McFrame layout changed: update the device");
 static_assert(sizeof(McBrick) == 32, "McBrick layout changed");
 static_assert(sizeof(McWork) == 16, "McWork layout changed");
@@ -57,8 +58,10 @@ class Raycaster {
     /// launches give the ring's window size (voxels along the fast and slow axes).
     void launch(Path path, const std::vector<McWork>& work, int wFast = 0, int wSlow = 0);
 
-    /// Waits for the frame and returns the accumulators: premultiplied rgb and optical depth.
-    std::vector<float> finish();
+    /// Waits for the frame and returns the first accumulator of each pixel (4 floats: in dvr
+    /// premultiplied rgb and optical depth); `aux`, when given, receives the second (4 floats a
+    /// pixel; device/frame_shared.h describes both per mode).
+    std::vector<float> finish(std::vector<float>* aux = nullptr);
 
     const RaycastStats& stats() const { return mStats; }
     /// Samples the kernels took and voxels they read from global memory in this frame

@@ -15,6 +15,7 @@
 #include "filters/transfer_shared.h"
 #include "filters/ambient_occlusion_shared.h"
 #include "filters/shading_shared.h"
+#include "filters/surface_shared.h"
 #include "filters/classify_shared.h"
 #include "filters/filter_select_shared.h"
 // clang-format on

@@ -8,6 +8,34 @@
  *
  * Shared between the OpenCL program and the C++ reference; see trilinear_shared.h. */
 
+/* The reconstructed value of a sample (the value filter alone). */
+MC_FN mc_real mc_value_eval(const mc_real* taps,
+                            mc_i32 n,
+                            mc_i32 lo,
+                            mc_i32 valueFilter,
+                            const MC_CONST McShading* shading,
+                            const mc_real* f) {
+    if (valueFilter == MC_VALUE_CATMULL_ROM)
+        return mc_catmull_rom_eval(taps, n, lo - MC_CATMULL_ROM_LO, f[0], f[1], f[2]);
+    if (valueFilter == MC_VALUE_BSPLINE)
+        return mc_bspline_eval(taps, n, lo - MC_BSPLINE_LO, f[0], f[1], f[2]);
+    if (valueFilter == MC_VALUE_BILATERAL) {
+        return mc_bilateral_eval(taps, n, lo - MC_BILATERAL_LO, f[0], f[1], f[2],
+                                 (mc_real)shading->bilateralRangeK);
+    }
+    return mc_trilinear_eval(taps, n, lo - MC_TRILINEAR_LO, f[0], f[1], f[2]);
+}
+
+/* The index-space gradient of a sample (gradient != MC_GRADIENT_NONE); writes g[3]. */
+MC_FN void mc_gradient_select(
+    const mc_real* taps, mc_i32 n, mc_i32 lo, mc_i32 gradient, const mc_real* f, mc_real* g) {
+    if (gradient == MC_GRADIENT_FILTERED) {
+        mc_filtered_gradient_eval(taps, n, lo - MC_FILTERED_GRADIENT_LO, f[0], f[1], f[2], g);
+    } else {
+        mc_gradient_eval(taps, n, lo - MC_GRADIENT_LO, f[0], f[1], f[2], g);
+    }
+}
+
 MC_FN void mc_classify(const mc_real* taps,
                        mc_i32 n,
                        mc_i32 lo,
@@ -22,17 +50,7 @@ MC_FN void mc_classify(const mc_real* taps,
                        const MC_CONST McShading* shading,
                        const mc_real* view,
                        mc_real* rgbs) {
-    mc_real v;
-    if (valueFilter == MC_VALUE_CATMULL_ROM) {
-        v = mc_catmull_rom_eval(taps, n, lo - MC_CATMULL_ROM_LO, f[0], f[1], f[2]);
-    } else if (valueFilter == MC_VALUE_BSPLINE) {
-        v = mc_bspline_eval(taps, n, lo - MC_BSPLINE_LO, f[0], f[1], f[2]);
-    } else if (valueFilter == MC_VALUE_BILATERAL) {
-        v = mc_bilateral_eval(taps, n, lo - MC_BILATERAL_LO, f[0], f[1], f[2],
-                              (mc_real)shading->bilateralRangeK);
-    } else {
-        v = mc_trilinear_eval(taps, n, lo - MC_TRILINEAR_LO, f[0], f[1], f[2]);
-    }
+    const mc_real v = mc_value_eval(taps, n, lo, valueFilter, shading, f);
     mc_tf_lookup(table, tfLo, tfScale, tfSize, v, rgbs);
     if (!(rgbs[3] > MC_REAL(0.0)))
         return; /* transparent: nothing to shade */
@@ -43,11 +61,7 @@ MC_FN void mc_classify(const mc_real* taps,
     }
     if (gradient != MC_GRADIENT_NONE) {
         mc_real g[3];
-        if (gradient == MC_GRADIENT_FILTERED) {
-            mc_filtered_gradient_eval(taps, n, lo - MC_FILTERED_GRADIENT_LO, f[0], f[1], f[2], g);
-        } else {
-            mc_gradient_eval(taps, n, lo - MC_GRADIENT_LO, f[0], f[1], f[2], g);
-        }
+        mc_gradient_select(taps, n, lo, gradient, f, g);
         mc_shade(shading, g, view, ao, rgbs);
     } else if (aoRadius > 0) {
         rgbs[0] *= ao;

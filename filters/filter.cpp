@@ -164,6 +164,43 @@ void classify(const FilterConfig& c,
                      view, rgbs);
 }
 
+double valueFromTaps(const FilterConfig& c,
+                     const double* taps,
+                     const double* f,
+                     const McShading& shading) {
+    return f64::mc_value_eval(taps, c.taps(), c.lo, c.value, &shading, f);
+}
+
+void gradientFromTaps(const FilterConfig& c, const double* taps, const double* f, double* g) {
+    if (c.gradient == MC_GRADIENT_NONE) {
+        g[0] = g[1] = g[2] = 0.0;
+        return;
+    }
+    f64::mc_gradient_select(taps, c.taps(), c.lo, c.gradient, f, g);
+}
+
+bool isoInside(double v, double iso, double insideSign) {
+    return f64::mc_iso_inside(v, iso, insideSign) != 0;
+}
+
+double isoWeight(double vPrev, double v, double iso) {
+    return f64::mc_iso_weight(vPrev, v, iso);
+}
+
+void shadeSurface(const McShading& shading,
+                  const double* g,
+                  double insideSign,
+                  const double* p,
+                  const double* view,
+                  const double* base,
+                  double* rgb) {
+    f64::mc_surface_shade(&shading, g, insideSign, p, view, base, rgb);
+}
+
+void mipColour(const TfTable& tf, double alphaScale, double v, double* rgba) {
+    f64::mc_mip_colour(tf.table, tf.lo, tf.scale, tf.size, alphaScale, v, rgba);
+}
+
 namespace {
 constexpr int kMaxTaps = 8 * 8 * 8;
 

@@ -103,6 +103,28 @@ void classify(const FilterConfig& config,
               const float* view,
               float* rgbs);
 
+/// mc_value_eval of filters/classify_shared.h in double: the value filter of `config` alone.
+double valueFromTaps(const FilterConfig& config,
+                     const double* taps,
+                     const double* f,
+                     const McShading& shading);
+/// mc_gradient_select in double: the index-space gradient of `config`'s gradient filter
+/// (zero without one).
+void gradientFromTaps(const FilterConfig& config, const double* taps, const double* f, double* g);
+
+/// filters/surface_shared.h in double: inside test, crossing weight, surface shading, MIP
+/// colour.
+bool isoInside(double v, double iso, double insideSign);
+double isoWeight(double vPrev, double v, double iso);
+void shadeSurface(const McShading& shading,
+                  const double* g,
+                  double insideSign,
+                  const double* p,
+                  const double* view,
+                  const double* base,
+                  double* rgb);
+void mipColour(const TfTable& tf, double alphaScale, double v, double* rgba);
+
 /// Value reconstruction alone at index-space position (x, y, z) with value filter `value`
 /// (MC_VALUE_*); fetch(i, j, k) returns voxels. For tests and the reference.
 double sampleValue(int value,

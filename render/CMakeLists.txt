@@ -1,5 +1,5 @@
 # mc_render: cameras, transfer functions, frame geometry, the device frame and the C++ reference.
-add_library(mc_render STATIC camera.cpp transfer_function.cpp frame.cpp renderer.cpp
+add_library(mc_render STATIC camera.cpp transfer_function.cpp frame.cpp renderer.cpp modes.cpp
     reference_renderer.cpp stats.cpp)
 add_library(vdbmarch::render ALIAS mc_render)
 target_include_directories(mc_render PUBLIC ${PROJECT_SOURCE_DIR})

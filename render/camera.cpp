@@ -37,29 +37,26 @@ Vec3d Camera::project(const Vec3d& world) const {
 }
 
 std::string Camera::asOptions() const {
-    // Rotation angles about x, y, z (applied in that order) for the rotation whose columns
-    // are right, up, back: R = Rz * Ry * Rx in column-vector form.
-    const double r20 = right.z(), r21 = upAxis.z(), r22 = back.z();
-    const double r10 = right.y(), r00 = right.x();
-    const double ry = std::asin(std::clamp(-r20, -1.0, 1.0));
-    double rx, rz;
-    if (std::abs(r20) < 1.0 - 1e-12) {
-        rx = std::atan2(r21, r22);
-        rz = std::atan2(r10, r00);
-    } else {  // gimbal lock: put everything into x
-        rx = std::atan2(-upAxis.x(), upAxis.y());
-        rz = 0.0;
-    }
-    const double deg = 180.0 / M_PI;
     std::ostringstream s;
     s << std::setprecision(17);
+    auto vec = [&](const Vec3d& v) { s << v.x() << "," << v.y() << "," << v.z(); };
     s << "--camera " << (orthographic ? "ortho" : "persp") << " --res " << width << "x" << height
-      << " --translate " << eye.x() << "," << eye.y() << "," << eye.z() << " --rotate " << rx * deg
-      << "," << ry * deg << "," << rz * deg;
+      << " --translate ";
+    vec(eye);
+    if (byLookat) {
+        s << " --lookat ";
+        vec(lookat);
+        s << " --up ";
+        vec(up);
+    } else {
+        s << " --rotate ";
+        vec(rotateDegrees);
+    }
     if (orthographic) {
+        // resolveCamera halves the frame: doubling and halving are exact.
         s << " --frame " << 2.0 * halfWidth;
     } else {
-        s << " --fov " << 2.0 * std::atan(halfWidth) * deg;
+        s << " --fov " << fovDegrees;
     }
     s << " --near " << nearDepth << " --far " << farDepth;
     return s.str();
@@ -122,6 +119,7 @@ Camera resolveCamera(const CameraSettings& s, const openvdb::BBoxd& worldBounds)
     c.height = s.height;
     c.nearDepth = s.nearDepth;
     c.farDepth = s.farDepth;
+    c.fovDegrees = s.fovDegrees;
     const double aspect = static_cast<double>(s.height) / s.width;
 
     const bool empty = !worldBounds.isSorted();
@@ -140,10 +138,17 @@ Camera resolveCamera(const CameraSettings& s, const openvdb::BBoxd& worldBounds)
         c.eye = s.translate.value_or(Vec3d(0.0));
         if (s.lookat) {
             axesLookingAt(c.eye, *s.lookat, s.up, c.right, c.upAxis, c.back);
+            c.byLookat = true;
+            c.lookat = *s.lookat;
+            c.up = s.up;
         } else if (s.rotate) {
             axesFromRotation(*s.rotate, c.right, c.upAxis, c.back);
+            c.rotateDegrees = *s.rotate;
         } else if ((c.eye - centre).length() > 1e-12 * radius) {
             axesLookingAt(c.eye, centre, s.up, c.right, c.upAxis, c.back);
+            c.byLookat = true;
+            c.lookat = centre;
+            c.up = s.up;
         } else {
             axesFromRotation(Vec3d(0.0), c.right, c.upAxis, c.back);
         }

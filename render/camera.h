@@ -35,6 +35,13 @@ struct Camera {
     double halfWidth = 0.0;              ///< screen half-width: tan(fov/2), or frame/2 for ortho
     double halfHeight = 0.0;             ///< halfWidth * height / width
     double nearDepth = 1e-3, farDepth = 3.4e38;
+    // What defined the orientation and the field of view, kept so that asOptions reproduces
+    // the camera bit for bit: the rotation, or the point looked at with the up vector.
+    bool byLookat = false;
+    openvdb::Vec3d rotateDegrees{0.0};
+    openvdb::Vec3d lookat{0.0};
+    openvdb::Vec3d up{0.0, 1.0, 0.0};
+    double fovDegrees = 44.8;
 
     /// World ray through the continuous pixel position (x, y) (pixel centres at +0.5):
     /// origin and a direction whose component along the view axis is 1 (t = depth).
@@ -43,7 +50,8 @@ struct Camera {
     /// Pixel coordinates (x, y) and depth of a world point.
     openvdb::Vec3d project(const openvdb::Vec3d& world) const;
 
-    /// The camera as options that reproduce it exactly.
+    /// The camera as options that reproduce it bit for bit (--camera, --res, --translate,
+    /// --rotate or --lookat and --up, --fov or --frame, --near, --far; 17 significant digits).
     std::string asOptions() const;
 };
 

@@ -3,6 +3,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <limits>
@@ -17,13 +18,15 @@ io::Image renderReference(const openvdb::FloatGrid& grid,
                           const TransferFunction& tf,
                           const McShading& shading,
                           double tauMax,
+                          const ModePlan& mode,
                           ReferenceCounts* counts) {
     io::Image image;
     image.width = g.width;
     image.height = g.height;
     image.rgba.assign(static_cast<std::size_t>(g.width) * g.height * 4, 0.0f);
-    for (std::size_t i = 3; i < image.rgba.size(); i += 4)
-        image.rgba[i] = 0.0f;
+    image.depth.assign(static_cast<std::size_t>(g.width) * g.height,
+                       std::numeric_limits<float>::infinity());
+    const double depthTau = mode.depthTau();
 
     const openvdb::CoordBBox active = grid.evalActiveVoxelBoundingBox();
     if (active.empty())
@@ -78,6 +81,12 @@ io::Image renderReference(const openvdb::FloatGrid& grid,
                     view.normalize();
                     double C[3] = {0.0, 0.0, 0.0};
                     double tau = 0.0;
+                    double alpha = -1.0;  // mip and iso: the pixel's alpha once set
+                    double depth = std::numeric_limits<double>::infinity();
+                    // mip: the largest value so far; iso: the previous sample.
+                    bool havePrev = false;
+                    long prevK = 0;
+                    double prevV = 0.0, prevG[3] = {0.0, 0.0, 0.0};
                     for (long k = step > 0 ? kLo : kHi; k >= kLo && k <= kHi; k += step) {
                         const double s = g.c0 + static_cast<double>(k) * g.dz;
                         const double t = (s - o[axis]) / d[axis];
@@ -99,6 +108,60 @@ io::Image renderReference(const openvdb::FloatGrid& grid,
                         }
                         filters::gatherTaps<double>(fetch, cell[0], cell[1], cell[2], config.lo, n,
                                                     taps);
+                        if (mode.mode == RenderMode::Mip) {
+                            const double v = filters::valueFromTaps(config, taps, f, shading);
+                            if (!havePrev || v > prevV || std::isnan(prevV)) {
+                                double rgba[4];
+                                filters::mipColour(table, mode.mipAlphaScale, v, rgba);
+                                C[0] = rgba[0];
+                                C[1] = rgba[1];
+                                C[2] = rgba[2];
+                                alpha = rgba[3];
+                                depth = t;
+                                prevV = v;
+                                havePrev = true;
+                            }
+                            continue;
+                        }
+                        if (mode.mode == RenderMode::Iso) {
+                            double gk[3];
+                            const double v = filters::valueFromTaps(config, taps, f, shading);
+                            filters::gradientFromTaps(config, taps, f, gk);
+                            if (!filters::isoInside(v, mode.isovalue, mode.insideSign)) {
+                                havePrev = true;
+                                prevK = k;
+                                prevV = v;
+                                std::copy_n(gk, 3, prevG);
+                                continue;
+                            }
+                            // The previous plane's sample: the one taken, or (before the
+                            // sampled region) one of background taps, as on the device.
+                            const double sp = g.c0 + static_cast<double>(k - step) * g.dz;
+                            const double tp = (sp - o[axis]) / d[axis];
+                            Vec3d pp = o + d * tp;
+                            pp[axis] = sp;
+                            if (!havePrev || prevK != k - step) {
+                                double bg[8 * 8 * 8], fp[3];
+                                std::fill_n(bg, n * n * n, mode.background);
+                                for (int a = 0; a < 3; ++a)
+                                    fp[a] = pp[a] - std::floor(pp[a]);
+                                prevV = filters::valueFromTaps(config, bg, fp, shading);
+                                filters::gradientFromTaps(config, bg, fp, prevG);
+                            }
+                            const double w = filters::isoWeight(prevV, v, mode.isovalue);
+                            double ph[3], gh[3], base[4], rgb[3];
+                            for (int a = 0; a < 3; ++a) {
+                                ph[a] = pp[a] + w * (p[a] - pp[a]);
+                                gh[a] = prevG[a] + w * (gk[a] - prevG[a]);
+                            }
+                            filters::tfLookup(table, mode.isovalue, base);
+                            filters::shadeSurface(shading, gh, mode.insideSign, ph,
+                                                  view.asPointer(), base, rgb);
+                            std::copy_n(rgb, 3, C);
+                            alpha = 1.0;
+                            depth = tp + w * (t - tp);
+                            break;
+                        }
                         filters::classify(config, taps, f, table, shading, view.asPointer(), rgbs);
                         const double od = rgbs[3] * len;
                         if (od > 0.0) {
@@ -108,6 +171,8 @@ io::Image renderReference(const openvdb::FloatGrid& grid,
                             C[2] += w * rgbs[2];
                             tau += od;
                         }
+                        if (!std::isfinite(depth) && tau >= depthTau)
+                            depth = t;
                         if (tau > tauMax)
                             break;
                     }
@@ -115,7 +180,10 @@ io::Image renderReference(const openvdb::FloatGrid& grid,
                     out[0] = static_cast<float>(C[0]);
                     out[1] = static_cast<float>(C[1]);
                     out[2] = static_cast<float>(C[2]);
-                    out[3] = static_cast<float>(-std::expm1(-tau));
+                    out[3] = static_cast<float>(
+                        mode.mode == RenderMode::Dvr ? -std::expm1(-tau) : std::max(alpha, 0.0));
+                    image.depth[static_cast<std::size_t>(py) * g.width + px] =
+                        static_cast<float>(depth);
                 }
             }
             sampleCount += localSamples;

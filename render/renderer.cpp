@@ -91,20 +91,29 @@ device::Path autoPath(const device::DeviceInfo& info) {
 FramePlan planFrame(const openvdb::FloatGrid& grid, const RenderSettings& s) {
     validateSettings(s);
     FramePlan plan;
-    plan.filters = filters::configureFilters(s.filter, s.shading, s.ao, s.aoRadius);
     plan.tf = resolveTransferFunction(s, grid);
+    plan.mode = planMode(grid, s.mode, s.isovalue, s.shader, s.depthOpacity, plan.tf.lo, plan.tf.hi,
+                         plan.tf.maxSigma(plan.tf.lo, plan.tf.hi));
+    // Surfaces are shaded with the gradient of the filter in use (central differences for the
+    // filters without one).
+    const bool iso = plan.mode.mode == RenderMode::Iso;
+    plan.filters = filters::configureFilters(s.filter, iso ? filters::Shading::Phong : s.shading,
+                                             s.ao, s.aoRadius);
     const openvdb::math::Transform& xform = grid.transform();
     const openvdb::CoordBBox active = grid.evalActiveVoxelBoundingBox();
     plan.camera = resolveCamera(s.camera, worldBounds(xform, active));
     plan.geometry = makeFrameGeometry(plan.camera, xform, frameOrigin(active), s.step);
     plan.shading = makeShading(s, plan.camera, plan.geometry, plan.tf);
+    setSurfaceShading(plan.shading, s.shader, xform, plan.geometry.origin,
+                      worldBounds(xform, active));
     plan.tauMax = s.cutoff > 0.0 ? -std::log(s.cutoff) : std::numeric_limits<double>::infinity();
     return plan;
 }
 
 io::Image renderReferenceFrame(const openvdb::FloatGrid& grid, const RenderSettings& s) {
     const FramePlan plan = planFrame(grid, s);
-    return renderReference(grid, plan.geometry, plan.filters, plan.tf, plan.shading, plan.tauMax);
+    return renderReference(grid, plan.geometry, plan.filters, plan.tf, plan.shading, plan.tauMax,
+                           plan.mode);
 }
 
 void validateSettings(const RenderSettings& s) {
@@ -194,8 +203,10 @@ io::Image renderFrame(const openvdb::FloatGrid& grid,
     for (std::size_t i = 0; i < visible.size(); ++i) {
         const brick::BrickRange& r = ranges[i];
         const double span = static_cast<double>(r.max) - r.min;
+        // Only dvr skips them: mip and iso read every sample's value.
         const bool transparent =
-            s.cullTransparent && !r.nonFinite && std::isfinite(span) &&
+            s.cullTransparent && plan.mode.mode == RenderMode::Dvr && !r.nonFinite &&
+            std::isfinite(span) &&
             tf.maxSigma(r.min - overshoot * span, r.max + overshoot * span) <= 0.0;
         if (transparent) {
             ++stats.bricksCulledTransparent;
@@ -247,6 +258,7 @@ io::Image renderFrame(const openvdb::FloatGrid& grid,
         }
     }
     frame.shading = plan.shading;
+    setDeviceMode(frame, plan.mode);
     raycaster.beginFrame(frame, tf.table);
 
     std::vector<McBrick> descs(visible.size());
@@ -313,7 +325,8 @@ io::Image renderFrame(const openvdb::FloatGrid& grid,
             raycaster.launch(device::Path::March, items, size.first, size.second);
         }
     }
-    const std::vector<float> accum = raycaster.finish();
+    std::vector<float> aux;
+    const std::vector<float> accum = raycaster.finish(&aux);
     stats.layers = layers.size();
     stats.launches = raycaster.stats().launches;
     stats.workGroups = raycaster.stats().workGroups;
@@ -325,16 +338,8 @@ io::Image renderFrame(const openvdb::FloatGrid& grid,
     stats.globalVoxelReads = raycaster.globalVoxelReads();
     stats.localBytesPerGroup = raycaster.stats().localBytesPerGroup;
 
-    io::Image image;
-    image.width = geometry.width;
-    image.height = geometry.height;
-    image.rgba.resize(accum.size());
-    for (std::size_t i = 0; i < accum.size(); i += 4) {
-        image.rgba[i + 0] = accum[i + 0];
-        image.rgba[i + 1] = accum[i + 1];
-        image.rgba[i + 2] = accum[i + 2];
-        image.rgba[i + 3] = static_cast<float>(-std::expm1(-static_cast<double>(accum[i + 3])));
-    }
+    io::Image image = imageFromAccumulators(accum, aux, geometry.width, geometry.height, plan.mode);
+    addModeAttributes(image, plan.mode);
     image.attributes["vdbmarch:filter"] = filter.name;
     image.attributes["vdbmarch:path"] = stats.path;
     image.attributes["vdbmarch:step"] = std::to_string(s.step);

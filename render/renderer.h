@@ -9,6 +9,7 @@
 #include "io/image.h"
 #include "render/camera.h"
 #include "render/frame.h"
+#include "render/modes.h"
 #include "render/transfer_function.h"
 
 #include <openvdb/openvdb.h>
@@ -45,6 +46,12 @@ struct RenderSettings {
     /// Kernel path; empty: chosen per device (march where local memory is on chip, else
     /// lockstep).
     std::optional<device::Path> path;
+    /// Render mode; empty: iso for level sets, dvr otherwise (render/modes.h).
+    std::optional<RenderMode> mode;
+    /// iso: the surface's value; empty: 0 for level sets, the middle of the TF range for fog.
+    std::optional<double> isovalue;
+    SurfaceShader shader = SurfaceShader::Phong;  ///< iso: how hits are shaded
+    double depthOpacity = kDefaultDepthOpacity;   ///< dvr: opacity at which the depth is taken
 };
 
 /// The path `auto` picks for a device.
@@ -92,6 +99,7 @@ struct FramePlan {
     Camera camera;
     FrameGeometry geometry;
     double tauMax = 0.0;  ///< optical depth at which rays stop (from --cutoff)
+    ModePlan mode;
 };
 FramePlan planFrame(const openvdb::FloatGrid& grid, const RenderSettings& settings);
 

@@ -3,6 +3,7 @@
 #include "io/errors.h"
 #include "io/vdb_reader.h"
 
+#include <openvdb/tools/LevelSetSphere.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -203,6 +204,21 @@ double fogSphereDensity(double r, double radius, double peak) {
         return 0.0;
     const double q = r / radius;
     return peak * (1.0 - q * q);
+}
+
+openvdb::FloatGrid::Ptr makeLevelSetSphere(double radius,
+                                           const openvdb::Vec3d& centre,
+                                           double voxelSize) {
+    if (!(radius > 0.0) || !(voxelSize > 0.0) || !std::isfinite(radius / voxelSize) ||
+        radius / voxelSize > 4096.0) {
+        MC_THROW(InputError, "level-set sphere radius must be in (0, 4096] voxels, got ",
+                 radius / voxelSize);
+    }
+    io::initialize();
+    openvdb::FloatGrid::Ptr grid = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(
+        static_cast<float>(radius), openvdb::Vec3f(centre), static_cast<float>(voxelSize), 3.0f);
+    grid->setName("levelset_sphere");
+    return grid;
 }
 
 openvdb::FloatGrid::Ptr makeFogSphere(double radiusVoxels, double peak) {

@@ -24,6 +24,13 @@ double fogSphereDensity(double r, double radius, double peak);
 /// transform), density from fogSphereDensity with the given peak.
 openvdb::FloatGrid::Ptr makeFogSphere(double radiusVoxels, double peak = 1.0);
 
+/// Narrow-band level set (class GRID_LEVEL_SET) of a sphere of radius `radius` world units
+/// centred at `centre`, voxels of `voxelSize`, band half width 3 voxels
+/// (openvdb::tools::createLevelSetSphere).
+openvdb::FloatGrid::Ptr makeLevelSetSphere(double radius,
+                                           const openvdb::Vec3d& centre = openvdb::Vec3d(0.0),
+                                           double voxelSize = 1.0);
+
 /// Smooth noise cloud: a band-limited value noise inside a soft ellipsoid, n^3 index extent,
 /// values in [0,1], deterministic for a seed.
 openvdb::FloatGrid::Ptr makeNoiseCloud(int n, std::uint32_t seed = 1);

@@ -94,11 +94,13 @@ typedef struct McRay {
     float invDa; /* 1 / d[axis] */
     float len;   /* index-space length of the segment between two planes */
     int k0, k1;  /* planes that may hold samples of this ray in this brick */
+    int axis;    /* sampling axis */
+    int step;    /* +1 or -1: the direction of the ray's march along the axis */
     int pixel;
     int active; /* the ray still takes samples in this brick */
-    float acc[4];
-    float tauError; /* Kahan compensation of acc[3] (mc_composite) */
-    float view[3];  /* unit world-space direction towards the eye (shading only) */
+    float acc[4];  /* the pixel's accumulators (device/frame_shared.h, per mode) */
+    float aux[4];  /* aux[0] in dvr: Kahan compensation of acc[3] (mc_composite) */
+    float view[3]; /* unit world-space direction towards the eye (shading only) */
 } McRay;
 
 /* Sets up the ray of pixel (px, py) for brick core [lo, lo + B): inactive when the pixel is
@@ -119,10 +121,12 @@ static inline void mc_ray_begin(__constant const McFrame* f,
     r->k1 = -1;
     r->pixel = 0;
     r->acc[0] = r->acc[1] = r->acc[2] = r->acc[3] = 0.0f;
-    r->tauError = 0.0f;
+    r->aux[0] = r->aux[1] = r->aux[2] = r->aux[3] = 0.0f;
     const int inside = px < f->width && py < f->height;
     mc_frame_ray(f, inside ? px : 0, inside ? py : 0, r->o, r->d);
+    r->axis = axis;
     r->invDa = 1.0f / r->d[axis];
+    r->step = r->invDa > 0.0f ? 1 : -1;
     r->len =
         f->dz * sqrt(r->d[0] * r->d[0] + r->d[1] * r->d[1] + r->d[2] * r->d[2]) * fabs(r->invDa);
 #if MC_GRADIENT != MC_GRADIENT_NONE
@@ -149,22 +153,127 @@ static inline void mc_ray_begin(__constant const McFrame* f,
     r->acc[1] = a4.y;
     r->acc[2] = a4.z;
     r->acc[3] = a4.w;
-    r->tauError = accum[2 * r->pixel + 1].x;
-    r->active = r->acc[3] <= f->tauMax;
+    const float4 b4 = accum[2 * r->pixel + 1];
+    r->aux[0] = b4.x;
+    r->aux[1] = b4.y;
+    r->aux[2] = b4.z;
+    r->aux[3] = b4.w;
+    /* dvr stops at the cutoff, iso at the hit; mip sees every sample. */
+    if (f->mode == MC_MODE_DVR)
+        r->active = r->acc[3] <= f->tauMax;
+    else if (f->mode == MC_MODE_ISO)
+        r->active = r->acc[3] == 0.0f;
+    else
+        r->active = 1;
 }
 
-/* Classifies, shades and composites one sample from its taps; stops the ray when it turns
- * opaque. */
+/* The reconstructed value and (where the program has one) the gradient of a sample. */
+static inline float mc_sample_value(__constant const McFrame* f, const float* taps, const float* frac) {
+    return mc_value_eval(taps, MC_FILTER_N, MC_FILTER_LO, MC_VALUE_FILTER, &f->shading, frac);
+}
+static inline void mc_sample_gradient(const float* taps, const float* frac, float* g) {
+#if MC_GRADIENT != MC_GRADIENT_NONE
+    mc_gradient_select(taps, MC_FILTER_N, MC_FILTER_LO, MC_GRADIENT, frac, g);
+#else
+    g[0] = g[1] = g[2] = 0.0f;
+#endif
+}
+
+/* One sample of iso mode at plane k (position p, depth t). Outside the surface it becomes the
+ * previous sample; inside it is the hit: the crossing is placed between the previous sample
+ * and this one by linear interpolation of their values (mc_iso_weight), with the gradient
+ * interpolated alike, shaded, and the ray stops. When the previous plane's sample was not
+ * taken (it lies in no brick, so all its taps are the background) it is evaluated here from
+ * background taps, exactly as a brick holding it would have: the hit does not depend on the
+ * bricks. */
+static inline void mc_ray_iso(__constant const McFrame* f,
+                              __global const float* tf,
+                              const float* taps,
+                              const float* frac,
+                              const float* p,
+                              float t,
+                              int k,
+                              McRay* r) {
+    float g[3];
+    const float v = mc_sample_value(f, taps, frac);
+    mc_sample_gradient(taps, frac, g);
+    if (!mc_iso_inside(v, f->isovalue, f->insideSign)) {
+        r->acc[0] = g[0];
+        r->acc[1] = g[1];
+        r->acc[2] = g[2];
+        r->aux[0] = (float)k;
+        r->aux[2] = 1.0f;
+        r->aux[3] = v;
+        return;
+    }
+    const int kPrev = k - r->step;
+    float pPrev[3], gPrev[3], vPrev;
+    const float tPrev = mc_sample_position(f, r->o, r->d, r->invDa, r->axis, kPrev, pPrev);
+    if (r->aux[2] != 0.0f && r->aux[0] == (float)kPrev) {
+        vPrev = r->aux[3];
+        gPrev[0] = r->acc[0];
+        gPrev[1] = r->acc[1];
+        gPrev[2] = r->acc[2];
+    } else {
+        float cell[3], fracPrev[3], bg[MC_TAPS];
+        mc_cell(pPrev, cell, fracPrev);
+        for (int i = 0; i < MC_TAPS; ++i)
+            bg[i] = f->background;
+        vPrev = mc_sample_value(f, bg, fracPrev);
+        mc_sample_gradient(bg, fracPrev, gPrev);
+    }
+    const float w = mc_iso_weight(vPrev, v, f->isovalue);
+    float pHit[3], gHit[3], base[4], rgb[3];
+    for (int a = 0; a < 3; ++a) {
+        pHit[a] = pPrev[a] + w * (p[a] - pPrev[a]);
+        gHit[a] = gPrev[a] + w * (g[a] - gPrev[a]);
+    }
+    mc_tf_lookup(tf, f->tfLo, f->tfScale, f->tfSize, f->isovalue, base);
+    mc_surface_shade(&f->shading, gHit, f->insideSign, pHit, r->view, base, rgb);
+    r->acc[0] = rgb[0];
+    r->acc[1] = rgb[1];
+    r->acc[2] = rgb[2];
+    r->acc[3] = 1.0f;
+    r->aux[0] = 0.0f;
+    r->aux[1] = tPrev + w * (t - tPrev);
+    r->aux[2] = 1.0f;
+    r->aux[3] = 0.0f;
+    r->active = 0;
+}
+
+/* One sample at plane k (position p, depth t) from its taps, in the frame's mode. dvr
+ * classifies, shades and composites it, records the depth where the optical depth first
+ * reaches depthTau, and stops the ray when it turns opaque; mip keeps the largest value (the
+ * first of equal ones) with its colour and depth; iso: mc_ray_iso. */
 static inline void mc_ray_shade(__constant const McFrame* f,
                                 __global const float* tf,
                                 const float* taps,
                                 const float* frac,
+                                const float* p,
+                                float t,
+                                int k,
                                 McRay* r) {
-    float rgbs[4];
-    mc_sample_rgbs(f, tf, taps, frac, r->view, rgbs);
-    mc_composite(r->acc, &r->tauError, rgbs, r->len);
-    if (r->acc[3] > f->tauMax)
-        r->active = 0;
+    if (f->mode == MC_MODE_DVR) {
+        float rgbs[4];
+        mc_sample_rgbs(f, tf, taps, frac, r->view, rgbs);
+        mc_composite(r->acc, &r->aux[0], rgbs, r->len);
+        if (r->aux[2] == 0.0f && r->acc[3] >= f->depthTau) {
+            r->aux[1] = t;
+            r->aux[2] = 1.0f;
+        }
+        if (r->acc[3] > f->tauMax)
+            r->active = 0;
+    } else if (f->mode == MC_MODE_MIP) {
+        const float v = mc_sample_value(f, taps, frac);
+        if (r->aux[2] == 0.0f || v > r->aux[3] || r->aux[3] != r->aux[3]) {
+            mc_mip_colour(tf, f->tfLo, f->tfScale, f->tfSize, f->mipAlphaScale, v, r->acc);
+            r->aux[1] = t;
+            r->aux[2] = 1.0f;
+            r->aux[3] = v;
+        }
+    } else {
+        mc_ray_iso(f, tf, taps, frac, p, t, k, r);
+    }
 }
 
 /* One sample of the direct and lockstep paths: taps from global memory. */
@@ -174,11 +283,13 @@ static inline void mc_ray_sample_global(__constant const McFrame* f,
                                         int dim,
                                         const int* lo,
                                         const float* p,
+                                        float t,
+                                        int k,
                                         McRay* r) {
     float cell[3], frac[3], taps[MC_TAPS];
     mc_cell(p, cell, frac);
     mc_gather_global(vox, dim, cell, lo, taps);
-    mc_ray_shade(f, tf, taps, frac, r);
+    mc_ray_shade(f, tf, taps, frac, p, t, k, r);
 }
 
 /* Whether sample k of the ray exists and belongs to this brick; p and t are its position. */
@@ -188,9 +299,10 @@ static inline int mc_ray_owns(__constant const McFrame* f,
                               int k,
                               const float* lo,
                               float B,
-                              float* p) {
-    const float t = mc_sample_position(f, r->o, r->d, r->invDa, axis, k, p);
-    return t >= f->tnear && t <= f->tfar && mc_in_core(p, lo, B);
+                              float* p,
+                              float* t) {
+    *t = mc_sample_position(f, r->o, r->d, r->invDa, axis, k, p);
+    return *t >= f->tnear && *t <= f->tfar && mc_in_core(p, lo, B);
 }
 
 static inline void mc_ray_end(
@@ -200,7 +312,7 @@ static inline void mc_ray_end(
      * this pixel's samples in other tiles. */
     if (taken) {
         accum[2 * r->pixel] = (float4)(r->acc[0], r->acc[1], r->acc[2], r->acc[3]);
-        accum[2 * r->pixel + 1] = (float4)(r->tauError, 0.0f, 0.0f, 0.0f);
+        accum[2 * r->pixel + 1] = (float4)(r->aux[0], r->aux[1], r->aux[2], r->aux[3]);
         atomic_add(&counters[slot], (uint)taken);
     }
     if (reads) {
@@ -235,10 +347,11 @@ __kernel void mc_render_direct(__global const float* restrict pool,
     const int count = r.k1 - r.k0 + 1;
     int taken = 0;
     for (int i = 0; i < count && r.active; ++i) {
-        float p[3];
-        if (!mc_ray_owns(frame, &r, axis, kFirst + step * i, lo, B, p))
+        float p[3], t;
+        const int k = kFirst + step * i;
+        if (!mc_ray_owns(frame, &r, axis, k, lo, B, p, &t))
             continue;
-        mc_ray_sample_global(frame, tf, vox, dim, b.coreMin, p, &r);
+        mc_ray_sample_global(frame, tf, vox, dim, b.coreMin, p, t, k, &r);
         ++taken;
     }
     mc_ray_end(accum, counters, &r, taken, (uint)(taken * MC_TAPS));
@@ -281,9 +394,9 @@ __kernel void mc_render_lockstep(__global const float* restrict pool,
     int taken = 0;
     for (int i = 0; i < count; ++i) {
         const int k = step > 0 ? kA + i : kB - i;
-        float p[3];
-        if (r.active && k >= r.k0 && k <= r.k1 && mc_ray_owns(frame, &r, axis, k, lo, B, p)) {
-            mc_ray_sample_global(frame, tf, vox, dim, b.coreMin, p, &r);
+        float p[3], t;
+        if (r.active && k >= r.k0 && k <= r.k1 && mc_ray_owns(frame, &r, axis, k, lo, B, p, &t)) {
+            mc_ray_sample_global(frame, tf, vox, dim, b.coreMin, p, t, k, &r);
             ++taken;
         }
         barrier(CLK_LOCAL_MEM_FENCE);
@@ -423,8 +536,8 @@ __kernel void mc_render_march(__global const float* restrict pool,
         }
         barrier(CLK_LOCAL_MEM_FENCE); /* the entering slices are in */
 
-        float p[3];
-        if (r.active && k >= r.k0 && k <= r.k1 && mc_ray_owns(frame, &r, axis, k, lo, B, p)) {
+        float p[3], t;
+        if (r.active && k >= r.k0 && k <= r.k1 && mc_ray_owns(frame, &r, axis, k, lo, B, p, &t)) {
             float cell[3], frac[3], taps[MC_TAPS];
             mc_cell(p, cell, frac);
             /* First tap in block coordinates along each axis. */
@@ -459,7 +572,7 @@ __kernel void mc_render_march(__global const float* restrict pool,
                 mc_gather_global(vox, dim, cell, b.coreMin, taps);
                 reads += MC_TAPS;
             }
-            mc_ray_shade(frame, tf, taps, frac, &r);
+            mc_ray_shade(frame, tf, taps, frac, p, t, k, &r);
             ++taken;
         }
     }
