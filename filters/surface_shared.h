@@ -48,8 +48,8 @@ MC_FN void mc_surface_shade(const MC_CONST McShading* s,
     if (s->shader == MC_SHADER_POSITION) {
         for (mc_i32 r = 0; r < 3; ++r) {
             const MC_CONST float* m = &s->positionColour[4 * r];
-            rgb[r] *= (mc_real)m[0] * p[0] + (mc_real)m[1] * p[1] + (mc_real)m[2] * p[2] +
-                      (mc_real)m[3];
+            rgb[r] *=
+                (mc_real)m[0] * p[0] + (mc_real)m[1] * p[1] + (mc_real)m[2] * p[2] + (mc_real)m[3];
         }
         return;
     }
@@ -71,9 +71,9 @@ MC_FN void mc_surface_shade(const MC_CONST McShading* s,
         return;
     }
     /* MC_SHADER_DIFFUSE; without a normal the surface faces the eye. */
-    const mc_real ndv =
-        gi > (mc_real)s->minGradient ? mc_fabs(n[0] * view[0] + n[1] * view[1] + n[2] * view[2])
-                                     : MC_REAL(1.0);
+    const mc_real ndv = gi > (mc_real)s->minGradient
+                            ? mc_fabs(n[0] * view[0] + n[1] * view[1] + n[2] * view[2])
+                            : MC_REAL(1.0);
     for (mc_i32 c = 0; c < 3; ++c)
         rgb[c] *= ndv;
 }

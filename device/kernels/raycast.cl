@@ -97,7 +97,7 @@ typedef struct McRay {
     int axis;    /* sampling axis */
     int step;    /* +1 or -1: the direction of the ray's march along the axis */
     int pixel;
-    int active; /* the ray still takes samples in this brick */
+    int active;    /* the ray still takes samples in this brick */
     float acc[4];  /* the pixel's accumulators (device/frame_shared.h, per mode) */
     float aux[4];  /* aux[0] in dvr: Kahan compensation of acc[3] (mc_composite) */
     float view[3]; /* unit world-space direction towards the eye (shading only) */
@@ -168,7 +168,9 @@ static inline void mc_ray_begin(__constant const McFrame* f,
 }
 
 /* The reconstructed value and (where the program has one) the gradient of a sample. */
-static inline float mc_sample_value(__constant const McFrame* f, const float* taps, const float* frac) {
+static inline float mc_sample_value(__constant const McFrame* f,
+                                    const float* taps,
+                                    const float* frac) {
     return mc_value_eval(taps, MC_FILTER_N, MC_FILTER_LO, MC_VALUE_FILTER, &f->shading, frac);
 }
 static inline void mc_sample_gradient(const float* taps, const float* frac, float* g) {
