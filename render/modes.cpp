@@ -149,7 +149,10 @@ io::Image imageFromAccumulators(const std::vector<float>& acc,
         } else {
             std::copy_n(a, 4, out);
         }
-        if (hasAux && aux[4 * i + 2] != 0.0f && (plan.mode != RenderMode::Iso || a[3] != 0.0f))
+        // iso: only hits have a depth; mip: only a maximum that shows (alpha > 0), so that
+        // samples of the background do not give one.
+        const bool shows = plan.mode == RenderMode::Dvr || out[3] > 0.0f;
+        if (hasAux && aux[4 * i + 2] != 0.0f && shows)
             image.depth[i] = aux[4 * i + 1];
     }
     return image;
@@ -166,7 +169,8 @@ void addModeAttributes(io::Image& image, const ModePlan& p) {
             "the view axis; inf: no hit";
     } else if (p.mode == RenderMode::Mip) {
         image.attributes["vdbmarch:depth"] =
-            "depth of the sample of largest value, world units along the view axis; inf: none";
+            "depth of the sample of largest value, world units along the view axis; inf: none "
+            "or transparent";
     } else {
         image.attributes["vdbmarch:depth-opacity"] = exact(p.depthOpacity);
         image.attributes["vdbmarch:depth"] =

@@ -182,6 +182,8 @@ io::Image renderReference(const openvdb::FloatGrid& grid,
                     out[2] = static_cast<float>(C[2]);
                     out[3] = static_cast<float>(
                         mode.mode == RenderMode::Dvr ? -std::expm1(-tau) : std::max(alpha, 0.0));
+                    if (mode.mode == RenderMode::Mip && !(alpha > 0.0))
+                        depth = std::numeric_limits<double>::infinity();
                     image.depth[static_cast<std::size_t>(py) * g.width + px] =
                         static_cast<float>(depth);
                 }
