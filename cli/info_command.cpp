@@ -9,6 +9,7 @@
 #include "io/vdb_reader.h"
 
 #include <boost/program_options.hpp>
+#include <openvdb/tools/Count.h>
 
 #include <iomanip>
 #include <iostream>
@@ -28,9 +29,11 @@ int runInfo(int argc, char** argv) {
         ("help,h", "print this help and exit")
         ("devices", "list the OpenCL platforms and devices")
         ("brick", po::value(&brickSize)->default_value(32),
-            "brick core edge in voxels for the brick memory estimate")
+            "brick core edge in voxels for the brick memory estimate (a multiple of 8, 8 to "
+            "512)")
         ("filter", po::value(&filter)->default_value("trilinear"),
-            "filter whose halo the brick memory estimate includes");
+            ("filter whose halo the brick memory estimate includes: " + filters::filterNames())
+                .c_str());
     // clang-format on
     po::variables_map vm = parseWithInput(argc, argv, opts, input);
     if (vm.count("help")) {
@@ -56,7 +59,15 @@ int runInfo(int argc, char** argv) {
     brick::validateLayout(layout);
     for (const io::GridSummary& g : io::listGrids(input)) {
         std::cout << "grid '" << g.name << "': " << g.valueType << ", " << g.gridClass << "\n";
-        std::cout << "  index bbox    " << g.indexBBox.min() << " .. " << g.indexBBox.max() << "\n";
+        if (g.indexBBox.empty()) {
+            std::cout << "  index bbox    empty (no active values)\n";
+        } else {
+            const openvdb::Coord dim = g.indexBBox.dim();
+            std::cout << "  index bbox    " << g.indexBBox.min() << " .. " << g.indexBBox.max()
+                      << " (" << dim.x() << " x " << dim.y() << " x " << dim.z() << " voxels)\n";
+            std::cout << "  world bbox    " << g.worldBBox.min() << " .. " << g.worldBBox.max()
+                      << "\n";
+        }
         std::cout << "  voxel size    " << g.voxelSize << (g.uniformVoxels ? "" : " (not cubic)")
                   << "\n";
         std::cout << "  active        " << g.activeVoxels << " voxels, " << g.activeTiles
@@ -65,6 +76,23 @@ int runInfo(int argc, char** argv) {
                   << g.memoryBytes / 1048576.0 << " MiB as VDB\n";
         if (g.valueType == "float") {
             openvdb::FloatGrid::Ptr grid = io::readFloatGrid(input, g.name);
+            const bool levelSet = grid->getGridClass() == openvdb::GRID_LEVEL_SET;
+            std::cout.unsetf(std::ios::fixed);
+            std::cout << std::setprecision(6) << "  values        ";
+            if (g.activeVoxels + g.activeTiles > 0) {
+                const openvdb::math::MinMax<float> mm = openvdb::tools::minMax(grid->tree());
+                std::cout << mm.min() << " .. " << mm.max() << " (active), ";
+            }
+            std::cout << "background " << grid->background();
+            if (levelSet && g.voxelSize[0] > 0.0) {
+                std::cout << " (narrow band half width " << grid->background() / g.voxelSize[0]
+                          << " voxels)";
+            }
+            std::cout << "\n  renders as    "
+                      << (levelSet ? "a surface: --mode iso at --isovalue 0"
+                                   : "a volume: --mode dvr")
+                      << " (default)\n"
+                      << std::fixed << std::setprecision(1);
             const brick::BrickSet set = brick::coverActiveTopology(*grid, layout);
             std::cout << "  bricks        " << set.keys.size() << " of " << brickSize
                       << "^3 + halo " << f.lo << "/" << f.hi << " (" << f.name

@@ -53,13 +53,14 @@ int runRender(int argc, char** argv) {
     po::options_description opts(
         "vdbmarch render [FILE.vdb] [options]\n\n"
         "Renders a float grid of FILE.vdb (or, with no file, a built-in "
-        "scene) by emission-absorption ray casting on an OpenCL "
-        "device.\n\nOptions");
+        "scene) by ray casting on an OpenCL device: emission-absorption, maximum intensity "
+        "projection or isosurfaces (level sets render as surfaces).\n\nOptions");
     // clang-format off
     opts.add_options()
         ("help,h", "print this help and exit")
         ("output,o", po::value(&output)->default_value("vdbmarch.exr"),
-            "output image: .exr (RGBA float), .png (8-bit sRGB preview) or .ppm")
+            "output image: .exr (RGBA float and depth Z, settings in the header), .png (8-bit "
+            "sRGB preview with alpha) or .ppm (8-bit sRGB over black)")
         ("half", "write EXR colour channels as 16-bit half floats (default: 32-bit float)")
         ("grid", po::value(&grid), "name of the grid to render (default: the first float grid)")
         ("scene", po::value(&scene)->default_value("cloud"),
@@ -69,8 +70,9 @@ int runRender(int argc, char** argv) {
             "crossing of --isovalue, shaded by --shader) (default: iso for level-set grids, dvr "
             "otherwise)")
         ("isovalue", po::value(&isovalue),
-            "iso: the surface's value, in the grid's value units (default: 0 for level sets, "
-            "the middle of the transfer function range for fog volumes)")
+            "iso: the surface's value, in the grid's value units (signed world distance for "
+            "level sets; default: 0 for level sets, the middle of the transfer function range "
+            "for fog volumes)")
         ("shader", po::value(&shader)->default_value("phong"),
             "iso: phong (Blinn-Phong, --light etc.), diffuse (light at the eye), matte (flat), "
             "normal (world normal as colour) or position (world position in the bounding box "
@@ -79,7 +81,8 @@ int runRender(int argc, char** argv) {
                                                                    "0.1"),
             "dvr: accumulated opacity (0 to 1, exclusive) at which the EXR depth channel Z is "
             "taken")
-        ("print-camera", "print the resolved camera as options that reproduce it, then render")
+        ("print-camera",
+            "print the resolved camera to stdout as options that reproduce it, then render")
         ("filter", po::value(&filter)->default_value("trilinear"),
             ("reconstruction filter: " + filters::filterNames()).c_str())
         ("shading", po::value(&shading)->default_value("auto"),
@@ -89,14 +92,14 @@ int runRender(int argc, char** argv) {
         ("ao-radius", po::value(&aoRadius)->default_value(2),
             "ambient-occlusion neighbourhood radius in voxels (1 to 3)")
         ("ao-strength", po::value(&aoStrength)->default_value(1.0, "1"),
-            "multiplies the local optical depth of the occlusion term")
+            "multiplies the local optical depth of the occlusion term (no unit)")
         ("light", po::value(&light),
             "X,Y,Z world direction towards the light (default: from the upper left behind the "
             "camera)")
-        ("ambient", po::value(&ambient)->default_value(0.3, "0.3"), "shading: ambient weight")
-        ("diffuse", po::value(&diffuse)->default_value(0.7, "0.7"), "shading: diffuse weight")
-        ("specular", po::value(&specular)->default_value(0.3, "0.3"), "shading: specular weight")
-        ("shininess", po::value(&shininess)->default_value(24.0, "24"), "shading: specular exponent")
+        ("ambient", po::value(&ambient)->default_value(0.3, "0.3"), "shading: ambient weight (no unit)")
+        ("diffuse", po::value(&diffuse)->default_value(0.7, "0.7"), "shading: diffuse weight (no unit)")
+        ("specular", po::value(&specular)->default_value(0.3, "0.3"), "shading: specular weight (no unit)")
+        ("shininess", po::value(&shininess)->default_value(24.0, "24"), "shading: specular exponent (no unit)")
         ("bilateral-sigma", po::value(&bilateralSigma)->default_value(0.1, "0.1"),
             "bilateral filter range sigma, as a fraction of the transfer function range")
         ("transfer,t", po::value(&transfer)->default_value("density"),
@@ -118,7 +121,7 @@ int runRender(int argc, char** argv) {
         ("rotate", po::value(&rotate),
             "X,Y,Z camera rotation in degrees, applied about x, then y, then z (default: look "
             "at the centre of the volume)")
-        ("lookat", po::value(&lookat), "X,Y,Z world point the camera looks at")
+        ("lookat", po::value(&lookat), "X,Y,Z world point the camera looks at (default: none; see --rotate)")
         ("up", po::value(&up)->default_value("0,1,0"), "X,Y,Z up vector used with --lookat")
         ("fov", po::value(&fov)->default_value(44.8, "44.8"),
             "horizontal field of view of the perspective camera, in degrees")

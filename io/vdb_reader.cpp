@@ -346,6 +346,11 @@ std::vector<GridSummary> listGrids(const std::string& path) {
             const openvdb::math::Transform& xform = grid->constTransform();
             s.voxelSize = xform.voxelSize();
             s.uniformVoxels = xform.hasUniformScale();
+            if (!s.indexBBox.empty()) {
+                const openvdb::BBoxd box(s.indexBBox.min().asVec3d() - openvdb::Vec3d(0.5),
+                                         s.indexBBox.max().asVec3d() + openvdb::Vec3d(0.5));
+                s.worldBBox = xform.indexToWorld(box);
+            }
             const openvdb::TreeBase& tree = grid->constBaseTree();
             s.activeVoxels = tree.activeVoxelCount();
             s.activeTiles = tree.activeTileCount();

@@ -16,6 +16,7 @@ struct GridSummary {
     std::string valueType;         ///< OpenVDB's type name, e.g. "float", "vec3s"
     std::string gridClass;         ///< "fog volume", "level set", "unknown", ...
     openvdb::CoordBBox indexBBox;  ///< active voxel bounding box in index space (may be empty)
+    openvdb::BBoxd worldBBox;      ///< world box of those voxels (centres grown by half a voxel)
     openvdb::Vec3d voxelSize;      ///< world units per voxel along x, y, z
     bool uniformVoxels = true;     ///< voxels are cubes
     std::uint64_t activeVoxels = 0;

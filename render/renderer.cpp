@@ -130,6 +130,12 @@ void validateSettings(const RenderSettings& s) {
     if (!(s.densityScale >= 0.0) || !std::isfinite(s.densityScale)) {
         MC_THROW(InputError, "--density-scale ", s.densityScale, " must be zero or positive");
     }
+    if (!(s.depthOpacity > 0.0 && s.depthOpacity < 1.0)) {
+        MC_THROW(InputError, "--depth-opacity ", s.depthOpacity, " must lie in (0, 1)");
+    }
+    if (s.isovalue && !std::isfinite(*s.isovalue)) {
+        MC_THROW(InputError, "--isovalue ", *s.isovalue, " must be a finite value");
+    }
     brick::validateLayout(brick::BrickLayout{s.brickSize, 0, 0});
     for (const auto& [name, v] : {std::pair<const char*, double>{"ao-strength", s.aoStrength},
                                   {"ambient", s.ambient},
