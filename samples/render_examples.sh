@@ -70,7 +70,7 @@ for file in "$DATA_DIR"/*.vdb; do
             side=(--translate 0,-420,0 --lookat 0,0,0 --up 0,0,1)
             render "${base}_dvr" "$file" "${side[@]}" --transfer ct --tf-range 0,1 \
                 --filter gradient --density-scale 0.5
-            render "${base}_mip" "$file" "${side[@]}" --mode mip --tf-range 0.15,1
+            render "${base}_mip" "$file" "${side[@]}" --mode mip --transfer heat --tf-range 0,1
             render "${base}_bone" "$file" "${side[@]}" --mode iso --isovalue 0.45 \
                 --filter filtered-gradient
             render "${base}_skin" "$file" "${side[@]}" --mode iso --isovalue 0.25 \
@@ -80,7 +80,7 @@ for file in "$DATA_DIR"/*.vdb; do
             top=(--translate 0,0,380 --lookat 0,0,0)
             render "${base}_dvr" "$file" "${top[@]}" --transfer mri --tf-range 0.3,1 \
                 --filter gradient --density-scale 0.3
-            render "${base}_mip" "$file" "${top[@]}" --mode mip --tf-range 0.3,1
+            render "${base}_mip" "$file" "${top[@]}" --mode mip --transfer heat --tf-range 0,1
             render "${base}_cortex" "$file" "${top[@]}" --mode iso --isovalue 0.5 \
                 --filter filtered-gradient
             ;;
