@@ -14,7 +14,7 @@ namespace vdbmarch::brick {
 
 void validateLayout(const BrickLayout& layout) {
     if (layout.size < 8 || layout.size % 8 != 0 || layout.size > 512) {
-        MC_THROW(InputError, "brick size ", layout.size,
+        MC_THROW(InputError, "--brick ", layout.size,
                  " is not allowed (use a multiple of 8 from 8 to 512)");
     }
     if (layout.lo < 0 || layout.hi < 0 || layout.lo > layout.size || layout.hi > layout.size) {

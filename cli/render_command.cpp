@@ -201,7 +201,8 @@ int runRender(int argc, char** argv) {
     } else if (camera == "ortho" || camera == "orthographic") {
         s.camera.orthographic = true;
     } else {
-        MC_THROW(InputError, "--camera '", camera, "' is not persp or ortho");
+        MC_THROW(InputError, "--camera '", camera,
+                 "' is not known (accepted: persp, perspective, ortho, orthographic)");
     }
     if (vm.count("translate"))
         s.camera.translate = parseVec3("translate", translate);

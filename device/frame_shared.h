@@ -52,7 +52,9 @@ typedef struct McFrame {
     float tnear, tfar;         /* clip range of t (depth along the view axis) */
     float dz;                  /* plane spacing in voxels (--step) */
     float c0;                  /* plane offset: plane k at c0 + k * dz */
-    float tauMax;              /* early termination: optical depth past which a ray stops */
+    float tauMax;              /* a ray has stopped once acc[3] > tauMax: in dvr the optical
+                                  depth of the cutoff, in iso 0.5 (acc[3] is 1 after the hit),
+                                  in mip infinity */
     float tfLo, tfScale;       /* TF lookup: u = (v - tfLo) * tfScale in [0, 1] */
     mc_i32 tfSize;             /* entries in the TF table */
     mc_i32 brickSize;          /* core edge B of every brick */

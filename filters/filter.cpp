@@ -65,7 +65,7 @@ const FilterInfo& parseFilter(const std::string& name) {
         if (name == f.name)
             return f;
     }
-    MC_THROW(InputError, "unknown filter '", name, "' (accepted: ", filterNames(), ")");
+    MC_THROW(InputError, "--filter '", name, "' is not known (accepted: ", filterNames(), ")");
 }
 
 int valueFilterOf(FilterKind kind) {

@@ -118,6 +118,12 @@ void setSurfaceShading(McShading& sh,
 
 void setDeviceMode(McFrame& frame, const ModePlan& p) {
     frame.mode = static_cast<mc_i32>(p.mode);
+    // A ray has stopped once acc[3] > tauMax, in every mode: iso rays at their hit (acc[3]
+    // goes from 0 to 1), mip rays never; dvr keeps the cutoff's optical depth.
+    if (p.mode == RenderMode::Iso)
+        frame.tauMax = 0.5f;
+    else if (p.mode == RenderMode::Mip)
+        frame.tauMax = std::numeric_limits<float>::infinity();
     frame.isovalue = static_cast<float>(p.isovalue);
     frame.insideSign = static_cast<float>(p.insideSign);
     frame.background = static_cast<float>(p.background);

@@ -71,7 +71,9 @@ void setSurfaceShading(McShading& shading,
                        const openvdb::Coord& origin,
                        const openvdb::BBoxd& worldBox);
 
-/// Writes the mode's fields into the device frame.
+/// Writes the mode's fields into the device frame, tauMax included (call after toDeviceFrame):
+/// a ray has stopped once acc[3] > tauMax in every mode, so whatever tests that (the kernels,
+/// occlusion between layers) needs no mode of its own.
 void setDeviceMode(McFrame& frame, const ModePlan& plan);
 
 /// The image of a finished frame from the two accumulators of each pixel (4 floats each, in

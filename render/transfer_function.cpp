@@ -108,8 +108,9 @@ TransferFunction makeTransferPreset(const std::string& name, double lo, double h
     }
     const std::vector<ControlPoint> pts = presetPoints(name, lo, hi, scale);
     if (pts.empty()) {
-        MC_THROW(InputError, "unknown transfer function preset '", name,
-                 "' (accepted: ", transferPresetNames(), ", or a file path)");
+        MC_THROW(InputError, "--transfer '", name,
+                 "' is neither a file nor a preset (accepted: ", transferPresetNames(),
+                 ", or a file path)");
     }
     TransferFunction tf;
     tf.name = name;

@@ -158,13 +158,9 @@ static inline void mc_ray_begin(__constant const McFrame* f,
     r->aux[1] = b4.y;
     r->aux[2] = b4.z;
     r->aux[3] = b4.w;
-    /* dvr stops at the cutoff, iso at the hit; mip sees every sample. */
-    if (f->mode == MC_MODE_DVR)
-        r->active = r->acc[3] <= f->tauMax;
-    else if (f->mode == MC_MODE_ISO)
-        r->active = r->acc[3] == 0.0f;
-    else
-        r->active = 1;
+    /* One rule for every mode (the host sets tauMax per mode, device/frame_shared.h): dvr stops
+     * at the cutoff, iso at the hit (acc[3] = 1), mip never. */
+    r->active = r->acc[3] <= f->tauMax;
 }
 
 /* The reconstructed value and (where the program has one) the gradient of a sample. */
