@@ -1,6 +1,7 @@
 /* Ray-casting kernels. Each launch renders one front-to-back layer of bricks: a work-group is
- * one screen tile inside one brick (McWork), compositing into the per-pixel accumulators
- * (premultiplied rgb, optical depth). Built with -D MC_FILTER_ID=... (see filters/).
+ * one screen tile inside one brick (McWork), continuing the per-pixel accumulators in the
+ * frame's mode (McFrame.mode: emission-absorption, maximum intensity or first isosurface hit;
+ * device/frame_shared.h). Built with -D MC_FILTER_ID=... (see filters/).
  *
  * The host guarantees: no two bricks of a launch own samples of the same ray, so each pixel has
  * at most one writer per launch; and launches run in layer order, so along a ray the bricks are
