@@ -224,6 +224,26 @@ TEST(RenderModes, IsoAndMipMatchTheReferenceRenderer) {
     }
 }
 
+TEST(RenderModes, MipAndIsoDoNotDependOnTheCutoff) {
+    MC_REQUIRE_OPENCL();
+    // The cutoff stops dvr rays only: mip reads every sample, iso stops at its hit.
+    const openvdb::FloatGrid::Ptr grid = samples::makeNoiseCloud(32, 5);
+    for (render::RenderMode mode : {render::RenderMode::Mip, render::RenderMode::Iso}) {
+        render::RenderSettings s;
+        s.mode = mode;
+        s.isovalue = 0.3;
+        s.camera.width = 29;
+        s.camera.height = 23;
+        s.brickSize = 8;
+        s.cutoff = 0.0;
+        const io::Image never = renderDevice(*grid, s);
+        s.cutoff = 0.9;  // optical depth 0.105: below the alpha of most pixels
+        const io::Image early = renderDevice(*grid, s);
+        expectIdentical(early, never, render::modeName(mode));
+        EXPECT_GT(finiteDepths(never), never.depth.size() / 10) << render::modeName(mode);
+    }
+}
+
 // A slab of density 1 filling index z in [zLo, zHi] (x, y in [-20, 20]), seen along -z by an
 // orthographic camera at world z = eyeZ: its front face (the last voxel centre zHi, where the
 // trilinear density falls from 1 to 0 over the next voxel) lies at depth eyeZ - zHi - 1 to
