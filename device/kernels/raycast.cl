@@ -99,6 +99,8 @@ typedef struct McRay {
     int step;    /* +1 or -1: the direction of the ray's march along the axis */
     int pixel;
     int active;    /* the ray still takes samples in this brick */
+    int prevHere;  /* iso: the previous sample was taken in this brick */
+    uint reads;    /* iso: voxels read from global memory for previous samples' gradients */
     float acc[4];  /* the pixel's accumulators (device/frame_shared.h, per mode) */
     float aux[4];  /* aux[0] in dvr: Kahan compensation of acc[3] (mc_composite) */
     float view[3]; /* unit world-space direction towards the eye (shading only) */
@@ -121,6 +123,8 @@ static inline void mc_ray_begin(__constant const McFrame* f,
     r->k0 = 0;
     r->k1 = -1;
     r->pixel = 0;
+    r->prevHere = 0;
+    r->reads = 0;
     r->acc[0] = r->acc[1] = r->acc[2] = r->acc[3] = 0.0f;
     r->aux[0] = r->aux[1] = r->aux[2] = r->aux[3] = 0.0f;
     const int inside = px < f->width && py < f->height;
@@ -178,41 +182,66 @@ static inline void mc_sample_gradient(const float* taps, const float* frac, floa
 #endif
 }
 
+/* The gradient of the previous sample of an iso ray (plane aux[0], taken in this brick), from
+ * its taps in global memory: the same taps, whichever path gathered them first. */
+static inline void mc_iso_previous_gradient(__constant const McFrame* f,
+                                            __global const float* restrict vox,
+                                            int dim,
+                                            const int* lo,
+                                            McRay* r,
+                                            float* g) {
+    float p[3], cell[3], frac[3], taps[MC_TAPS];
+    mc_sample_position(f, r->o, r->d, r->invDa, r->axis, (int)r->aux[0], p);
+    mc_cell(p, cell, frac);
+    mc_gather_global(vox, dim, cell, lo, taps);
+    r->reads += MC_TAPS;
+    mc_sample_gradient(taps, frac, g);
+}
+
 /* One sample of iso mode at plane k (position p, depth t). Outside the surface it becomes the
  * previous sample; inside it is the hit: the crossing is placed between the previous sample
  * and this one by linear interpolation of their values (mc_iso_weight), with the gradient
- * interpolated alike, shaded, and the ray stops. When the previous plane's sample was not
- * taken (it lies in no brick, so all its taps are the background) it is evaluated here from
- * background taps, exactly as a brick holding it would have: the hit does not depend on the
- * bricks. */
+ * interpolated alike, shaded, and the ray stops.
+ *
+ * Gradients are evaluated only where needed: at the hit, and for the previous sample either
+ * now (taken in this brick: its taps are here) or, when it was the last sample the ray took in
+ * an earlier brick, when the ray left that brick (mc_iso_leave keeps it in acc). When the
+ * previous plane's sample was not taken at all (it lies in no brick, so all its taps are the
+ * background) it is evaluated from background taps, exactly as a brick holding it would have.
+ * So the hit does not depend on the bricks. */
 static inline void mc_ray_iso(__constant const McFrame* f,
                               __global const float* tf,
+                              __global const float* restrict vox,
+                              int dim,
+                              const int* lo,
                               const float* taps,
                               const float* frac,
                               const float* p,
                               float t,
                               int k,
                               McRay* r) {
-    float g[3];
     const float v = mc_sample_value(f, taps, frac);
-    mc_sample_gradient(taps, frac, g);
     if (!mc_iso_inside(v, f->isovalue, f->insideSign)) {
-        r->acc[0] = g[0];
-        r->acc[1] = g[1];
-        r->acc[2] = g[2];
         r->aux[0] = (float)k;
         r->aux[2] = 1.0f;
         r->aux[3] = v;
+        r->prevHere = 1;
         return;
     }
+    float g[3];
+    mc_sample_gradient(taps, frac, g);
     const int kPrev = k - r->step;
     float pPrev[3], gPrev[3], vPrev;
     const float tPrev = mc_sample_position(f, r->o, r->d, r->invDa, r->axis, kPrev, pPrev);
     if (r->aux[2] != 0.0f && r->aux[0] == (float)kPrev) {
         vPrev = r->aux[3];
-        gPrev[0] = r->acc[0];
-        gPrev[1] = r->acc[1];
-        gPrev[2] = r->acc[2];
+        if (r->prevHere) {
+            mc_iso_previous_gradient(f, vox, dim, lo, r, gPrev);
+        } else {
+            gPrev[0] = r->acc[0];
+            gPrev[1] = r->acc[1];
+            gPrev[2] = r->acc[2];
+        }
     } else {
         float cell[3], fracPrev[3], bg[MC_TAPS];
         mc_cell(pPrev, cell, fracPrev);
@@ -240,12 +269,31 @@ static inline void mc_ray_iso(__constant const McFrame* f,
     r->active = 0;
 }
 
+/* An iso ray leaving a brick without a hit keeps the gradient of the last sample it took here
+ * (the colour slots of acc), for a crossing that the next brick's first sample may close. */
+static inline void mc_iso_leave(__constant const McFrame* f,
+                                __global const float* restrict vox,
+                                int dim,
+                                const int* lo,
+                                McRay* r) {
+    if (f->mode != MC_MODE_ISO || !r->active || !r->prevHere)
+        return;
+    float g[3];
+    mc_iso_previous_gradient(f, vox, dim, lo, r, g);
+    r->acc[0] = g[0];
+    r->acc[1] = g[1];
+    r->acc[2] = g[2];
+}
+
 /* One sample at plane k (position p, depth t) from its taps, in the frame's mode. dvr
  * classifies, shades and composites it, records the depth where the optical depth first
  * reaches depthTau, and stops the ray when it turns opaque; mip keeps the largest value (the
  * first of equal ones) with its colour and depth; iso: mc_ray_iso. */
 static inline void mc_ray_shade(__constant const McFrame* f,
                                 __global const float* tf,
+                                __global const float* restrict vox,
+                                int dim,
+                                const int* lo,
                                 const float* taps,
                                 const float* frac,
                                 const float* p,
@@ -271,7 +319,7 @@ static inline void mc_ray_shade(__constant const McFrame* f,
             r->aux[3] = v;
         }
     } else {
-        mc_ray_iso(f, tf, taps, frac, p, t, k, r);
+        mc_ray_iso(f, tf, vox, dim, lo, taps, frac, p, t, k, r);
     }
 }
 
@@ -288,7 +336,7 @@ static inline void mc_ray_sample_global(__constant const McFrame* f,
     float cell[3], frac[3], taps[MC_TAPS];
     mc_cell(p, cell, frac);
     mc_gather_global(vox, dim, cell, lo, taps);
-    mc_ray_shade(f, tf, taps, frac, p, t, k, r);
+    mc_ray_shade(f, tf, vox, dim, lo, taps, frac, p, t, k, r);
 }
 
 /* Whether sample k of the ray exists and belongs to this brick; p and t are its position. */
@@ -314,6 +362,7 @@ static inline void mc_ray_end(
         accum[2 * r->pixel + 1] = (float4)(r->aux[0], r->aux[1], r->aux[2], r->aux[3]);
         atomic_add(&counters[slot], (uint)taken);
     }
+    reads += r->reads;
     if (reads) {
         atomic_add(&counters[MC_COUNTER_SLOTS + slot], reads);
     }
@@ -353,6 +402,7 @@ __kernel void mc_render_direct(__global const float* restrict pool,
         mc_ray_sample_global(frame, tf, vox, dim, b.coreMin, p, t, k, &r);
         ++taken;
     }
+    mc_iso_leave(frame, vox, dim, b.coreMin, &r);
     mc_ray_end(accum, counters, &r, taken, (uint)(taken * MC_TAPS));
 }
 
@@ -400,6 +450,7 @@ __kernel void mc_render_lockstep(__global const float* restrict pool,
         }
         barrier(CLK_LOCAL_MEM_FENCE);
     }
+    mc_iso_leave(frame, vox, dim, b.coreMin, &r);
     mc_ray_end(accum, counters, &r, taken, (uint)(taken * MC_TAPS));
 }
 
@@ -571,10 +622,11 @@ __kernel void mc_render_march(__global const float* restrict pool,
                 mc_gather_global(vox, dim, cell, b.coreMin, taps);
                 reads += MC_TAPS;
             }
-            mc_ray_shade(frame, tf, taps, frac, p, t, k, &r);
+            mc_ray_shade(frame, tf, vox, dim, b.coreMin, taps, frac, p, t, k, &r);
             ++taken;
         }
     }
+    mc_iso_leave(frame, vox, dim, b.coreMin, &r);
     mc_ray_end(accum, counters, &r, taken, reads);
 }
 
