@@ -65,7 +65,7 @@ const FilterInfo& parseFilter(const std::string& name) {
         if (name == f.name)
             return f;
     }
-    MC_THROW(InputError, "unknown filter '", name, "' (accepted: ", filterNames(), ")");
+    MC_THROW(InputError, "--filter '", name, "' is not known (accepted: ", filterNames(), ")");
 }
 
 int valueFilterOf(FilterKind kind) {
@@ -162,6 +162,43 @@ void classify(const FilterConfig& c,
     f32::mc_classify(taps, c.taps(), c.lo, c.value, c.gradient, c.aoRadius, f, tf.table,
                      static_cast<float>(tf.lo), static_cast<float>(tf.scale), tf.size, &shading,
                      view, rgbs);
+}
+
+double valueFromTaps(const FilterConfig& c,
+                     const double* taps,
+                     const double* f,
+                     const McShading& shading) {
+    return f64::mc_value_eval(taps, c.taps(), c.lo, c.value, &shading, f);
+}
+
+void gradientFromTaps(const FilterConfig& c, const double* taps, const double* f, double* g) {
+    if (c.gradient == MC_GRADIENT_NONE) {
+        g[0] = g[1] = g[2] = 0.0;
+        return;
+    }
+    f64::mc_gradient_select(taps, c.taps(), c.lo, c.gradient, f, g);
+}
+
+bool isoInside(double v, double iso, double insideSign) {
+    return f64::mc_iso_inside(v, iso, insideSign) != 0;
+}
+
+double isoWeight(double vPrev, double v, double iso) {
+    return f64::mc_iso_weight(vPrev, v, iso);
+}
+
+void shadeSurface(const McShading& shading,
+                  const double* g,
+                  double insideSign,
+                  const double* p,
+                  const double* view,
+                  const double* base,
+                  double* rgb) {
+    f64::mc_surface_shade(&shading, g, insideSign, p, view, base, rgb);
+}
+
+void mipColour(const TfTable& tf, double alphaScale, double v, double* rgba) {
+    f64::mc_mip_colour(tf.table, tf.lo, tf.scale, tf.size, alphaScale, v, rgba);
 }
 
 namespace {

@@ -117,20 +117,29 @@ device::Path autoPath(const device::DeviceInfo& info) {
 FramePlan planFrame(const openvdb::FloatGrid& grid, const RenderSettings& s) {
     validateSettings(s);
     FramePlan plan;
-    plan.filters = filters::configureFilters(s.filter, s.shading, s.ao, s.aoRadius);
     plan.tf = resolveTransferFunction(s, grid);
+    plan.mode = planMode(grid, s.mode, s.isovalue, s.shader, s.depthOpacity, plan.tf.lo, plan.tf.hi,
+                         plan.tf.maxSigma(plan.tf.lo, plan.tf.hi));
+    // Surfaces are shaded with the gradient of the filter in use (central differences for the
+    // filters without one).
+    const bool iso = plan.mode.mode == RenderMode::Iso;
+    plan.filters = filters::configureFilters(s.filter, iso ? filters::Shading::Phong : s.shading,
+                                             s.ao, s.aoRadius);
     const openvdb::math::Transform& xform = grid.transform();
     const openvdb::CoordBBox active = grid.evalActiveVoxelBoundingBox();
     plan.camera = resolveCamera(s.camera, worldBounds(xform, active));
     plan.geometry = makeFrameGeometry(plan.camera, xform, frameOrigin(active), s.step);
     plan.shading = makeShading(s, plan.camera, plan.geometry, plan.tf);
+    setSurfaceShading(plan.shading, s.shader, xform, plan.geometry.origin,
+                      worldBounds(xform, active));
     plan.tauMax = s.cutoff > 0.0 ? -std::log(s.cutoff) : std::numeric_limits<double>::infinity();
     return plan;
 }
 
 io::Image renderReferenceFrame(const openvdb::FloatGrid& grid, const RenderSettings& s) {
     const FramePlan plan = planFrame(grid, s);
-    return renderReference(grid, plan.geometry, plan.filters, plan.tf, plan.shading, plan.tauMax);
+    return renderReference(grid, plan.geometry, plan.filters, plan.tf, plan.shading, plan.tauMax,
+                           plan.mode);
 }
 
 void validateSettings(const RenderSettings& s) {
@@ -148,6 +157,12 @@ void validateSettings(const RenderSettings& s) {
     }
     if (!(s.densityScale >= 0.0) || !std::isfinite(s.densityScale)) {
         MC_THROW(InputError, "--density-scale ", s.densityScale, " must be zero or positive");
+    }
+    if (!(s.depthOpacity > 0.0 && s.depthOpacity < 1.0)) {
+        MC_THROW(InputError, "--depth-opacity ", s.depthOpacity, " must lie in (0, 1)");
+    }
+    if (s.isovalue && !std::isfinite(*s.isovalue)) {
+        MC_THROW(InputError, "--isovalue ", *s.isovalue, " must be a finite value");
     }
     brick::validateLayout(brick::BrickLayout{s.brickSize, 0, 0});
     for (const auto& [name, v] : {std::pair<const char*, double>{"ao-strength", s.aoStrength},
@@ -476,6 +491,7 @@ io::Image Renderer::render(io::GridSource& source,
         }
     }
     frame.shading = plan.shading;
+    setDeviceMode(frame, plan.mode);
     raycaster.beginFrame(frame, tf.table);
 
     // Bricks whose values all classify as transparent contribute nothing. The range a filter
@@ -484,13 +500,15 @@ io::Image Renderer::render(io::GridSource& source,
     const double overshoot = filters::overshootBound(config.value);
     auto transparent = [&](const brick::BrickRange& r) {
         const double span = static_cast<double>(r.max) - r.min;
-        return s.cullTransparent && !r.nonFinite && std::isfinite(span) &&
+        // Only dvr skips them: mip and iso read every sample's value.
+        return s.cullTransparent && plan.mode.mode == RenderMode::Dvr && !r.nonFinite &&
+               std::isfinite(span) &&
                tf.maxSigma(r.min - overshoot * span, r.max + overshoot * span) <= 0.0;
     };
     // Tiles whose rays have all stopped (read back after each layer): nothing behind them is
     // extracted, uploaded or launched. A stopped ray takes no further samples, so the image
     // is the same.
-    const bool cullOccluded = s.cullOccluded && std::isfinite(plan.tauMax);
+    const bool cullOccluded = s.cullOccluded && std::isfinite(frame.tauMax);  // mip never stops
     std::vector<std::uint8_t> stopped(imageTiles, 0);
     bool flagsPending = false;
     auto forLiveTiles = [&](const PixelRect& r, auto&& fn) {
@@ -700,7 +718,8 @@ io::Image Renderer::render(io::GridSource& source,
             progress(prog);
         }
     }
-    const std::vector<float> accum = raycaster.finish();
+    std::vector<float> aux;
+    const std::vector<float> accum = raycaster.finish(&aux);
     stats.brickSeconds = brickSeconds;
     stats.launches = raycaster.stats().launches;
     stats.workGroups = raycaster.stats().workGroups;
@@ -716,16 +735,8 @@ io::Image Renderer::render(io::GridSource& source,
         stats.peakHostBytes = std::max(stats.peakHostBytes, source.baseBytes());
     stats.peakRssBytes = peakRssBytes();
 
-    io::Image image;
-    image.width = geometry.width;
-    image.height = geometry.height;
-    image.rgba.resize(accum.size());
-    for (std::size_t i = 0; i < accum.size(); i += 4) {
-        image.rgba[i + 0] = accum[i + 0];
-        image.rgba[i + 1] = accum[i + 1];
-        image.rgba[i + 2] = accum[i + 2];
-        image.rgba[i + 3] = static_cast<float>(-std::expm1(-static_cast<double>(accum[i + 3])));
-    }
+    io::Image image = imageFromAccumulators(accum, aux, geometry.width, geometry.height, plan.mode);
+    addModeAttributes(image, plan.mode);
     image.attributes["vdbmarch:filter"] = filter.name;
     image.attributes["vdbmarch:path"] = stats.path;
     image.attributes["vdbmarch:step"] = std::to_string(s.step);

@@ -10,6 +10,7 @@
 #include "io/image.h"
 #include "render/camera.h"
 #include "render/frame.h"
+#include "render/modes.h"
 #include "render/transfer_function.h"
 
 #include <openvdb/openvdb.h>
@@ -58,6 +59,12 @@ struct RenderSettings {
     /// Skip the tiles, bricks and launches behind screen tiles whose rays have all stopped
     /// (off only to compare images).
     bool cullOccluded = true;
+    /// Render mode; empty: iso for level sets, dvr otherwise (render/modes.h).
+    std::optional<RenderMode> mode;
+    /// iso: the surface's value; empty: 0 for level sets, the middle of the TF range for fog.
+    std::optional<double> isovalue;
+    SurfaceShader shader = SurfaceShader::Phong;  ///< iso: how hits are shaded
+    double depthOpacity = kDefaultDepthOpacity;   ///< dvr: opacity at which the depth is taken
 };
 
 /// The path `auto` picks for a device.
@@ -125,6 +132,7 @@ struct FramePlan {
     Camera camera;
     FrameGeometry geometry;
     double tauMax = 0.0;  ///< optical depth at which rays stop (from --cutoff)
+    ModePlan mode;
 };
 FramePlan planFrame(const openvdb::FloatGrid& grid, const RenderSettings& settings);
 

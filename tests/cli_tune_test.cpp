@@ -116,7 +116,7 @@ TEST(CliTune, BadInputIsAUsageErrorAndWritesNothing) {
     EXPECT_EQ(none.exitCode, kUsage) << none.output;
     EXPECT_NE(none.output.find("no configuration could be measured"), std::string::npos)
         << none.output;
-    EXPECT_NE(none.output.find("skipped: brick size 12"), std::string::npos) << none.output;
+    EXPECT_NE(none.output.find("skipped: --brick 12"), std::string::npos) << none.output;
     EXPECT_FALSE(fs::exists(cfg));
 
     for (const std::string& args :

@@ -96,11 +96,11 @@ TEST(Tune, ImpossibleConfigurationsAreSkippedWithTheirReason) {
         if (x.config.tile == 3) {
             EXPECT_NE(x.reason.find("--tile 3"), std::string::npos) << x.reason;
         } else {
-            EXPECT_NE(x.reason.find("brick size 12"), std::string::npos) << x.reason;
+            EXPECT_NE(x.reason.find("--brick 12"), std::string::npos) << x.reason;
         }
     }
     EXPECT_EQ(skipped, 3);
-    EXPECT_NE(tools::tuneTable(r).find("skipped: brick size 12"), std::string::npos);
+    EXPECT_NE(tools::tuneTable(r).find("skipped: --brick 12"), std::string::npos);
     EXPECT_NE(tools::tuneCsv(r).find("skipped"), std::string::npos);
 
     // Nothing possible: no recommendation.
