@@ -48,6 +48,13 @@ struct GridDescriptorInfo {
     std::int64_t gridPos = 0;   ///< byte offset of the grid's metadata
     std::int64_t blockPos = 0;  ///< byte offset of the grid's tree
     std::int64_t endPos = 0;    ///< byte offset one past the grid's data
+    bool isInstance = false;    ///< shares the tree of an earlier grid (stores none itself)
+    /// Where the pre-check's walk of the tree started and ended: the topology (after the
+    /// metadata and transform, ending at most at blockPos) and the leaf buffers (at most
+    /// endPos); 0 where the tree type is not one the walk knows.
+    std::int64_t topologyStart = 0;
+    std::int64_t topologyEnd = 0;
+    std::int64_t buffersEnd = 0;
 };
 
 /// What the structural pre-check learnt about a file without letting OpenVDB parse it.
@@ -62,7 +69,10 @@ struct VdbFileLayout {
 /// Cheap structural check done before OpenVDB parses a file: the path is a readable regular
 /// file, it starts with OpenVDB's magic number, and its header, metadata and grid descriptor
 /// table are complete, with every grid's data inside the file (this is what catches a
-/// truncated file, which OpenVDB itself may read without an error). Throws InputError.
+/// truncated file, which OpenVDB itself may read without an error). For trees of the standard
+/// value types it then walks each grid's metadata, transform, topology and leaf buffers the
+/// way OpenVDB reads them, bounding every count and block size by the bytes left in the grid
+/// (OpenVDB trusts them and may loop for minutes or allocate exabytes). Throws InputError.
 VdbFileLayout precheckVdbFile(const std::string& path);
 
 }  // namespace vdbmarch::io

@@ -75,8 +75,11 @@ std::vector<std::string> sourceFiles(const test::TempDir& dir) {
     }
     openvdb::FloatGrid::Ptr sphere = samples::makeFogSphere(6.0, 1.0);
     sphere->setName("density");
-    // An uncompressed copy is not among the sources: a flip in its header can hang `info`
-    // (DISABLED_UncompressedFileWithAFlippedHeaderBit below, docs/STABILITY.md).
+    const std::string plain = dir.file("sphere_plain.vdb");
+    openvdb::io::File p(plain);
+    p.setCompression(openvdb::io::COMPRESS_NONE);
+    p.write({sphere});
+    out.push_back(plain);
     const std::string zipped = dir.file("sphere_zip.vdb");
     openvdb::io::File z(zipped);
     z.setCompression(openvdb::io::COMPRESS_ZIP | openvdb::io::COMPRESS_ACTIVE_MASK);
@@ -154,10 +157,6 @@ TEST(CliRobustness, TruncatedAndBitFlippedFilesFailCleanlyOrRender) {
             std::string b = bytes;
             const std::size_t limit = i % 3 == 0 ? std::min<std::size_t>(512, b.size()) : b.size();
             const std::size_t at = std::uniform_int_distribution<std::size_t>(0, limit - 1)(rng);
-            // Open finding (docs/STABILITY.md): this flip in the Blender smoke's header makes
-            // `info` take 10 s (over 20 s on a loaded machine); the disabled test below keeps it.
-            if (src.find("smoke_blender") != std::string::npos && at == 130 && i % 8 == 4)
-                continue;
             b[at] = static_cast<char>(b[at] ^ (1 << (i % 8)));
             variants.push_back({std::move(b), true,
                                 "bit " + std::to_string(i % 8) + " of byte " + std::to_string(at)});
@@ -201,10 +200,12 @@ TEST(CliRobustness, TruncatedAndBitFlippedFilesFailCleanlyOrRender) {
     EXPECT_GT(info.refused, 0);
 }
 
-// Open finding: the uncompressed fog sphere with bit 7 of byte 332 flipped makes `vdbmarch
-// info` run for more than 20 s. Disabled until the pre-check or the reader bounds it; run with
-// --gtest_also_run_disabled_tests.
-TEST(CliRobustness, DISABLED_UncompressedFileWithAFlippedHeaderBit) {
+// Two flips that OpenVDB alone turns into runs of 10 to 20+ s: bit 7 of byte 332 of the
+// uncompressed fog sphere (the high bit of the leaf count in its delayed-load metadata: OpenVDB
+// sizes two per-leaf arrays by 2^31 + 8 leaves, 18 GB, before it reads them) and bit 4 of byte 130
+// of the Blender smoke (the grid metadata's entry count: OpenVDB reads a million entries, with
+// strings of garbage lengths, from the tree's bytes). The pre-check refuses both at once.
+TEST(CliRobustness, UncompressedFileWithAFlippedHeaderBit) {
     test::TempDir dir;
     io::initialize();
     openvdb::FloatGrid::Ptr sphere = samples::makeFogSphere(6.0, 1.0);
@@ -218,15 +219,19 @@ TEST(CliRobustness, DISABLED_UncompressedFileWithAFlippedHeaderBit) {
     const std::string path = dir.file("flipped.vdb");
     writeBytes(path, b);
     Tally t;
-    expectCleanOutcome(runWithTimeout("info \"" + path + "\""), true, "info flipped", t);
+    const CommandRun sphereRun = runWithTimeout("info \"" + path + "\"");
+    expectCleanOutcome(sphereRun, false, "info flipped", t);
+    EXPECT_NE(sphereRun.output.find("delayed-load metadata claims 2147483656 leaves"),
+              std::string::npos)
+        << sphereRun.output;
     const std::string smoke = test::realDataFile("smoke_blender_openusd_000003.vdb");
     if (!smoke.empty()) {
         std::string s = readBytes(smoke);
         s[130] = static_cast<char>(s[130] ^ 0x10);
         writeBytes(path, s);
         const CommandRun r = runWithTimeout("info \"" + path + "\"");
-        expectCleanOutcome(r, true, "info flipped smoke", t);
-        EXPECT_LT(r.seconds, 1.0) << "info flipped smoke";
+        expectCleanOutcome(r, false, "info flipped smoke", t);
+        EXPECT_NE(r.output.find("metadata claims"), std::string::npos) << r.output;
     }
 }
 

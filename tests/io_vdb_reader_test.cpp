@@ -5,12 +5,15 @@
 
 #include <gtest/gtest.h>
 #include <openvdb/io/File.h>
+#include <openvdb/tools/LevelSetSphere.h>
 #include <openvdb/tools/Statistics.h>
 
 #include <atomic>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -404,3 +407,209 @@ TEST(VdbReader, EveryRealFileReads) {
 }
 
 }  // namespace
+
+// The pre-check walks each grid the way OpenVDB reads it. For files OpenVDB wrote, that walk
+// must end exactly at the offsets OpenVDB's writer recorded in the descriptor table (the end of
+// the topology at blockPos, the end of the leaf buffers at endPos), and the file must read.
+struct WrittenCase {
+    std::string name;
+    openvdb::GridCPtrVec grids;
+    std::uint32_t compression;
+};
+
+std::vector<WrittenCase> openVdbWrittenCases() {
+    io::initialize();
+    using openvdb::io::COMPRESS_ACTIVE_MASK;
+    using openvdb::io::COMPRESS_BLOSC;
+    using openvdb::io::COMPRESS_NONE;
+    using openvdb::io::COMPRESS_ZIP;
+    std::vector<WrittenCase> cases;
+    const std::uint32_t codecs[] = {COMPRESS_NONE,
+                                    COMPRESS_ZIP,
+                                    COMPRESS_BLOSC,
+                                    COMPRESS_ACTIVE_MASK,
+                                    COMPRESS_ZIP | COMPRESS_ACTIVE_MASK,
+                                    COMPRESS_BLOSC | COMPRESS_ACTIVE_MASK};
+    openvdb::FloatGrid::Ptr ls = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(
+        6.0f, openvdb::Vec3f(1, 2, 3), 0.5f);
+    ls->setName("ls");
+    openvdb::FloatGrid::Ptr lsHalf = ls->deepCopy();
+    lsHalf->setName("ls_half");
+    lsHalf->setSaveFloatAsHalf(true);
+    openvdb::FloatGrid::Ptr known = knownFloatGrid("known", 1.0f);
+    openvdb::FloatGrid::Ptr tiles = openvdb::FloatGrid::create(0.0f);
+    tiles->setName("tiles");
+    tiles->tree().addTile(3, openvdb::Coord(0), 1.0f, true);
+    tiles->tree().addTile(2, openvdb::Coord(8192, 0, 0), 0.5f, true);
+    openvdb::FloatGrid::Ptr empty = openvdb::FloatGrid::create(2.0f);
+    empty->setName("empty");
+    openvdb::FloatGrid::Ptr instance = openvdb::gridPtrCast<openvdb::FloatGrid>(known->copyGrid());
+    instance->setName("instance");
+    openvdb::Vec3SGrid::Ptr vel = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    vel->setName("vel");
+    vel->tree().setValue(openvdb::Coord(3, -4, 5), openvdb::Vec3s(1, 2, 3));
+    vel->tree().setValue(openvdb::Coord(300, 4, 5), openvdb::Vec3s(4, 5, 6));
+    openvdb::Vec3SGrid::Ptr velHalf = vel->deepCopy();
+    velHalf->setName("vel_half");
+    velHalf->setSaveFloatAsHalf(true);
+    openvdb::DoubleGrid::Ptr dbl = openvdb::DoubleGrid::create(-1.0);
+    dbl->setName("double");
+    dbl->tree().setValue(openvdb::Coord(-7, 8, 9), 3.5);
+    openvdb::Int32Grid::Ptr ints = openvdb::Int32Grid::create(7);
+    ints->setName("ints");
+    ints->tree().setValue(openvdb::Coord(1, 1, 1), 9);
+    ints->tree().setValueOff(openvdb::Coord(2, 1, 1), 11);
+    openvdb::BoolGrid::Ptr flags = openvdb::BoolGrid::create(false);
+    flags->setName("flags");
+    flags->tree().setValue(openvdb::Coord(5, 5, 5), true);
+    openvdb::MaskGrid::Ptr mask = openvdb::MaskGrid::create();
+    mask->setName("mask");
+    mask->tree().setValueOn(openvdb::Coord(-5, 5, 5));
+    openvdb::FloatGrid::Ptr frustum = knownFloatGrid("frustum", 1.0f);
+    frustum->setTransform(openvdb::math::Transform::createFrustumTransform(
+        openvdb::BBoxd(openvdb::Vec3d(0), openvdb::Vec3d(100)), 0.5, 10.0, 0.1));
+    for (std::uint32_t c : codecs) {
+        const std::string tag = "codec " + std::to_string(c) + ": ";
+        cases.push_back({tag + "level set", {ls}, c});
+        cases.push_back({tag + "half level set", {lsHalf}, c});
+        cases.push_back({tag + "many grids",
+                         {known, tiles, empty, vel, velHalf, dbl, ints, flags, mask, frustum},
+                         c});
+        cases.push_back({tag + "instanced", {ls, known, instance}, c});
+    }
+    return cases;
+}
+
+TEST(VdbReader, PrecheckWalkEndsWhereOpenVdbsWriterSaysOnValidFiles) {
+    TempFolder tmp;
+    int n = 0;
+    for (const WrittenCase& c : openVdbWrittenCases()) {
+        SCOPED_TRACE(c.name);
+        const std::string path = tmp.file("case" + std::to_string(n++) + ".vdb");
+        openvdb::io::File f(path);
+        f.setCompression(c.compression);
+        f.write(c.grids);
+        const io::VdbFileLayout layout = io::precheckVdbFile(path);
+        ASSERT_EQ(layout.grids.size(), c.grids.size());
+        int walked = 0;
+        for (const io::GridDescriptorInfo& gd : layout.grids) {
+            SCOPED_TRACE(gd.name);
+            if (gd.isInstance) {
+                EXPECT_EQ(gd.topologyEnd, 0);
+                continue;
+            }
+            EXPECT_EQ(gd.topologyEnd, gd.blockPos);
+            ++walked;
+            // Bool and mask leaves store their buffers differently; the walk stops there.
+            if (gd.treeType == "Tree_bool_5_4_3" || gd.treeType == "Tree_mask_5_4_3")
+                EXPECT_EQ(gd.buffersEnd, gd.blockPos);
+            else
+                EXPECT_EQ(gd.buffersEnd, gd.endPos);
+        }
+        EXPECT_GT(walked, 0);
+        EXPECT_EQ(io::listGrids(path).size(), c.grids.size());
+    }
+}
+
+TEST(VdbReader, PrecheckWalkEndsWhereTheRealFilesSay) {
+    for (const char* name : {"ct_head_invesalius_cranium.vdb", "mri_brain_colin27_ch2bet.vdb",
+                             "mri_head_unc_brainsmall.vdb", "smoke_blender_openusd_000003.vdb",
+                             "smoke_houdini_gaffer.vdb"}) {
+        const std::string path = realFile(name);
+        if (!fs::exists(path))
+            continue;
+        SCOPED_TRACE(name);
+        const io::VdbFileLayout layout = io::precheckVdbFile(path);
+        ASSERT_EQ(layout.grids.size(), 1u);
+        EXPECT_EQ(layout.grids[0].topologyEnd, layout.grids[0].blockPos);
+        EXPECT_EQ(layout.grids[0].buffersEnd, layout.grids[0].endPos);
+    }
+}
+
+template <typename T>
+void poke(std::string& bytes, std::int64_t at, T value) {
+    std::memcpy(&bytes[static_cast<std::size_t>(at)], &value, sizeof(T));
+}
+template <typename T>
+T peek(const std::string& bytes, std::int64_t at) {
+    T v;
+    std::memcpy(&v, &bytes[static_cast<std::size_t>(at)], sizeof(T));
+    return v;
+}
+
+// Counts and block sizes that OpenVDB would trust: each is refused by the pre-check with a
+// message that names it (OpenVDB itself loops on the tile count for tens of seconds and
+// allocates the zip block size).
+TEST(VdbReader, CorruptTreeCountsAndBlockSizesAreRefused) {
+    io::initialize();
+    TempFolder tmp;
+    openvdb::FloatGrid::Ptr g = knownFloatGrid("density", 1.0f);
+    g->setGridClass(openvdb::GRID_UNKNOWN);  // OpenVDB writes no fog volume with zip
+    struct Case {
+        std::uint32_t compression;
+        std::string what;
+        std::string expected;
+    } cases[] = {
+        {openvdb::io::COMPRESS_NONE, "tiles", "root node claims 2147483648 tiles"},
+        {openvdb::io::COMPRESS_NONE, "children", "root node claims"},
+        {openvdb::io::COMPRESS_NONE, "metadata", "the grid metadata claims"},
+        {openvdb::io::COMPRESS_ZIP, "block", "zip block of 400000000000000000 bytes"},
+        {openvdb::io::COMPRESS_BLOSC, "block", "blosc block of 400000000000000000 bytes"},
+        {openvdb::io::COMPRESS_BLOSC, "blosc header", "blosc block of"},
+        {openvdb::io::COMPRESS_ZIP, "raw size", "uncompressed block of"},
+    };
+    int n = 0;
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.what + " " + std::to_string(c.compression));
+        const std::string path = tmp.file("c" + std::to_string(n++) + ".vdb");
+        openvdb::io::File f(path);
+        f.setCompression(c.compression);
+        f.write({g});
+        const io::VdbFileLayout layout = io::precheckVdbFile(path);  // valid before the change
+        const io::GridDescriptorInfo& gd = layout.grids.at(0);
+        std::string bytes = readBytes(path);
+        const std::int64_t topo = gd.topologyStart;
+        // Topology: int32 buffer count, float background, uint32 tiles, uint32 children, then
+        // the first child: its origin and two 4096-byte masks, a byte for the inactive values,
+        // then the first value block (with an int64 size when compressed).
+        const std::int64_t tilesAt = topo + 8, childrenAt = topo + 12;
+        ASSERT_EQ(peek<std::uint32_t>(bytes, tilesAt), 0u);
+        ASSERT_EQ(peek<std::uint32_t>(bytes, childrenAt), 2u);  // the grid's two root children
+        const std::int64_t blockAt = topo + 16 + 12 + 2 * 4096 + 1;
+        if (c.what == "tiles") {
+            poke<std::uint32_t>(bytes, tilesAt, 0x80000000u);
+        } else if (c.what == "children") {
+            poke<std::uint32_t>(bytes, childrenAt, peek<std::uint32_t>(bytes, childrenAt) | 0x100);
+        } else if (c.what == "metadata") {
+            const std::int64_t countAt = gd.gridPos + 4;  // after the compression flags
+            poke<std::uint32_t>(bytes, countAt, peek<std::uint32_t>(bytes, countAt) | 0x100000);
+        } else if (c.what == "block") {
+            ASSERT_GT(peek<std::int64_t>(bytes, blockAt), 0);
+            poke<std::int64_t>(bytes, blockAt, 400000000000000000);
+        } else if (c.what == "blosc header") {
+            // The uncompressed size inside the blosc header (byte 4 of the block's data).
+            poke<std::uint32_t>(bytes, blockAt + 8 + 4, 1u << 20);
+        } else if (c.what == "raw size") {
+            poke<std::int64_t>(bytes, blockAt, -12345);
+        }
+        const std::string path2 = tmp.file("c" + std::to_string(n++) + ".vdb");
+        writeBytes(path2, bytes);
+        const std::string msg = inputErrorOf([&] { io::listGrids(path2); });
+        EXPECT_CONTAINS(msg, c.expected);
+        EXPECT_LT(msg.size(), 400u);
+    }
+}
+
+// A flipped bit in the count of the grid metadata of the Blender smoke: OpenVDB reads a
+// million entries from the tree's bytes, allocating strings of garbage lengths for 10 s.
+TEST(VdbReader, RealFileWithAFlippedMetadataCountIsRefused) {
+    const std::string real = realFile("smoke_blender_openusd_000003.vdb");
+    REQUIRE_REAL_FILE(real);
+    std::string bytes = readBytes(real);
+    bytes[130] = static_cast<char>(bytes[130] ^ 0x10);
+    TempFolder tmp;
+    const std::string path = tmp.file("flipped.vdb");
+    writeBytes(path, bytes);
+    EXPECT_CONTAINS(inputErrorOf([&] { io::listGrids(path); }),
+                    "the grid metadata claims 1048585 entries");
+}
