@@ -614,8 +614,8 @@ std::unique_ptr<OpenFile> openChecked(const std::string& path, bool delayedLoadi
         for (const GridDescriptorInfo& gd : layout.grids)
             of->names.push_back(gd.name);
     } else {
-        // No descriptor table from the pre-check (a stream saved to a file, or a newer
-        // format): take OpenVDB's order, which is by name.
+        // No descriptor table from the pre-check (a stream saved to a file): take
+        // OpenVDB's order, which is by name.
         for (auto it = of->file.beginName(); it != of->file.endName(); ++it) {
             of->names.push_back(it.gridName());
         }
@@ -673,11 +673,8 @@ VdbFileLayout precheckVdbFile(const std::string& path) {
             path, detail::concat("file format version ", layout.formatVersion, " is older than ",
                                  kOldestFormatVersion, ", which this OpenVDB no longer reads"));
     }
-    if (layout.formatVersion > openvdb::OPENVDB_FILE_VERSION) {
-        // A newer format may lay out its header differently; leave it to OpenVDB.
-        layout.hasGridOffsets = false;
-        return layout;
-    }
+    // A newer format version: OpenVDB 10 warns and reads it with the layout of its own
+    // version, so the pre-check checks it with that layout too.
     r.pod<std::uint32_t>("the header");  // library major version
     r.pod<std::uint32_t>("the header");  // library minor version
     layout.hasGridOffsets = r.pod<char>("the header") != 0;

@@ -80,10 +80,13 @@ std::vector<std::string> sourceFiles(const test::TempDir& dir) {
     p.setCompression(openvdb::io::COMPRESS_NONE);
     p.write({sphere});
     out.push_back(plain);
+    // OpenVDB writes fog volumes and level sets without zip; a grid of no class gets it.
+    openvdb::FloatGrid::Ptr unclassed = sphere->deepCopy();
+    unclassed->setGridClass(openvdb::GRID_UNKNOWN);
     const std::string zipped = dir.file("sphere_zip.vdb");
     openvdb::io::File z(zipped);
     z.setCompression(openvdb::io::COMPRESS_ZIP | openvdb::io::COMPRESS_ACTIVE_MASK);
-    z.write({sphere});
+    z.write({unclassed});
     out.push_back(zipped);
     return out;
 }

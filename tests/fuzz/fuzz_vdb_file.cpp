@@ -16,6 +16,9 @@
 #include <vector>
 
 namespace {
+/// Largest grid (active voxels) the target covers with bricks.
+constexpr openvdb::Index64 kMaxBrickedVoxels = openvdb::Index64{1} << 22;
+
 std::string tempPath() {
     static const std::string path = (std::filesystem::temp_directory_path() /
                                      ("vdbmarch_fuzz_" + std::to_string(::getpid()) + ".vdb"))
@@ -35,12 +38,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         vdbmarch::io::precheckVdbFile(path);
         vdbmarch::io::listGrids(path);
         openvdb::FloatGrid::Ptr grid = vdbmarch::io::readFloatGrid(path, "");
-        // What rendering does next with the grid: cover it with bricks and extract a few.
-        const vdbmarch::brick::BrickLayout layout{8, 1, 2};
-        const vdbmarch::brick::BrickSet set = vdbmarch::brick::coverActiveTopology(*grid, layout);
-        std::vector<float> voxels(layout.voxels());
-        for (std::size_t i = 0; i < set.keys.size() && i < 4; ++i)
-            vdbmarch::brick::extractBrick(*grid, layout, set.keys[i], voxels.data());
+        // A flip can turn a small grid into a valid huge one (an active tile of 2^36 voxels);
+        // bricking it takes as long as bricking any grid that size, which is no reading
+        // defect (docs/STABILITY.md, open findings). Such grids are not bricked.
+        if (grid->activeVoxelCount() <= kMaxBrickedVoxels) {
+            // What rendering does next with the grid: cover it with bricks, extract a few.
+            const vdbmarch::brick::BrickLayout layout{8, 1, 2};
+            const vdbmarch::brick::BrickSet set =
+                vdbmarch::brick::coverActiveTopology(*grid, layout);
+            std::vector<float> voxels(layout.voxels());
+            for (std::size_t i = 0; i < set.keys.size() && i < 4; ++i)
+                vdbmarch::brick::extractBrick(*grid, layout, set.keys[i], voxels.data());
+        }
     } catch (const vdbmarch::InputError&) {
         // the expected rejection of a bad file
     }
