@@ -416,14 +416,16 @@ class TreeWalk {
     std::size_t leaves() const { return leafActive_.size(); }
 
     /// Walks the leaf buffers from the current position up to the reader's end.
-    void buffers() {
+    /// Returns false where the walk cannot follow OpenVDB's (it then stops at the start).
+    bool buffers() {
         if (!shape_.standardLeafBuffers || !leavesInFileOrder_)
-            return;
+            return false;
         const std::uint32_t leafValues = 1u << (3 * shape_.log2Dims.back());
         for (const std::uint32_t active : leafActive_) {
             r_.skip(leafValues / 8, "a leaf node");  // value mask (OpenVDB uses the topology's)
             compressedValues(leafValues, active, "a leaf node");
         }
+        return true;
     }
 
   private:
@@ -542,16 +544,25 @@ class TreeWalk {
 
 /// Walks one grid's part of the file: compression flags, metadata, transform, tree topology up
 /// to blockPos and leaf buffers up to endPos. Throws InputError for what OpenVDB would misread.
-void checkGridData(BoundedReader& r, GridDescriptorInfo& gd) {
-    r.setEnd(static_cast<std::uint64_t>(gd.isInstance ? gd.endPos : gd.blockPos));
+/// In a file written as a stream (`streamed`) the grid has no offsets: it starts at gridPos,
+/// its buffers follow its topology, and the walk records where it ends in endPos. Returns
+/// whether the walk reached the end of the grid's data.
+bool checkGridData(BoundedReader& r, GridDescriptorInfo& gd, bool streamed = false) {
+    const std::uint64_t fileEnd = r.end();
+    if (!streamed)
+        r.setEnd(static_cast<std::uint64_t>(gd.isInstance ? gd.endPos : gd.blockPos));
     r.seek(static_cast<std::uint64_t>(gd.gridPos), "grid data");
     const auto compression = r.pod<std::uint32_t>("the grid's compression flags");
     const std::int64_t delayedLoadLeaves = skipMetaMap(r, "the grid metadata");
-    if (!skipTransform(r) || gd.isInstance)
-        return;
+    if (!skipTransform(r))
+        return false;
+    if (gd.isInstance) {
+        gd.endPos = streamed ? static_cast<std::int64_t>(r.pos()) : gd.endPos;
+        return true;
+    }
     TreeShape shape;
     if (!parseTreeShape(gd.treeType, shape))
-        return;
+        return false;
     TreeWalk walk(r, shape, compression, gd.savedAsHalf, gd.name);
     gd.topologyStart = static_cast<std::int64_t>(r.pos());
     walk.topology();
@@ -562,10 +573,19 @@ void checkGridData(BoundedReader& r, GridDescriptorInfo& gd) {
                                                  "' (delayed-load metadata for ", delayedLoadLeaves,
                                                  " leaves, the tree has ", walk.leaves(), ")"));
     }
-    r.setEnd(static_cast<std::uint64_t>(gd.endPos));
-    r.seek(static_cast<std::uint64_t>(gd.blockPos), "grid data");
-    walk.buffers();
-    gd.buffersEnd = static_cast<std::int64_t>(r.pos());
+    if (!streamed) {
+        r.setEnd(static_cast<std::uint64_t>(gd.endPos));
+        r.seek(static_cast<std::uint64_t>(gd.blockPos), "grid data");
+    } else {
+        gd.blockPos = gd.topologyEnd;
+    }
+    const bool walked = walk.buffers();
+    if (walked)
+        gd.buffersEnd = static_cast<std::int64_t>(r.pos());
+    if (streamed && walked)
+        gd.endPos = gd.buffersEnd;
+    r.setEnd(fileEnd);
+    return walked;
 }
 
 /// Names of a file's grids with their value types, for error messages.
@@ -683,16 +703,12 @@ VdbFileLayout precheckVdbFile(const std::string& path) {
     // 3) File-level metadata.
     skipMetaMap(r, "the file metadata");
 
-    // Without offsets (a stream written to disk) descriptors and data are interleaved.
-    if (!layout.hasGridOffsets)
-        return layout;
-
-    // 4) Grid descriptors (GridDescriptor::read), each followed by its grid's data up to endPos.
+    // 4) Grid descriptors (GridDescriptor::read), each followed by its grid's data.
     const auto count = r.pod<std::int32_t>("the grid count");
     if (count < 0 || static_cast<std::uint64_t>(count) > r.remaining() / 32) {
         r.corrupt(detail::concat("grid count ", count));
     }
-    for (std::int32_t i = 0; i < count; ++i) {
+    auto readDescriptor = [&] {
         GridDescriptorInfo gd;
         const std::string uniqueName = r.str("a grid descriptor");
         gd.name = openvdb::io::GridDescriptor::nameAsString(uniqueName);
@@ -708,6 +724,26 @@ VdbFileLayout precheckVdbFile(const std::string& path) {
         gd.gridPos = r.pod<std::int64_t>("a grid descriptor");
         gd.blockPos = r.pod<std::int64_t>("a grid descriptor");
         gd.endPos = r.pod<std::int64_t>("a grid descriptor");
+        return gd;
+    };
+
+    // Without offsets (a stream written to disk) each grid's data follows its descriptor, and
+    // OpenVDB reads them all when it opens the file. The walk goes as far as it finds the ends.
+    if (!layout.hasGridOffsets) {
+        for (std::int32_t i = 0; i < count; ++i) {
+            GridDescriptorInfo gd = readDescriptor();
+            gd.gridPos = static_cast<std::int64_t>(r.pos());
+            const bool walked = checkGridData(r, gd, /*streamed=*/true);
+            layout.streamedGrids.push_back(gd);
+            if (!walked)
+                break;
+            r.seek(static_cast<std::uint64_t>(gd.endPos), "grid data");
+        }
+        return layout;
+    }
+
+    for (std::int32_t i = 0; i < count; ++i) {
+        GridDescriptorInfo gd = readDescriptor();
         const auto descriptorEnd = static_cast<std::int64_t>(r.pos());
         // An instance stores no tree, and OpenVDB's writer leaves its blockPos at 0.
         const std::int64_t blockPos = gd.isInstance && gd.blockPos == 0 ? gd.endPos : gd.blockPos;

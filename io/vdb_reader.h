@@ -51,7 +51,8 @@ struct GridDescriptorInfo {
     bool isInstance = false;    ///< shares the tree of an earlier grid (stores none itself)
     /// Where the pre-check's walk of the tree started and ended: the topology (after the
     /// metadata and transform, ending at most at blockPos) and the leaf buffers (at most
-    /// endPos); 0 where the tree type is not one the walk knows.
+    /// endPos); 0 where the walk did not get there (tree types it does not know; buffers of
+    /// bool and mask leaves).
     std::int64_t topologyStart = 0;
     std::int64_t topologyEnd = 0;
     std::int64_t buffersEnd = 0;
@@ -64,6 +65,10 @@ struct VdbFileLayout {
     /// False for files written as a stream (no offsets); `grids` is then empty.
     bool hasGridOffsets = true;
     std::vector<GridDescriptorInfo> grids;
+    /// For files written as a stream: the grids the walk got through, with the offsets where
+    /// it found their data (the file's own offsets are zero). The walk stops at a grid whose
+    /// end it cannot find (tree types it does not know, bool and mask leaves).
+    std::vector<GridDescriptorInfo> streamedGrids;
 };
 
 /// Cheap structural check done before OpenVDB parses a file: the path is a readable regular

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 #include <openvdb/io/File.h>
+#include <openvdb/io/Stream.h>
 #include <openvdb/tools/LevelSetSphere.h>
 #include <openvdb/tools/Statistics.h>
 
@@ -500,9 +501,9 @@ TEST(VdbReader, PrecheckWalkEndsWhereOpenVdbsWriterSaysOnValidFiles) {
             }
             EXPECT_EQ(gd.topologyEnd, gd.blockPos);
             ++walked;
-            // Bool and mask leaves store their buffers differently; the walk stops there.
+            // Bool and mask leaves store their buffers differently; the walk leaves them out.
             if (gd.treeType == "Tree_bool_5_4_3" || gd.treeType == "Tree_mask_5_4_3")
-                EXPECT_EQ(gd.buffersEnd, gd.blockPos);
+                EXPECT_EQ(gd.buffersEnd, 0);
             else
                 EXPECT_EQ(gd.buffersEnd, gd.endPos);
         }
@@ -612,4 +613,31 @@ TEST(VdbReader, RealFileWithAFlippedMetadataCountIsRefused) {
     writeBytes(path, bytes);
     EXPECT_CONTAINS(inputErrorOf([&] { io::listGrids(path); }),
                     "the grid metadata claims 1048585 entries");
+}
+
+// Files written as a stream have no offsets: the walk finds each grid's end itself, and for
+// OpenVDB-written files the last grid ends exactly at the end of the file.
+TEST(VdbReader, PrecheckWalksFilesWrittenAsAStream) {
+    TempFolder tmp;
+    int n = 0;
+    for (const WrittenCase& c : openVdbWrittenCases()) {
+        openvdb::GridCPtrVec grids;
+        for (const openvdb::GridBase::ConstPtr& g : c.grids) {
+            if (!g->isType<openvdb::BoolGrid>() && !g->isType<openvdb::MaskGrid>())
+                grids.push_back(g);
+        }
+        SCOPED_TRACE(c.name);
+        const std::string path = tmp.file("stream" + std::to_string(n++) + ".vdb");
+        {
+            std::ofstream out(path, std::ios::binary);
+            openvdb::io::Stream s(out);
+            s.setCompression(c.compression);
+            s.write(grids);
+        }
+        const io::VdbFileLayout layout = io::precheckVdbFile(path);
+        EXPECT_FALSE(layout.hasGridOffsets);
+        ASSERT_EQ(layout.streamedGrids.size(), grids.size());
+        EXPECT_EQ(layout.streamedGrids.back().endPos, static_cast<std::int64_t>(layout.fileBytes));
+        EXPECT_EQ(io::listGrids(path).size(), grids.size());
+    }
 }
