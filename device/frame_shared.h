@@ -28,9 +28,9 @@
  *                so far (mc_mip_colour); aux (unused, t of that sample, sampled (0/1), value).
  *   MC_MODE_ISO  first crossing of the isovalue: before the hit acc (gradient of the last
  *                sample taken in the bricks so far, 0) and aux (plane k of that sample, unused,
- *                sample taken (0/1), its value); after it acc (shaded colour, 1) and aux (unused, t of
- *                the hit, 1, unused). Keeping the previous sample lets a crossing bracketed by
- *                samples of two bricks be refined exactly as within one brick. */
+ *                sample taken (0/1), its value); after it acc (shaded colour, 1) and aux (unused, t
+ * of the hit, 1, unused). Keeping the previous sample lets a crossing bracketed by samples of two
+ * bricks be refined exactly as within one brick. */
 #define MC_MODE_DVR 0
 #define MC_MODE_MIP 1
 #define MC_MODE_ISO 2

@@ -98,7 +98,8 @@ TEST(StabilityRender, StiffExtinctionFrom1em8To1e6PerStepAndInfinite) {
 
 // Convergence of the device image to a finely stepped reference as the step halves, on a
 // smooth field (fog sphere, heat preset: colour varies along the ray). Prints the errors and
-// the observed order; expects close to second order (1.5 at least; about 2 is measured) and a monotone decrease.
+// the observed order; expects close to second order (1.5 at least; about 2 is measured) and a
+// monotone decrease.
 TEST(StabilityRender, ImageConvergesAsTheStepShrinks) {
     MC_REQUIRE_OPENCL();
     const openvdb::FloatGrid::Ptr sphere = samples::makeFogSphere(10.0, 1.0);
