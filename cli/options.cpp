@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <vector>
 
@@ -77,6 +78,12 @@ std::pair<double, double> parseRange(const std::string& option, const std::strin
     if (!(v[1] > v[0]))
         MC_THROW(InputError, "--", option, " '", text, "': needs LO < HI");
     return {v[0], v[1]};
+}
+
+void printHelp(const boost::program_options::options_description& options) {
+    std::cout << options
+              << "\nExit codes: 0 success, 1 run-time failure (I/O, device), 2 bad usage or "
+                 "input, 3 no usable OpenCL device or kernel build failure.\n";
 }
 
 std::uint64_t parseSize(const std::string& option, const std::string& text) {

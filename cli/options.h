@@ -20,6 +20,9 @@ boost::program_options::variables_map parseWithInput(
     const boost::program_options::options_description& options,
     std::string& input);
 
+/// Prints a subcommand's options and the exit codes to stdout (for --help).
+void printHelp(const boost::program_options::options_description& options);
+
 openvdb::Vec3d parseVec3(const std::string& option, const std::string& text);
 std::pair<int, int> parseResolution(const std::string& option, const std::string& text);
 std::pair<double, double> parseRange(const std::string& option, const std::string& text);

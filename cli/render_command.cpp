@@ -173,9 +173,7 @@ int runRender(int argc, char** argv) {
     if (vm.count("config") && !vm.count("help"))
         storeConfigFile(vm["config"].as<std::string>(), opts, vm);
     if (vm.count("help")) {
-        std::cout << opts
-                  << "\nExit codes: 0 success, 1 run-time failure (I/O, device), 2 bad "
-                     "usage or input, 3 no usable OpenCL device or kernel build failure.\n";
+        printHelp(opts);
         return kExitOk;
     }
     po::notify(vm);
@@ -253,10 +251,10 @@ int runRender(int argc, char** argv) {
     if (frames < 1)
         MC_THROW(InputError, "--frames ", frames, " must be at least 1");
     // Frame i of a turntable goes to NAME_iiii.EXT.
-    auto outputOf = [&](const std::string& path, int i) {
+    auto outputOf = [&](const std::string& file, int i) {
         if (frames == 1)
-            return path;
-        const std::filesystem::path p(path);
+            return file;
+        const std::filesystem::path p(file);
         char number[16];
         std::snprintf(number, sizeof number, "_%04d", i);
         return (p.parent_path() / (p.stem().string() + number + p.extension().string())).string();

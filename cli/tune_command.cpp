@@ -60,9 +60,7 @@ int runTune(int argc, char** argv) {
     // clang-format on
     po::variables_map vm = parseWithInput(argc, argv, opts, scene.input);
     if (vm.count("help")) {
-        std::cout << opts
-                  << "\nExit codes: 0 success, 1 run-time failure (I/O, device), 2 bad "
-                     "usage or input, 3 no usable OpenCL device or kernel build failure.\n";
+        printHelp(opts);
         return kExitOk;
     }
     po::notify(vm);

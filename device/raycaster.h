@@ -58,7 +58,6 @@ class Raycaster {
     /// contents survive frames while its shape does not change; a new shape starts empty (the
     /// return value says so). Throws DeviceError when the device cannot hold it.
     bool ensurePool(std::uint32_t slots, std::size_t brickVoxels);
-    std::uint32_t poolSlots() const { return mPoolSlots; }
 
     /// Copies one brick (`brickVoxels` floats at staging->data() + offset) into a slot,
     /// asynchronously: the raycaster keeps `staging` alive until the copy is done.
