@@ -8,7 +8,11 @@
 
 #if defined(__OPENCL_C_VERSION__) || defined(__OPENCL_VERSION__)
 #define MC_OPENCL 1
-#define MC_FN static inline
+/* Filter code is small and its loop bounds are compile-time constants once inlined: forcing
+ * both keeps the taps of a sample in registers instead of a stack array (PoCL's inliner and
+ * unroller leave them as calls and loops otherwise; docs/BENCHMARKS.md). */
+#define MC_FN static inline __attribute__((always_inline))
+#define MC_UNROLL _Pragma("unroll")
 #define MC_GLOBAL __global
 #define MC_LOCAL __local
 #define MC_CONST __constant
@@ -29,6 +33,7 @@ typedef float mc_real;
 #include <cmath>
 #include <cstdint>
 #define MC_FN inline
+#define MC_UNROLL
 #define MC_GLOBAL
 #define MC_LOCAL
 #define MC_CONST

@@ -16,11 +16,14 @@ MC_FN mc_real mc_separable_eval(const mc_real* taps,
                                 const mc_real* wy,
                                 const mc_real* wz) {
     mc_real sum = MC_REAL(0.0);
+    MC_UNROLL
     for (mc_i32 z = 0; z < m; ++z) {
         mc_real plane = MC_REAL(0.0);
+        MC_UNROLL
         for (mc_i32 y = 0; y < m; ++y) {
             mc_real row = MC_REAL(0.0);
             const mc_i32 rowStart = ((z + o) * n + (y + o)) * n + o;
+            MC_UNROLL
             for (mc_i32 x = 0; x < m; ++x) {
                 row += wx[x] * taps[rowStart + x];
             }

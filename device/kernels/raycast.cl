@@ -19,7 +19,7 @@
 /* The cell of sample position p (index space relative to O) and the offset in it. Taken from p
  * itself (floor(p) and p - floor(p) are exact in float), never from a brick-local coordinate,
  * so every brick and path computes the same taps and weights for a sample. */
-static inline void mc_cell(const float* p, float* cell, float* f) {
+MC_FN void mc_cell(const float* p, float* cell, float* f) {
     for (int a = 0; a < 3; ++a) {
         cell[a] = floor(p[a]);
         f[a] = p[a] - cell[a];
@@ -29,12 +29,15 @@ static inline void mc_cell(const float* p, float* cell, float* f) {
 /* Gathers the MC_FILTER_N^3 taps of a sample from the brick whose core starts at lo (relative
  * to O) in global memory. Block index of voxel v is v - (lo - LO), so the first tap,
  * cell - LO, sits at cell - lo. */
-static inline void mc_gather_global(
+MC_FN void mc_gather_global(
     __global const float* restrict vox, int dim, const float* cell, const int* lo, float* taps) {
     const int ix = (int)cell[0] - lo[0], iy = (int)cell[1] - lo[1], iz = (int)cell[2] - lo[2];
     const int base = (iz * dim + iy) * dim + ix;
+    MC_UNROLL
     for (int z = 0; z < MC_FILTER_N; ++z) {
+        MC_UNROLL
         for (int y = 0; y < MC_FILTER_N; ++y) {
+            MC_UNROLL
             for (int x = 0; x < MC_FILTER_N; ++x) {
                 taps[(z * MC_FILTER_N + y) * MC_FILTER_N + x] = vox[base + (z * dim + y) * dim + x];
             }
@@ -43,7 +46,7 @@ static inline void mc_gather_global(
 }
 
 /* Classification and shading of one sample from its taps (filters/classify_shared.h). */
-static inline void mc_sample_rgbs(__constant const McFrame* f,
+MC_FN void mc_sample_rgbs(__constant const McFrame* f,
                                   __global const float* tf,
                                   const float* taps,
                                   const float* frac,
@@ -57,7 +60,7 @@ static inline void mc_sample_rgbs(__constant const McFrame* f,
  * [lo, lo + B)^3, from a slab test in t clipped to [tnear, tfar]; returns 0 when it misses. The
  * box is grown by a hundredth of a voxel and the range by one plane, so rounding can only make
  * the range too wide: the ownership test of each sample decides exactly. */
-static inline int mc_plane_range(__constant const McFrame* f,
+MC_FN int mc_plane_range(__constant const McFrame* f,
                                  const float* o,
                                  const float* d,
                                  int axis,
@@ -110,7 +113,7 @@ typedef struct McRay {
  * outside the image, the ray misses the brick or is already opaque, or (lockstep and march)
  * when it does not run in the group's direction `step` (the host routes such tiles to the
  * direct kernel, so this never drops a sample). */
-static inline void mc_ray_begin(__constant const McFrame* f,
+MC_FN void mc_ray_begin(__constant const McFrame* f,
                                 __global const float4* accum,
                                 int px,
                                 int py,
@@ -169,12 +172,12 @@ static inline void mc_ray_begin(__constant const McFrame* f,
 }
 
 /* The reconstructed value and (where the program has one) the gradient of a sample. */
-static inline float mc_sample_value(__constant const McFrame* f,
+MC_FN float mc_sample_value(__constant const McFrame* f,
                                     const float* taps,
                                     const float* frac) {
     return mc_value_eval(taps, MC_FILTER_N, MC_FILTER_LO, MC_VALUE_FILTER, &f->shading, frac);
 }
-static inline void mc_sample_gradient(const float* taps, const float* frac, float* g) {
+MC_FN void mc_sample_gradient(const float* taps, const float* frac, float* g) {
 #if MC_GRADIENT != MC_GRADIENT_NONE
     mc_gradient_select(taps, MC_FILTER_N, MC_FILTER_LO, MC_GRADIENT, frac, g);
 #else
@@ -184,7 +187,7 @@ static inline void mc_sample_gradient(const float* taps, const float* frac, floa
 
 /* The gradient of the previous sample of an iso ray (plane aux[0], taken in this brick), from
  * its taps in global memory: the same taps, whichever path gathered them first. */
-static inline void mc_iso_previous_gradient(__constant const McFrame* f,
+MC_FN void mc_iso_previous_gradient(__constant const McFrame* f,
                                             __global const float* restrict vox,
                                             int dim,
                                             const int* lo,
@@ -209,7 +212,7 @@ static inline void mc_iso_previous_gradient(__constant const McFrame* f,
  * previous plane's sample was not taken at all (it lies in no brick, so all its taps are the
  * background) it is evaluated from background taps, exactly as a brick holding it would have.
  * So the hit does not depend on the bricks. */
-static inline void mc_ray_iso(__constant const McFrame* f,
+MC_FN void mc_ray_iso(__constant const McFrame* f,
                               __global const float* tf,
                               __global const float* restrict vox,
                               int dim,
@@ -271,7 +274,7 @@ static inline void mc_ray_iso(__constant const McFrame* f,
 
 /* An iso ray leaving a brick without a hit keeps the gradient of the last sample it took here
  * (the colour slots of acc), for a crossing that the next brick's first sample may close. */
-static inline void mc_iso_leave(__constant const McFrame* f,
+MC_FN void mc_iso_leave(__constant const McFrame* f,
                                 __global const float* restrict vox,
                                 int dim,
                                 const int* lo,
@@ -289,7 +292,7 @@ static inline void mc_iso_leave(__constant const McFrame* f,
  * classifies, shades and composites it, records the depth where the optical depth first
  * reaches depthTau, and stops the ray when it turns opaque; mip keeps the largest value (the
  * first of equal ones) with its colour and depth; iso: mc_ray_iso. */
-static inline void mc_ray_shade(__constant const McFrame* f,
+MC_FN void mc_ray_shade(__constant const McFrame* f,
                                 __global const float* tf,
                                 __global const float* restrict vox,
                                 int dim,
@@ -324,7 +327,7 @@ static inline void mc_ray_shade(__constant const McFrame* f,
 }
 
 /* One sample of the direct and lockstep paths: taps from global memory. */
-static inline void mc_ray_sample_global(__constant const McFrame* f,
+MC_FN void mc_ray_sample_global(__constant const McFrame* f,
                                         __global const float* tf,
                                         __global const float* restrict vox,
                                         int dim,
@@ -340,7 +343,7 @@ static inline void mc_ray_sample_global(__constant const McFrame* f,
 }
 
 /* Whether sample k of the ray exists and belongs to this brick; p and t are its position. */
-static inline int mc_ray_owns(__constant const McFrame* f,
+MC_FN int mc_ray_owns(__constant const McFrame* f,
                               const McRay* r,
                               int axis,
                               int k,
@@ -352,7 +355,7 @@ static inline int mc_ray_owns(__constant const McFrame* f,
     return *t >= f->tnear && *t <= f->tfar && mc_in_core(p, lo, B);
 }
 
-static inline void mc_ray_end(
+MC_FN void mc_ray_end(
     __global float4* accum, __global uint* counters, const McRay* r, int taken, uint reads) {
     const int slot = (int)(get_group_id(0) % MC_COUNTER_SLOTS);
     /* Only a ray that took samples here writes: another brick of the same launch may own
@@ -408,7 +411,7 @@ __kernel void mc_render_direct(__global const float* restrict pool,
 
 /* Planes of the loop that every work-item of a group runs for brick core [lo, lo + B) along the
  * axis: uniform, from the brick and the frame alone, with one plane of margin each side. */
-static inline void mc_group_planes(
+MC_FN void mc_group_planes(
     __constant const McFrame* f, const float* lo, float B, int axis, int* kA, int* kB) {
     *kA = (int)ceil((lo[axis] - f->c0) / f->dz) - 1;
     *kB = (int)floor((lo[axis] + B - f->c0) / f->dz) + 1;
