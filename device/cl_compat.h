@@ -28,6 +28,7 @@ typedef float mc_real;
 #define mc_fmin fmin
 #define mc_fmax fmax
 #define mc_pow pow
+#define mc_fma __builtin_fmaf
 #define MC_REAL(x) x##f
 #else
 #include <cmath>
@@ -48,6 +49,7 @@ typedef std::uint32_t mc_u32;
 #define mc_fmin std::fmin
 #define mc_fmax std::fmax
 #define mc_pow std::pow
+#define mc_fma std::fma
 #define MC_REAL(x) static_cast<mc_real>(x)
 #endif
 

@@ -56,8 +56,8 @@ std::uint64_t frameDeviceBytes(int width, int height, int tile, std::size_t tfFl
 Raycaster::Raycaster(Context& context, ProgramCache& programs)
     : mContext(context), mPrograms(programs) {}
 
-void Raycaster::setProgram(const std::string& options, int taps) {
-    mTaps = taps;
+void Raycaster::setProgram(const std::string& options, int marchSlices) {
+    mMarchSlices = marchSlices;
     cl::Program& program = mPrograms.get(options);
     try {
         mKernels[static_cast<int>(Path::Direct)] = cl::Kernel(program, "mc_render_direct");
@@ -275,7 +275,7 @@ void Raycaster::launch(Path path, const std::vector<McWork>& work, int wFast, in
         kernel.setArg(6, mCounters);
         if (path == Path::March) {
             const std::size_t ring =
-                static_cast<std::size_t>(mTaps) * wFast * wSlow * sizeof(float);
+                static_cast<std::size_t>(mMarchSlices) * wFast * wSlow * sizeof(float);
             kernel.setArg(7, cl::Local(ring));
             kernel.setArg(8, wFast);
             kernel.setArg(9, wSlow);

@@ -46,9 +46,10 @@ class Raycaster {
   public:
     Raycaster(Context& context, ProgramCache& programs);
 
-    /// Selects the program of a filter configuration (`options`: its -D defines; `taps` per
-    /// axis gathered for a sample); builds it on first use.
-    void setProgram(const std::string& options, int taps);
+    /// Selects the program of a filter configuration (`options`: its -D defines;
+    /// `marchSlices`: FilterConfig::marchSlices, which sizes the march kernel's __local
+    /// memory); builds it on first use.
+    void setProgram(const std::string& options, int marchSlices);
 
     /// Starts a frame: uploads the frame constants and the TF table (4 floats an entry) and
     /// clears width * height accumulators.
@@ -107,7 +108,7 @@ class Raycaster {
     ProgramCache& mPrograms;
     cl::Kernel mKernels[3];  // indexed by Path
     cl::Kernel mStoppedKernel;
-    int mTaps = 0;
+    int mMarchSlices = 0;  ///< slices of wFast x wSlow floats in a march group's __local memory
     McFrame mFrame{};
     cl::Buffer mFrameBuffer, mTf, mAccum, mPool, mBricks, mCounters, mStopped;
     std::uint32_t mPoolSlots = 0;

@@ -22,11 +22,11 @@ MC_FN void mc_catmull_rom_weights(mc_real f, mc_real* w) {
     w[3] = MC_REAL(0.5) * (f3 - f2);
 }
 
-MC_FN mc_real
-mc_catmull_rom_eval(const mc_real* taps, mc_i32 n, mc_i32 o, mc_real fx, mc_real fy, mc_real fz) {
+MC_FN mc_real mc_catmull_rom_eval(
+    const mc_real* taps, mc_i32 n, mc_i32 o, mc_real fx, mc_real fy, mc_real fz, mc_i32 axis) {
     mc_real wx[4], wy[4], wz[4];
     mc_catmull_rom_weights(fx, wx);
     mc_catmull_rom_weights(fy, wy);
     mc_catmull_rom_weights(fz, wz);
-    return mc_separable_eval(taps, n, o, 4, wx, wy, wz);
+    return mc_separable_eval(taps, n, o, 4, wx, wy, wz, axis);
 }

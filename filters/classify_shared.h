@@ -8,22 +8,24 @@
  *
  * Shared between the OpenCL program and the C++ reference; see trilinear_shared.h. */
 
-/* The reconstructed value of a sample (the value filter alone). */
+/* The reconstructed value of a sample (the value filter alone); axis: the ray's sampling axis,
+ * which sets the order of the separable sums (separable_shared.h), 0 where there is none. */
 MC_FN mc_real mc_value_eval(const mc_real* taps,
                             mc_i32 n,
                             mc_i32 lo,
                             mc_i32 valueFilter,
                             const MC_CONST McShading* shading,
-                            const mc_real* f) {
+                            const mc_real* f,
+                            mc_i32 axis) {
     if (valueFilter == MC_VALUE_CATMULL_ROM)
-        return mc_catmull_rom_eval(taps, n, lo - MC_CATMULL_ROM_LO, f[0], f[1], f[2]);
+        return mc_catmull_rom_eval(taps, n, lo - MC_CATMULL_ROM_LO, f[0], f[1], f[2], axis);
     if (valueFilter == MC_VALUE_BSPLINE)
-        return mc_bspline_eval(taps, n, lo - MC_BSPLINE_LO, f[0], f[1], f[2]);
+        return mc_bspline_eval(taps, n, lo - MC_BSPLINE_LO, f[0], f[1], f[2], axis);
     if (valueFilter == MC_VALUE_BILATERAL) {
         return mc_bilateral_eval(taps, n, lo - MC_BILATERAL_LO, f[0], f[1], f[2],
                                  (mc_real)shading->bilateralRangeK);
     }
-    return mc_trilinear_eval(taps, n, lo - MC_TRILINEAR_LO, f[0], f[1], f[2]);
+    return mc_trilinear_eval(taps, n, lo - MC_TRILINEAR_LO, f[0], f[1], f[2], axis);
 }
 
 /* The index-space gradient of a sample (gradient != MC_GRADIENT_NONE); writes g[3]. */
@@ -36,21 +38,22 @@ MC_FN void mc_gradient_select(
     }
 }
 
-MC_FN void mc_classify(const mc_real* taps,
-                       mc_i32 n,
-                       mc_i32 lo,
-                       mc_i32 valueFilter,
-                       mc_i32 gradient,
-                       mc_i32 aoRadius,
-                       const mc_real* f,
-                       const MC_GLOBAL float* table,
-                       mc_real tfLo,
-                       mc_real tfScale,
-                       mc_i32 tfSize,
-                       const MC_CONST McShading* shading,
-                       const mc_real* view,
-                       mc_real* rgbs) {
-    const mc_real v = mc_value_eval(taps, n, lo, valueFilter, shading, f);
+/* Everything of mc_classify after the value v: transfer function, ambient occlusion and
+ * gradient shading (these two read the taps; without them `taps` is not read). */
+MC_FN void mc_classify_value(mc_real v,
+                             const mc_real* taps,
+                             mc_i32 n,
+                             mc_i32 lo,
+                             mc_i32 gradient,
+                             mc_i32 aoRadius,
+                             const mc_real* f,
+                             const MC_GLOBAL float* table,
+                             mc_real tfLo,
+                             mc_real tfScale,
+                             mc_i32 tfSize,
+                             const MC_CONST McShading* shading,
+                             const mc_real* view,
+                             mc_real* rgbs) {
     mc_tf_lookup(table, tfLo, tfScale, tfSize, v, rgbs);
     if (!(rgbs[3] > MC_REAL(0.0)))
         return; /* transparent: nothing to shade */
@@ -68,4 +71,24 @@ MC_FN void mc_classify(const mc_real* taps,
         rgbs[1] *= ao;
         rgbs[2] *= ao;
     }
+}
+
+MC_FN void mc_classify(const mc_real* taps,
+                       mc_i32 n,
+                       mc_i32 lo,
+                       mc_i32 valueFilter,
+                       mc_i32 gradient,
+                       mc_i32 aoRadius,
+                       const mc_real* f,
+                       const MC_GLOBAL float* table,
+                       mc_real tfLo,
+                       mc_real tfScale,
+                       mc_i32 tfSize,
+                       const MC_CONST McShading* shading,
+                       const mc_real* view,
+                       mc_i32 axis,
+                       mc_real* rgbs) {
+    const mc_real v = mc_value_eval(taps, n, lo, valueFilter, shading, f, axis);
+    mc_classify_value(v, taps, n, lo, gradient, aoRadius, f, table, tfLo, tfScale, tfSize, shading,
+                      view, rgbs);
 }

@@ -147,9 +147,10 @@ void classify(const FilterConfig& c,
               const TfTable& tf,
               const McShading& shading,
               const double* view,
-              double* rgbs) {
+              double* rgbs,
+              int axis) {
     f64::mc_classify(taps, c.taps(), c.lo, c.value, c.gradient, c.aoRadius, f, tf.table, tf.lo,
-                     tf.scale, tf.size, &shading, view, rgbs);
+                     tf.scale, tf.size, &shading, view, axis, rgbs);
 }
 
 void classify(const FilterConfig& c,
@@ -158,17 +159,19 @@ void classify(const FilterConfig& c,
               const TfTable& tf,
               const McShading& shading,
               const float* view,
-              float* rgbs) {
+              float* rgbs,
+              int axis) {
     f32::mc_classify(taps, c.taps(), c.lo, c.value, c.gradient, c.aoRadius, f, tf.table,
                      static_cast<float>(tf.lo), static_cast<float>(tf.scale), tf.size, &shading,
-                     view, rgbs);
+                     view, axis, rgbs);
 }
 
 double valueFromTaps(const FilterConfig& c,
                      const double* taps,
                      const double* f,
-                     const McShading& shading) {
-    return f64::mc_value_eval(taps, c.taps(), c.lo, c.value, &shading, f);
+                     const McShading& shading,
+                     int axis) {
+    return f64::mc_value_eval(taps, c.taps(), c.lo, c.value, &shading, f, axis);
 }
 
 void gradientFromTaps(const FilterConfig& c, const double* taps, const double* f, double* g) {
@@ -237,14 +240,14 @@ double sampleValue(int value,
     const int n = c.taps();
     switch (value) {
         case MC_VALUE_CATMULL_ROM:
-            return f64::mc_catmull_rom_eval(taps, n, 0, cell.f[0], cell.f[1], cell.f[2]);
+            return f64::mc_catmull_rom_eval(taps, n, 0, cell.f[0], cell.f[1], cell.f[2], 0);
         case MC_VALUE_BSPLINE:
-            return f64::mc_bspline_eval(taps, n, 0, cell.f[0], cell.f[1], cell.f[2]);
+            return f64::mc_bspline_eval(taps, n, 0, cell.f[0], cell.f[1], cell.f[2], 0);
         case MC_VALUE_BILATERAL:
             return f64::mc_bilateral_eval(taps, n, 0, cell.f[0], cell.f[1], cell.f[2],
                                           bilateralRangeK);
         default:
-            return f64::mc_trilinear_eval(taps, n, 0, cell.f[0], cell.f[1], cell.f[2]);
+            return f64::mc_trilinear_eval(taps, n, 0, cell.f[0], cell.f[1], cell.f[2], 0);
     }
 }
 

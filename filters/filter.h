@@ -52,6 +52,15 @@ struct FilterConfig {
     int aoRadius = 0;                 ///< 0: no ambient occlusion
     int lo = 0, hi = 1;               ///< union of the components' supports
     int taps() const { return lo + hi + 1; }
+    /// Whether the value filter is separable and the only component (no gradient, no
+    /// occlusion): then a march group sums each plane's taps along the sampling axis once for
+    /// all its rays (MC_PLANE_SUMS of filters/filter_select_shared.h).
+    bool planeSums() const {
+        return gradient == MC_GRADIENT_NONE && aoRadius == 0 && value != MC_VALUE_BILATERAL;
+    }
+    /// Slices of local memory a march group holds: the ring of taps() slices, plus one of
+    /// plane sums where planeSums().
+    int marchSlices() const { return taps() + (planeSums() ? 1 : 0); }
     /// -D options of the OpenCL program.
     std::string programOptions() const;
 };
@@ -87,27 +96,31 @@ struct TfTable {
 /// mc_tf_lookup of filters/transfer_shared.h, in double: r, g, b, sigma of value v.
 void tfLookup(const TfTable& tf, double v, double* out);
 
-/// mc_classify of filters/classify_shared.h: taps of config.taps()^3, f the offset in the cell.
+/// mc_classify of filters/classify_shared.h: taps of config.taps()^3, f the offset in the cell;
+/// axis the ray's sampling axis, which orders the separable sums (0 where there is no ray).
 void classify(const FilterConfig& config,
               const double* taps,
               const double* f,
               const TfTable& tf,
               const McShading& shading,
               const double* view,
-              double* rgbs);
+              double* rgbs,
+              int axis = 0);
 void classify(const FilterConfig& config,
               const float* taps,
               const float* f,
               const TfTable& tf,
               const McShading& shading,
               const float* view,
-              float* rgbs);
+              float* rgbs,
+              int axis = 0);
 
 /// mc_value_eval of filters/classify_shared.h in double: the value filter of `config` alone.
 double valueFromTaps(const FilterConfig& config,
                      const double* taps,
                      const double* f,
-                     const McShading& shading);
+                     const McShading& shading,
+                     int axis = 0);
 /// mc_gradient_select in double: the index-space gradient of `config`'s gradient filter
 /// (zero without one).
 void gradientFromTaps(const FilterConfig& config, const double* taps, const double* f, double* g);

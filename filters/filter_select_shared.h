@@ -1,7 +1,8 @@
 /* The support of the filter components the OpenCL program was built with (device only; the
  * host computes the same in filters/filter.cpp):
  *   MC_FILTER_LO, MC_FILTER_HI  taps before / after the sample's cell (the brick halo)
- *   MC_FILTER_N                 taps per axis gathered for a sample, lo + hi + 1 */
+ *   MC_FILTER_N                 taps per axis gathered for a sample, lo + hi + 1
+ *   MC_PLANE_SUMS               1 where the value filter is separable and alone */
 #if defined(MC_OPENCL)
 #define MC_SUPPORT_MAX(a, b) ((a) > (b) ? (a) : (b))
 #if MC_VALUE_FILTER == MC_VALUE_TRILINEAR
@@ -39,4 +40,8 @@
 #define MC_FILTER_LO MC_SUPPORT_MAX(MC_VALUE_LO, MC_SUPPORT_MAX(MC_GRAD_LO, MC_AO_LO))
 #define MC_FILTER_HI MC_SUPPORT_MAX(MC_VALUE_HI, MC_SUPPORT_MAX(MC_GRAD_HI, MC_AO_HI))
 #define MC_FILTER_N (MC_FILTER_LO + MC_FILTER_HI + 1)
+/* A separable value filter alone: the march path sums each plane's taps along the sampling
+ * axis once for the whole tile (FilterConfig::planeSums on the host). */
+#define MC_PLANE_SUMS \
+    (MC_GRADIENT == MC_GRADIENT_NONE && MC_AO_RADIUS == 0 && MC_VALUE_FILTER != MC_VALUE_BILATERAL)
 #endif

@@ -50,9 +50,9 @@ MC_FN void mc_gradient_separable(const mc_real* taps,
     mc_gradient_fold(fx, s, kn, c, m, sx);
     mc_gradient_fold(fy, s, kn, c, m, sy);
     mc_gradient_fold(fz, s, kn, c, m, sz);
-    g[0] = mc_separable_eval(taps, n, o, m, dx, sy, sz);
-    g[1] = mc_separable_eval(taps, n, o, m, sx, dy, sz);
-    g[2] = mc_separable_eval(taps, n, o, m, sx, sy, dz);
+    g[0] = mc_separable_eval(taps, n, o, m, dx, sy, sz, 0);
+    g[1] = mc_separable_eval(taps, n, o, m, sx, dy, sz, 0);
+    g[2] = mc_separable_eval(taps, n, o, m, sx, sy, dz, 0);
 }
 
 MC_FN void mc_gradient_eval(

@@ -3,10 +3,45 @@
  * Taps are gathered once per sample into an n x n x n block, taps[(z * n + y) * n + x], where
  * block index o + (x, y, z) holds the voxel at cell base + (x, y, z) - lo of the filter that
  * uses m taps per axis; every component of a render (value, gradient, occlusion) reads its own
- * sub-block of the same gathered taps. The sum runs x first, then y, then z: every kernel path
- * and the float C++ reference add in this same order, so their results agree bit for bit.
+ * sub-block of the same gathered taps.
+ *
+ * The sum runs along `axis` first (the ray's sampling axis; 0 where there is none), then along
+ * the lower-numbered other axis, then the higher one. Every kernel path and the float C++
+ * reference add in this same order, so their results agree bit for bit; and the first sum is
+ * the one a plane of samples shares, so the marching cache can form it once per plane for all
+ * rays of a tile (device/kernels/raycast.cl). Each step is an explicit fused multiply-add: a
+ * device compiler may fuse a multiply and an add or not, differently in differently shaped
+ * code (PoCL fuses regardless of FP_CONTRACT), and an explicit fma leaves it no choice.
  *
  * Shared between the OpenCL program and the C++ reference; see trilinear_shared.h. */
+
+/* sum over v of wv * (sum over u of wu * (sum over a of wa * taps[start + a sa + u su + v sv])) */
+MC_FN mc_real mc_separable_sum(const mc_real* taps,
+                               mc_i32 start,
+                               mc_i32 m,
+                               mc_i32 sa,
+                               mc_i32 su,
+                               mc_i32 sv,
+                               const mc_real* wa,
+                               const mc_real* wu,
+                               const mc_real* wv) {
+    mc_real sum = MC_REAL(0.0);
+    MC_UNROLL
+    for (mc_i32 v = 0; v < m; ++v) {
+        mc_real plane = MC_REAL(0.0);
+        MC_UNROLL
+        for (mc_i32 u = 0; u < m; ++u) {
+            mc_real line = MC_REAL(0.0);
+            MC_UNROLL
+            for (mc_i32 a = 0; a < m; ++a) {
+                line = mc_fma(wa[a], taps[start + a * sa + u * su + v * sv], line);
+            }
+            plane = mc_fma(wu[u], line, plane);
+        }
+        sum = mc_fma(wv[v], plane, sum);
+    }
+    return sum;
+}
 
 MC_FN mc_real mc_separable_eval(const mc_real* taps,
                                 mc_i32 n,
@@ -14,22 +49,12 @@ MC_FN mc_real mc_separable_eval(const mc_real* taps,
                                 mc_i32 m,
                                 const mc_real* wx,
                                 const mc_real* wy,
-                                const mc_real* wz) {
-    mc_real sum = MC_REAL(0.0);
-    MC_UNROLL
-    for (mc_i32 z = 0; z < m; ++z) {
-        mc_real plane = MC_REAL(0.0);
-        MC_UNROLL
-        for (mc_i32 y = 0; y < m; ++y) {
-            mc_real row = MC_REAL(0.0);
-            const mc_i32 rowStart = ((z + o) * n + (y + o)) * n + o;
-            MC_UNROLL
-            for (mc_i32 x = 0; x < m; ++x) {
-                row += wx[x] * taps[rowStart + x];
-            }
-            plane += wy[y] * row;
-        }
-        sum += wz[z] * plane;
-    }
-    return sum;
+                                const mc_real* wz,
+                                mc_i32 axis) {
+    const mc_i32 start = (o * n + o) * n + o;
+    if (axis == 1)
+        return mc_separable_sum(taps, start, m, n, 1, n * n, wy, wx, wz);
+    if (axis == 2)
+        return mc_separable_sum(taps, start, m, n * n, 1, n, wz, wx, wy);
+    return mc_separable_sum(taps, start, m, 1, n, n * n, wx, wy, wz);
 }

@@ -113,7 +113,7 @@ io::Image renderReference(const openvdb::FloatGrid& grid,
                         filters::gatherTaps<double>(fetch, cell[0], cell[1], cell[2], config.lo, n,
                                                     taps);
                         if (mode.mode == RenderMode::Mip) {
-                            const double v = filters::valueFromTaps(config, taps, f, shading);
+                            const double v = filters::valueFromTaps(config, taps, f, shading, axis);
                             if (!havePrev || v > prevV || std::isnan(prevV)) {
                                 double rgba[4];
                                 filters::mipColour(table, mode.mipAlphaScale, v, rgba);
@@ -129,7 +129,7 @@ io::Image renderReference(const openvdb::FloatGrid& grid,
                         }
                         if (mode.mode == RenderMode::Iso) {
                             double gk[3];
-                            const double v = filters::valueFromTaps(config, taps, f, shading);
+                            const double v = filters::valueFromTaps(config, taps, f, shading, axis);
                             filters::gradientFromTaps(config, taps, f, gk);
                             if (!filters::isoInside(v, mode.isovalue, mode.insideSign)) {
                                 havePrev = true;
@@ -149,7 +149,7 @@ io::Image renderReference(const openvdb::FloatGrid& grid,
                                 std::fill_n(bg, n * n * n, mode.background);
                                 for (int a = 0; a < 3; ++a)
                                     fp[a] = pp[a] - std::floor(pp[a]);
-                                prevV = filters::valueFromTaps(config, bg, fp, shading);
+                                prevV = filters::valueFromTaps(config, bg, fp, shading, axis);
                                 filters::gradientFromTaps(config, bg, fp, prevG);
                             }
                             const double w = filters::isoWeight(prevV, v, mode.isovalue);
@@ -166,7 +166,8 @@ io::Image renderReference(const openvdb::FloatGrid& grid,
                             depth = tp + w * (t - tp);
                             break;
                         }
-                        filters::classify(config, taps, f, table, shading, view.asPointer(), rgbs);
+                        filters::classify(config, taps, f, table, shading, view.asPointer(), rgbs,
+                                          axis);
                         const double od = rgbs[3] * len;
                         if (od > 0.0) {
                             const double w = std::exp(-tau) * -std::expm1(-od);

@@ -108,10 +108,15 @@ McShading makeShading(const RenderSettings& s,
 }
 }  // namespace
 
-device::Path autoPath(const device::DeviceInfo& info) {
-    // On-chip local memory is what the explicit cache is for; where local memory is ordinary
-    // RAM (CPU devices) the lock-step march without the cache is faster (docs/BENCHMARKS.md).
-    return info.localMemoryOnChip ? device::Path::March : device::Path::Lockstep;
+device::Path autoPath(const device::DeviceInfo& info, const filters::FilterConfig& config) {
+    // On-chip local memory is what the explicit cache is for. Where local memory is ordinary
+    // RAM (CPU devices) the cache pays only where it also saves arithmetic: a cubic value
+    // filter alone, whose sums of four taps along the sampling axis the group forms once per
+    // plane; for the other configurations (trilinear included: two taps along the axis) the
+    // lock-step march without the cache is faster there (docs/BENCHMARKS.md).
+    if (info.localMemoryOnChip || (config.planeSums() && config.taps() >= 4))
+        return device::Path::March;
+    return device::Path::Lockstep;
 }
 
 FramePlan planFrame(const openvdb::FloatGrid& grid, const RenderSettings& s) {
@@ -371,7 +376,7 @@ io::Image Renderer::render(io::GridSource& source,
 
     stats = RenderStats{};
     stats.device = mContext.info().name;
-    const device::Path path = s.path ? *s.path : autoPath(mContext.info());
+    const device::Path path = s.path ? *s.path : autoPath(mContext.info(), config);
     stats.path = device::pathName(path);
     stats.filter = filter.name;
     stats.brickSize = s.brickSize;
@@ -476,7 +481,7 @@ io::Image Renderer::render(io::GridSource& source,
     raycaster.setControlBudget(workReserve);
 
     const double buildBefore = mPrograms.buildSeconds();
-    raycaster.setProgram(config.programOptions(), config.taps());
+    raycaster.setProgram(config.programOptions(), config.marchSlices());
     stats.buildSeconds = mPrograms.buildSeconds() - buildBefore;
 
     McFrame frame = toDeviceFrame(geometry, s.tile, static_cast<float>(plan.tauMax));
@@ -533,7 +538,7 @@ io::Image Renderer::render(io::GridSource& source,
     if (s.localMemoryLimit > 0)
         localBudget = std::min(localBudget, s.localMemoryLimit);
     const int sideCap = static_cast<int>(
-        std::sqrt(static_cast<double>(localBudget) / (sizeof(float) * config.taps())));
+        std::sqrt(static_cast<double>(localBudget) / (sizeof(float) * config.marchSlices())));
     const std::uint64_t batchWorkCap = workReserve / sizeof(McWork) / 2;
 
     RenderProgress prog;

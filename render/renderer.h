@@ -67,8 +67,8 @@ struct RenderSettings {
     double depthOpacity = kDefaultDepthOpacity;   ///< dvr: opacity at which the depth is taken
 };
 
-/// The path `auto` picks for a device.
-device::Path autoPath(const device::DeviceInfo& info);
+/// The path `auto` picks for a device and a filter configuration.
+device::Path autoPath(const device::DeviceInfo& info, const filters::FilterConfig& config);
 
 struct RenderStats {
     std::string device;

@@ -111,7 +111,11 @@ TuneReport runTune(const openvdb::FloatGrid& grid,
         MC_THROW(InputError, "--early-stop ", o.earlyStopFactor, " must be 0 (off) or >= 1");
     const std::vector<render::CameraSettings> cameras = orbitCameras(grid, o.base.camera, o.views);
     const std::vector<double> steps = o.steps.empty() ? std::vector<double>{o.base.step} : o.steps;
-    const device::Path defaultPath = o.base.path ? *o.base.path : render::autoPath(context.info());
+    const device::Path defaultPath =
+        o.base.path ? *o.base.path
+                    : render::autoPath(context.info(),
+                                       filters::configureFilters(o.base.filter, o.base.shading,
+                                                                 o.base.ao, o.base.aoRadius));
     const std::vector<device::Path> paths =
         o.paths.empty() ? std::vector<device::Path>{defaultPath} : o.paths;
 

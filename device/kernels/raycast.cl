@@ -6,15 +6,27 @@
  * The host guarantees: no two bricks of a launch own samples of the same ray, so each pixel has
  * at most one writer per launch; and launches run in layer order, so along a ray the bricks are
  * composited front to back. */
+
+/* Asks for no contraction into fma, the shared headers included, which a compiler might apply
+ * in one place and not another. PoCL's code generator fuses regardless, so the sums that must
+ * agree between differently shaped code (the separable filters and the plane sums of the
+ * march path) are written as explicit fma (filters/separable_shared.h). */
+#pragma OPENCL FP_CONTRACT OFF
+
 #include "device/cl_compat.h"
 #include "device/frame_shared.h"
 #include "filters/all_filters_shared.h"
 
-/* The same rounding everywhere: no contraction into fma, which a compiler may apply in one
- * kernel and not another. */
-#pragma OPENCL FP_CONTRACT OFF
-
 #define MC_TAPS (MC_FILTER_N * MC_FILTER_N * MC_FILTER_N)
+
+/* The 1D weights of the separable value filter (MC_PLANE_SUMS programs). */
+#if MC_VALUE_FILTER == MC_VALUE_CATMULL_ROM
+#define mc_plane_weights mc_catmull_rom_weights
+#elif MC_VALUE_FILTER == MC_VALUE_BSPLINE
+#define mc_plane_weights mc_bspline_weights
+#else
+#define mc_plane_weights mc_trilinear_weights
+#endif
 
 /* The cell of sample position p (index space relative to O) and the offset in it. Taken from p
  * itself (floor(p) and p - floor(p) are exact in float), never from a brick-local coordinate,
@@ -28,32 +40,48 @@ MC_FN void mc_cell(const float* p, float* cell, float* f) {
 
 /* Gathers the MC_FILTER_N^3 taps of a sample from the brick whose core starts at lo (relative
  * to O) in global memory. Block index of voxel v is v - (lo - LO), so the first tap,
- * cell - LO, sits at cell - lo. */
-MC_FN void mc_gather_global(
-    __global const float* restrict vox, int dim, const float* cell, const int* lo, float* taps) {
+ * cell - LO, sits at cell - lo. The loads run in the order the separable sums consume the taps
+ * (the ray's sampling axis innermost, separable_shared.h), so that each is used right after
+ * its load instead of all of them waiting in registers; the block layout does not change.
+ * (Only in the small programs, where the axis is a constant.) */
+MC_FN void mc_gather_global(__global const float* restrict vox,
+                            int dim,
+                            const float* cell,
+                            const int* lo,
+                            float* taps,
+                            int axis) {
     const int ix = (int)cell[0] - lo[0], iy = (int)cell[1] - lo[1], iz = (int)cell[2] - lo[2];
     const int base = (iz * dim + iy) * dim + ix;
+#if !MC_PLANE_SUMS
+    axis = 0; /* a run-time axis would make the tap indices run-time too: keep x innermost */
+#endif
+    const int uAxis = axis == 0 ? 1 : 0, vAxis = axis == 2 ? 1 : 2;
+    const int gstride[3] = {1, dim, dim * dim};
+    const int tstride[3] = {1, MC_FILTER_N, MC_FILTER_N * MC_FILTER_N};
     MC_UNROLL
-    for (int z = 0; z < MC_FILTER_N; ++z) {
+    for (int v = 0; v < MC_FILTER_N; ++v) {
         MC_UNROLL
-        for (int y = 0; y < MC_FILTER_N; ++y) {
+        for (int u = 0; u < MC_FILTER_N; ++u) {
             MC_UNROLL
-            for (int x = 0; x < MC_FILTER_N; ++x) {
-                taps[(z * MC_FILTER_N + y) * MC_FILTER_N + x] = vox[base + (z * dim + y) * dim + x];
+            for (int a = 0; a < MC_FILTER_N; ++a) {
+                taps[a * tstride[axis] + u * tstride[uAxis] + v * tstride[vAxis]] =
+                    vox[base + a * gstride[axis] + u * gstride[uAxis] + v * gstride[vAxis]];
             }
         }
     }
 }
 
-/* Classification and shading of one sample from its taps (filters/classify_shared.h). */
+/* Classification and shading of one sample of value v from its taps
+ * (filters/classify_shared.h; without gradient and occlusion the taps are not read). */
 MC_FN void mc_sample_rgbs(__constant const McFrame* f,
-                                  __global const float* tf,
-                                  const float* taps,
-                                  const float* frac,
-                                  const float* view,
-                                  float* rgbs) {
-    mc_classify(taps, MC_FILTER_N, MC_FILTER_LO, MC_VALUE_FILTER, MC_GRADIENT, MC_AO_RADIUS, frac,
-                tf, f->tfLo, f->tfScale, f->tfSize, &f->shading, view, rgbs);
+                          __global const float* tf,
+                          float v,
+                          const float* taps,
+                          const float* frac,
+                          const float* view,
+                          float* rgbs) {
+    mc_classify_value(v, taps, MC_FILTER_N, MC_FILTER_LO, MC_GRADIENT, MC_AO_RADIUS, frac, tf,
+                      f->tfLo, f->tfScale, f->tfSize, &f->shading, view, rgbs);
 }
 
 /* Conservative range of planes [k0, k1] on which ray (o, d) can be inside the box
@@ -61,13 +89,13 @@ MC_FN void mc_sample_rgbs(__constant const McFrame* f,
  * box is grown by a hundredth of a voxel and the range by one plane, so rounding can only make
  * the range too wide: the ownership test of each sample decides exactly. */
 MC_FN int mc_plane_range(__constant const McFrame* f,
-                                 const float* o,
-                                 const float* d,
-                                 int axis,
-                                 const float* lo,
-                                 float B,
-                                 int* k0,
-                                 int* k1) {
+                         const float* o,
+                         const float* d,
+                         int axis,
+                         const float* lo,
+                         float B,
+                         int* k0,
+                         int* k1) {
     const float eps = 0.01f;
     float t0 = f->tnear, t1 = f->tfar;
     for (int a = 0; a < 3; ++a) {
@@ -114,14 +142,14 @@ typedef struct McRay {
  * when it does not run in the group's direction `step` (the host routes such tiles to the
  * direct kernel, so this never drops a sample). */
 MC_FN void mc_ray_begin(__constant const McFrame* f,
-                                __global const float4* accum,
-                                int px,
-                                int py,
-                                int axis,
-                                int step,
-                                const float* lo,
-                                float B,
-                                McRay* r) {
+                        __global const float4* accum,
+                        int px,
+                        int py,
+                        int axis,
+                        int step,
+                        const float* lo,
+                        float B,
+                        McRay* r) {
     r->active = 0;
     r->k0 = 0;
     r->k1 = -1;
@@ -171,11 +199,13 @@ MC_FN void mc_ray_begin(__constant const McFrame* f,
     r->active = r->acc[3] <= f->tauMax;
 }
 
-/* The reconstructed value and (where the program has one) the gradient of a sample. */
+/* The reconstructed value (summed along the ray's sampling axis first) and (where the program
+ * has one) the gradient of a sample. */
 MC_FN float mc_sample_value(__constant const McFrame* f,
-                                    const float* taps,
-                                    const float* frac) {
-    return mc_value_eval(taps, MC_FILTER_N, MC_FILTER_LO, MC_VALUE_FILTER, &f->shading, frac);
+                            const float* taps,
+                            const float* frac,
+                            int axis) {
+    return mc_value_eval(taps, MC_FILTER_N, MC_FILTER_LO, MC_VALUE_FILTER, &f->shading, frac, axis);
 }
 MC_FN void mc_sample_gradient(const float* taps, const float* frac, float* g) {
 #if MC_GRADIENT != MC_GRADIENT_NONE
@@ -188,15 +218,15 @@ MC_FN void mc_sample_gradient(const float* taps, const float* frac, float* g) {
 /* The gradient of the previous sample of an iso ray (plane aux[0], taken in this brick), from
  * its taps in global memory: the same taps, whichever path gathered them first. */
 MC_FN void mc_iso_previous_gradient(__constant const McFrame* f,
-                                            __global const float* restrict vox,
-                                            int dim,
-                                            const int* lo,
-                                            McRay* r,
-                                            float* g) {
+                                    __global const float* restrict vox,
+                                    int dim,
+                                    const int* lo,
+                                    McRay* r,
+                                    float* g) {
     float p[3], cell[3], frac[3], taps[MC_TAPS];
     mc_sample_position(f, r->o, r->d, r->invDa, r->axis, (int)r->aux[0], p);
     mc_cell(p, cell, frac);
-    mc_gather_global(vox, dim, cell, lo, taps);
+    mc_gather_global(vox, dim, cell, lo, taps, r->axis);
     r->reads += MC_TAPS;
     mc_sample_gradient(taps, frac, g);
 }
@@ -213,17 +243,17 @@ MC_FN void mc_iso_previous_gradient(__constant const McFrame* f,
  * background) it is evaluated from background taps, exactly as a brick holding it would have.
  * So the hit does not depend on the bricks. */
 MC_FN void mc_ray_iso(__constant const McFrame* f,
-                              __global const float* tf,
-                              __global const float* restrict vox,
-                              int dim,
-                              const int* lo,
-                              const float* taps,
-                              const float* frac,
-                              const float* p,
-                              float t,
-                              int k,
-                              McRay* r) {
-    const float v = mc_sample_value(f, taps, frac);
+                      __global const float* tf,
+                      __global const float* restrict vox,
+                      int dim,
+                      const int* lo,
+                      float v,
+                      const float* taps,
+                      const float* frac,
+                      const float* p,
+                      float t,
+                      int k,
+                      McRay* r) {
     if (!mc_iso_inside(v, f->isovalue, f->insideSign)) {
         r->aux[0] = (float)k;
         r->aux[2] = 1.0f;
@@ -250,7 +280,7 @@ MC_FN void mc_ray_iso(__constant const McFrame* f,
         mc_cell(pPrev, cell, fracPrev);
         for (int i = 0; i < MC_TAPS; ++i)
             bg[i] = f->background;
-        vPrev = mc_sample_value(f, bg, fracPrev);
+        vPrev = mc_sample_value(f, bg, fracPrev, r->axis);
         mc_sample_gradient(bg, fracPrev, gPrev);
     }
     const float w = mc_iso_weight(vPrev, v, f->isovalue);
@@ -275,10 +305,10 @@ MC_FN void mc_ray_iso(__constant const McFrame* f,
 /* An iso ray leaving a brick without a hit keeps the gradient of the last sample it took here
  * (the colour slots of acc), for a crossing that the next brick's first sample may close. */
 MC_FN void mc_iso_leave(__constant const McFrame* f,
-                                __global const float* restrict vox,
-                                int dim,
-                                const int* lo,
-                                McRay* r) {
+                        __global const float* restrict vox,
+                        int dim,
+                        const int* lo,
+                        McRay* r) {
     if (f->mode != MC_MODE_ISO || !r->active || !r->prevHere)
         return;
     float g[3];
@@ -288,24 +318,26 @@ MC_FN void mc_iso_leave(__constant const McFrame* f,
     r->acc[2] = g[2];
 }
 
-/* One sample at plane k (position p, depth t) from its taps, in the frame's mode. dvr
+/* One sample at plane k (position p, depth t) of value v, with its taps (read only for
+ * gradients and occlusion), in the frame's mode. dvr
  * classifies, shades and composites it, records the depth where the optical depth first
  * reaches depthTau, and stops the ray when it turns opaque; mip keeps the largest value (the
  * first of equal ones) with its colour and depth; iso: mc_ray_iso. */
 MC_FN void mc_ray_shade(__constant const McFrame* f,
-                                __global const float* tf,
-                                __global const float* restrict vox,
-                                int dim,
-                                const int* lo,
-                                const float* taps,
-                                const float* frac,
-                                const float* p,
-                                float t,
-                                int k,
-                                McRay* r) {
+                        __global const float* tf,
+                        __global const float* restrict vox,
+                        int dim,
+                        const int* lo,
+                        float v,
+                        const float* taps,
+                        const float* frac,
+                        const float* p,
+                        float t,
+                        int k,
+                        McRay* r) {
     if (f->mode == MC_MODE_DVR) {
         float rgbs[4];
-        mc_sample_rgbs(f, tf, taps, frac, r->view, rgbs);
+        mc_sample_rgbs(f, tf, v, taps, frac, r->view, rgbs);
         mc_composite(r->acc, &r->aux[0], rgbs, r->len);
         if (r->aux[2] == 0.0f && r->acc[3] >= f->depthTau) {
             r->aux[1] = t;
@@ -314,7 +346,6 @@ MC_FN void mc_ray_shade(__constant const McFrame* f,
         if (r->acc[3] > f->tauMax)
             r->active = 0;
     } else if (f->mode == MC_MODE_MIP) {
-        const float v = mc_sample_value(f, taps, frac);
         if (r->aux[2] == 0.0f || v > r->aux[3] || r->aux[3] != r->aux[3]) {
             mc_mip_colour(tf, f->tfLo, f->tfScale, f->tfSize, f->mipAlphaScale, v, r->acc);
             r->aux[1] = t;
@@ -322,35 +353,36 @@ MC_FN void mc_ray_shade(__constant const McFrame* f,
             r->aux[3] = v;
         }
     } else {
-        mc_ray_iso(f, tf, vox, dim, lo, taps, frac, p, t, k, r);
+        mc_ray_iso(f, tf, vox, dim, lo, v, taps, frac, p, t, k, r);
     }
 }
 
 /* One sample of the direct and lockstep paths: taps from global memory. */
 MC_FN void mc_ray_sample_global(__constant const McFrame* f,
-                                        __global const float* tf,
-                                        __global const float* restrict vox,
-                                        int dim,
-                                        const int* lo,
-                                        const float* p,
-                                        float t,
-                                        int k,
-                                        McRay* r) {
+                                __global const float* tf,
+                                __global const float* restrict vox,
+                                int dim,
+                                const int* lo,
+                                const float* p,
+                                float t,
+                                int k,
+                                McRay* r) {
     float cell[3], frac[3], taps[MC_TAPS];
     mc_cell(p, cell, frac);
-    mc_gather_global(vox, dim, cell, lo, taps);
-    mc_ray_shade(f, tf, vox, dim, lo, taps, frac, p, t, k, r);
+    mc_gather_global(vox, dim, cell, lo, taps, r->axis);
+    const float v = mc_sample_value(f, taps, frac, r->axis);
+    mc_ray_shade(f, tf, vox, dim, lo, v, taps, frac, p, t, k, r);
 }
 
 /* Whether sample k of the ray exists and belongs to this brick; p and t are its position. */
 MC_FN int mc_ray_owns(__constant const McFrame* f,
-                              const McRay* r,
-                              int axis,
-                              int k,
-                              const float* lo,
-                              float B,
-                              float* p,
-                              float* t) {
+                      const McRay* r,
+                      int axis,
+                      int k,
+                      const float* lo,
+                      float B,
+                      float* p,
+                      float* t) {
     *t = mc_sample_position(f, r->o, r->d, r->invDa, axis, k, p);
     return *t >= f->tnear && *t <= f->tfar && mc_in_core(p, lo, B);
 }
@@ -372,18 +404,18 @@ MC_FN void mc_ray_end(
 }
 
 /* direct: one work-item per ray, every tap read from global memory. The baseline. */
-__kernel void mc_render_direct(__global const float* restrict pool,
-                               __global const McBrick* restrict bricks,
-                               __global const McWork* restrict work,
-                               __constant McFrame* frame,
-                               __global const float* restrict tf,
-                               __global float4* restrict accum,
-                               __global uint* restrict counters) {
+MC_FN void mc_render_direct_axis(__global const float* restrict pool,
+                                 __global const McBrick* restrict bricks,
+                                 __global const McWork* restrict work,
+                                 __constant McFrame* frame,
+                                 __global const float* restrict tf,
+                                 __global float4* restrict accum,
+                                 __global uint* restrict counters,
+                                 const int axis) {
     const McWork w = work[get_group_id(0)];
     const int lid = (int)get_local_id(0);
     const int px = w.tileX + lid % frame->tile, py = w.tileY + lid / frame->tile;
     const McBrick b = bricks[w.brick];
-    const int axis = mc_work_axis(w.march);
     const float B = (float)frame->brickSize;
     const float lo[3] = {(float)b.coreMin[0], (float)b.coreMin[1], (float)b.coreMin[2]};
     McRay r;
@@ -409,6 +441,28 @@ __kernel void mc_render_direct(__global const float* restrict pool,
     mc_ray_end(accum, counters, &r, taken, (uint)(taken * MC_TAPS));
 }
 
+__kernel void mc_render_direct(__global const float* restrict pool,
+                               __global const McBrick* restrict bricks,
+                               __global const McWork* restrict work,
+                               __constant McFrame* frame,
+                               __global const float* restrict tf,
+                               __global float4* restrict accum,
+                               __global uint* restrict counters) {
+    const int axis = mc_work_axis(work[get_group_id(0)].march);
+#if MC_PLANE_SUMS
+    /* Small programs: one copy per sampling axis, so that the axis and everything that
+     * depends on it (tap order, strides) are constants in each. */
+    if (axis == 0)
+        mc_render_direct_axis(pool, bricks, work, frame, tf, accum, counters, 0);
+    else if (axis == 1)
+        mc_render_direct_axis(pool, bricks, work, frame, tf, accum, counters, 1);
+    else
+        mc_render_direct_axis(pool, bricks, work, frame, tf, accum, counters, 2);
+#else
+    mc_render_direct_axis(pool, bricks, work, frame, tf, accum, counters, axis);
+#endif
+}
+
 /* Planes of the loop that every work-item of a group runs for brick core [lo, lo + B) along the
  * axis: uniform, from the brick and the frame alone, with one plane of margin each side. */
 MC_FN void mc_group_planes(
@@ -421,18 +475,19 @@ MC_FN void mc_group_planes(
  * global memory. On a CPU device the barrier splits the kernel into regions whose innermost
  * loop runs over the work-items, which a compiler can vectorise across rays; PoCL 3.1 does not
  * do so for this kernel yet (docs/BENCHMARKS.md). */
-__kernel void mc_render_lockstep(__global const float* restrict pool,
-                                 __global const McBrick* restrict bricks,
-                                 __global const McWork* restrict work,
-                                 __constant McFrame* frame,
-                                 __global const float* restrict tf,
-                                 __global float4* restrict accum,
-                                 __global uint* restrict counters) {
+MC_FN void mc_render_lockstep_axis(__global const float* restrict pool,
+                                   __global const McBrick* restrict bricks,
+                                   __global const McWork* restrict work,
+                                   __constant McFrame* frame,
+                                   __global const float* restrict tf,
+                                   __global float4* restrict accum,
+                                   __global uint* restrict counters,
+                                   const int axis) {
     const McWork w = work[get_group_id(0)];
     const int lid = (int)get_local_id(0);
     const int px = w.tileX + lid % frame->tile, py = w.tileY + lid / frame->tile;
     const McBrick b = bricks[w.brick];
-    const int axis = mc_work_axis(w.march), step = mc_work_step(w.march);
+    const int step = mc_work_step(w.march);
     const float B = (float)frame->brickSize;
     const float lo[3] = {(float)b.coreMin[0], (float)b.coreMin[1], (float)b.coreMin[2]};
     McRay r;
@@ -457,6 +512,28 @@ __kernel void mc_render_lockstep(__global const float* restrict pool,
     mc_ray_end(accum, counters, &r, taken, (uint)(taken * MC_TAPS));
 }
 
+__kernel void mc_render_lockstep(__global const float* restrict pool,
+                                 __global const McBrick* restrict bricks,
+                                 __global const McWork* restrict work,
+                                 __constant McFrame* frame,
+                                 __global const float* restrict tf,
+                                 __global float4* restrict accum,
+                                 __global uint* restrict counters) {
+    const int axis = mc_work_axis(work[get_group_id(0)].march);
+#if MC_PLANE_SUMS
+    /* Small programs: one copy per sampling axis, so that the axis and everything that
+     * depends on it (tap order, strides) are constants in each. */
+    if (axis == 0)
+        mc_render_lockstep_axis(pool, bricks, work, frame, tf, accum, counters, 0);
+    else if (axis == 1)
+        mc_render_lockstep_axis(pool, bricks, work, frame, tf, accum, counters, 1);
+    else
+        mc_render_lockstep_axis(pool, bricks, work, frame, tf, accum, counters, 2);
+#else
+    mc_render_lockstep_axis(pool, bricks, work, frame, tf, accum, counters, axis);
+#endif
+}
+
 /* march: lockstep plus the marching cache. A ring of MC_FILTER_N slices of the brick, each a
  * window of W[0] x W[1] voxels of the two other axes (the lower-numbered one fastest), lives in
  * __local memory and moves with the tile's ray front: each step loads only the slices that
@@ -466,25 +543,40 @@ __kernel void mc_render_lockstep(__global const float* restrict pool,
  * its rays) over the planes that use the slice, grown by the filter support; the host sizes W
  * from the same bound. A sample whose taps still fall outside (only
  * by rounding) reads them from global memory, so the image never depends on the bound. */
-__kernel void mc_render_march(__global const float* restrict pool,
-                              __global const McBrick* restrict bricks,
-                              __global const McWork* restrict work,
-                              __constant McFrame* frame,
-                              __global const float* restrict tf,
-                              __global float4* restrict accum,
-                              __global uint* restrict counters,
-                              __local float* restrict ring,
-                              int wFast,
-                              int wSlow) {
-    __local int origin[MC_FILTER_N][2]; /* window origin (fast, slow) of each slot, block coords */
-    __local int extent[MC_FILTER_N][2]; /* voxels loaded from the origin, <= (wFast, wSlow) */
-    __local int planeRange[2];          /* planes any ray of the tile samples in this brick */
+/* The march kernel's own __local state (declared in the kernel, as OpenCL requires). */
+typedef struct McMarchShared {
+    int origin[MC_FILTER_N][2]; /* window origin (fast, slow) of each slot, block coords */
+    int extent[MC_FILTER_N][2]; /* voxels loaded from the origin, <= (wFast, wSlow) */
+    int planeRange[2];          /* planes any ray of the tile samples in this brick */
+    int sumsWindow[4];          /* MC_PLANE_SUMS: origin (fast, slow) and extent of the sums */
+} McMarchShared;
+
+MC_FN void mc_render_march_axis(__global const float* restrict pool,
+                                __global const McBrick* restrict bricks,
+                                __global const McWork* restrict work,
+                                __constant McFrame* frame,
+                                __global const float* restrict tf,
+                                __global float4* restrict accum,
+                                __global uint* restrict counters,
+                                __local float* restrict ring,
+                                int wFast,
+                                int wSlow,
+                                __local McMarchShared* shared,
+                                const int axis) {
+    __local int(*origin)[2] = shared->origin;
+    __local int(*extent)[2] = shared->extent;
+    __local int* planeRange = shared->planeRange;
+#if MC_PLANE_SUMS
+    __local int* sumsWindow = shared->sumsWindow;
+    /* The sums of the current plane along the axis, wFast x wSlow after the ring's slices. */
+    __local float* sums = ring + MC_FILTER_N * wFast * wSlow;
+#endif
     const McWork w = work[get_group_id(0)];
     const int lid = (int)get_local_id(0);
     const int groupSize = frame->tile * frame->tile;
     const int px = w.tileX + lid % frame->tile, py = w.tileY + lid / frame->tile;
     const McBrick b = bricks[w.brick];
-    const int axis = mc_work_axis(w.march), step = mc_work_step(w.march);
+    const int step = mc_work_step(w.march);
     const int fastAxis = axis == 0 ? 1 : 0, slowAxis = axis == 2 ? 1 : 2;
     const float B = (float)frame->brickSize;
     const float lo[3] = {(float)b.coreMin[0], (float)b.coreMin[1], (float)b.coreMin[2]};
@@ -543,43 +635,86 @@ __kernel void mc_render_march(__global const float* restrict pool,
         const int j0 = (int)floor(s) - MC_FILTER_LO - blockLo[axis];
         const int jLo = max(j0, 0), jHi = min(j0 + MC_FILTER_N - 1, dim - 1);
         barrier(CLK_LOCAL_MEM_FENCE); /* everyone is done with the slots about to be refilled */
+        /* The windows of the entering slices are uniform: one work-item computes them (a CPU
+         * device runs this region once per work-item, so every redundant copy would cost). */
+        if (lid == 0) {
+            for (int j = jLo; j <= jHi; ++j) {
+                if (j >= ringLo && j <= ringHi)
+                    continue; /* already in the ring */
+                const int slot = j % MC_FILTER_N;
+                /* Planes that use slice j: floor(s') in [j - HI, j + LO] (block coords along
+                 * a). The footprint of the corner rays over those planes, grown by the support
+                 * and clipped to the block, is the part of the window that is loaded. (A ray
+                 * whose taps rounding puts a voxel outside reads them from global memory.) */
+                const float sLo = (float)(j + blockLo[axis] - MC_FILTER_HI);
+                const float sHi = (float)(j + blockLo[axis] + MC_FILTER_LO + 1);
+                for (int q = 0; q < 2; ++q) {
+                    float mn = INFINITY, mx = -INFINITY;
+                    for (int c = 0; c < 4; ++c) {
+                        const float pLo = cornerO[c][q] + (sLo - cornerOa[c]) * cornerSlope[c][q];
+                        const float pHi = cornerO[c][q] + (sHi - cornerOa[c]) * cornerSlope[c][q];
+                        mn = fmin(mn, fmin(pLo, pHi));
+                        mx = fmax(mx, fmax(pLo, pHi));
+                    }
+                    const int first = max((int)floor(mn) - MC_FILTER_LO - blockLo[ab[q]], 0);
+                    const int last = min((int)floor(mx) + MC_FILTER_HI - blockLo[ab[q]], dim - 1);
+                    const int org = min(first, max(dim - wSize[q], 0));
+                    origin[slot][q] = org;
+                    extent[slot][q] = clamp(last - org + 1, 0, wSize[q]);
+                }
+            }
+#if MC_PLANE_SUMS
+            /* The window of the plane's sums: the corner rays' footprint on this plane grown
+             * by the support, within the window of every slice it sums over. Empty where the
+             * plane's taps leave the block (no ray of the brick samples it). */
+            for (int q = 0; q < 2; ++q) {
+                int first = 0, last = -1;
+                if (jLo == j0 && jHi == j0 + MC_FILTER_N - 1) {
+                    float mn = INFINITY, mx = -INFINITY;
+                    for (int c = 0; c < 4; ++c) {
+                        const float pc = cornerO[c][q] + (s - cornerOa[c]) * cornerSlope[c][q];
+                        mn = fmin(mn, pc);
+                        mx = fmax(mx, pc);
+                    }
+                    first = max((int)floor(mn) - MC_FILTER_LO - blockLo[ab[q]], 0);
+                    last = min((int)floor(mx) + MC_FILTER_HI - blockLo[ab[q]], dim - 1);
+                    for (int t = 0; t < MC_FILTER_N; ++t) {
+                        const int slot = (j0 + t) % MC_FILTER_N;
+                        first = max(first, origin[slot][q]);
+                        last = min(last, origin[slot][q] + extent[slot][q] - 1);
+                    }
+                }
+                sumsWindow[q] = first;
+                sumsWindow[2 + q] = max(last - first + 1, 0);
+            }
+#endif
+        }
+        barrier(CLK_LOCAL_MEM_FENCE); /* the windows are set */
         for (int j = jLo; j <= jHi; ++j) {
             if (j >= ringLo && j <= ringHi)
-                continue; /* already in the ring */
+                continue;
             const int slot = j % MC_FILTER_N;
-            /* Planes that use slice j: floor(s') in [j - HI, j + LO] (block coords along a). */
-            const float sLo = (float)(j + blockLo[axis] - MC_FILTER_HI);
-            const float sHi = (float)(j + blockLo[axis] + MC_FILTER_LO + 1);
-            /* The footprint of the corner rays over those planes, grown by the support and
-             * clipped to the block: only that part of the window is loaded. (A ray whose taps
-             * rounding puts a voxel outside reads them from global memory below.) */
-            int org[2], ext[2];
-            for (int q = 0; q < 2; ++q) {
-                float mn = INFINITY, mx = -INFINITY;
-                for (int c = 0; c < 4; ++c) {
-                    const float pLo = cornerO[c][q] + (sLo - cornerOa[c]) * cornerSlope[c][q];
-                    const float pHi = cornerO[c][q] + (sHi - cornerOa[c]) * cornerSlope[c][q];
-                    mn = fmin(mn, fmin(pLo, pHi));
-                    mx = fmax(mx, fmax(pLo, pHi));
-                }
-                const int first = max((int)floor(mn) - MC_FILTER_LO - blockLo[ab[q]], 0);
-                const int last = min((int)floor(mx) + MC_FILTER_HI - blockLo[ab[q]], dim - 1);
-                org[q] = min(first, max(dim - wSize[q], 0));
-                ext[q] = clamp(last - org[q] + 1, 0, wSize[q]);
-            }
-            if (lid == 0) {
-                origin[slot][0] = org[0];
-                origin[slot][1] = org[1];
-                extent[slot][0] = ext[0];
-                extent[slot][1] = ext[1];
-            }
+            const int org[2] = {origin[slot][0], origin[slot][1]};
+            const int ext0 = extent[slot][0];
             __local float* dst = ring + slot * sliceSize;
             const int base =
                 j * stride[axis] + org[0] * stride[fastAxis] + org[1] * stride[slowAxis];
-            const int loadSize = ext[0] * ext[1];
-            for (int e = lid; e < loadSize; e += groupSize) {
-                const int ef = e % ext[0], es = e / ext[0];
-                dst[es * wFast + ef] = vox[base + ef * stride[fastAxis] + es * stride[slowAxis]];
+            const int loadSize = ext0 * extent[slot][1];
+            if (loadSize > 0) {
+                /* Element e = lid + i groupSize at (e % ext0, e / ext0), stepped without a
+                 * division per element. */
+                const int df = groupSize % ext0, ds = groupSize / ext0;
+                int ef = lid % ext0, es = lid / ext0;
+                for (int e = lid; e < loadSize; e += groupSize) {
+                    dst[es * wFast + ef] =
+                        vox[base + ef * stride[fastAxis] + es * stride[slowAxis]];
+                    ef += df;
+                    es += ds;
+                    if (ef >= ext0) {
+                        ef -= ext0;
+                        ++es;
+                    }
+                }
             }
             reads += (uint)((loadSize - lid + groupSize - 1) / groupSize);
         }
@@ -589,10 +724,76 @@ __kernel void mc_render_march(__global const float* restrict pool,
         }
         barrier(CLK_LOCAL_MEM_FENCE); /* the entering slices are in */
 
+#if MC_PLANE_SUMS
+        /* The plane's sums along the axis, once for the tile: every sample on the plane shares
+         * the axis weights (its coordinate along the axis is the plane), and its value is the
+         * 2D sum of these over the other two axes, in the order of mc_separable_sum. */
+        const int sumsOrg[2] = {sumsWindow[0], sumsWindow[1]};
+        const int sumsExt[2] = {sumsWindow[2], sumsWindow[3]};
+        if (sumsExt[0] * sumsExt[1] > 0) {
+            float wa[MC_FILTER_N];
+            mc_plane_weights(s - floor(s), wa);
+            int slotBase[MC_FILTER_N]; /* ring address of window voxel (0, 0) of each slice */
+            for (int t = 0; t < MC_FILTER_N; ++t) {
+                const int slot = (j0 + t) % MC_FILTER_N;
+                slotBase[t] = slot * sliceSize - origin[slot][0] - origin[slot][1] * wFast;
+            }
+            const int sumsSize = sumsExt[0] * sumsExt[1];
+            const int df = groupSize % sumsExt[0], ds = groupSize / sumsExt[0];
+            int ef = lid % sumsExt[0], es = lid / sumsExt[0];
+            for (int e = lid; e < sumsSize; e += groupSize) {
+                const int at = (sumsOrg[1] + es) * wFast + sumsOrg[0] + ef;
+                float line = 0.0f;
+                MC_UNROLL
+                for (int t = 0; t < MC_FILTER_N; ++t)
+                    line = mc_fma(wa[t], ring[slotBase[t] + at], line);
+                sums[es * wFast + ef] = line;
+                ef += df;
+                es += ds;
+                if (ef >= sumsExt[0]) {
+                    ef -= sumsExt[0];
+                    ++es;
+                }
+            }
+        }
+        barrier(CLK_LOCAL_MEM_FENCE); /* the plane's sums are in */
+#endif
+
         float p[3], t;
         if (r.active && k >= r.k0 && k <= r.k1 && mc_ray_owns(frame, &r, axis, k, lo, B, p, &t)) {
-            float cell[3], frac[3], taps[MC_TAPS];
+            float cell[3], frac[3];
             mc_cell(p, cell, frac);
+#if MC_PLANE_SUMS
+            /* First tap relative to the sums' window along the fast and slow axes. */
+            const int uf = (int)cell[fastAxis] - b.coreMin[fastAxis] - sumsOrg[0];
+            const int us = (int)cell[slowAxis] - b.coreMin[slowAxis] - sumsOrg[1];
+            float v;
+            if (uf >= 0 && uf + MC_FILTER_N <= sumsExt[0] && us >= 0 &&
+                us + MC_FILTER_N <= sumsExt[1]) {
+                float wu[MC_FILTER_N], wv[MC_FILTER_N];
+                mc_plane_weights(frac[fastAxis], wu);
+                mc_plane_weights(frac[slowAxis], wv);
+                __local const float* row = sums + us * wFast + uf;
+                v = 0.0f;
+                MC_UNROLL
+                for (int iv = 0; iv < MC_FILTER_N; ++iv) {
+                    float plane = 0.0f;
+                    MC_UNROLL
+                    for (int iu = 0; iu < MC_FILTER_N; ++iu)
+                        plane = mc_fma(wu[iu], row[iv * wFast + iu], plane);
+                    v = mc_fma(wv[iv], plane, v);
+                }
+            } else { /* outside the window only by rounding: taps from global memory */
+                float taps[MC_TAPS];
+                mc_gather_global(vox, dim, cell, b.coreMin, taps, axis);
+                reads += MC_TAPS;
+                v = mc_sample_value(frame, taps, frac, axis);
+            }
+            /* Neither gradient nor occlusion: the taps are not read. */
+            mc_ray_shade(frame, tf, vox, dim, b.coreMin, v, frac, frac, p, t, k, &r);
+            ++taken;
+#else
+            float taps[MC_TAPS];
             /* First tap in block coordinates along each axis. */
             int first[3];
             for (int a = 0; a < 3; ++a)
@@ -622,21 +823,53 @@ __kernel void mc_render_march(__global const float* restrict pool,
                     }
                 }
             } else {
-                mc_gather_global(vox, dim, cell, b.coreMin, taps);
+                mc_gather_global(vox, dim, cell, b.coreMin, taps, axis);
                 reads += MC_TAPS;
             }
-            mc_ray_shade(frame, tf, vox, dim, b.coreMin, taps, frac, p, t, k, &r);
+            const float v = mc_sample_value(frame, taps, frac, axis);
+            mc_ray_shade(frame, tf, vox, dim, b.coreMin, v, taps, frac, p, t, k, &r);
             ++taken;
+#endif
         }
     }
     mc_iso_leave(frame, vox, dim, b.coreMin, &r);
     mc_ray_end(accum, counters, &r, taken, reads);
 }
 
+__kernel void mc_render_march(__global const float* restrict pool,
+                              __global const McBrick* restrict bricks,
+                              __global const McWork* restrict work,
+                              __constant McFrame* frame,
+                              __global const float* restrict tf,
+                              __global float4* restrict accum,
+                              __global uint* restrict counters,
+                              __local float* restrict ring,
+                              int wFast,
+                              int wSlow) {
+    __local McMarchShared shared;
+    const int axis = mc_work_axis(work[get_group_id(0)].march);
+#if MC_PLANE_SUMS
+    /* Small programs: one copy per sampling axis, so that the axis and everything that
+     * depends on it (tap order, strides) are constants in each. */
+    if (axis == 0)
+        mc_render_march_axis(pool, bricks, work, frame, tf, accum, counters, ring, wFast, wSlow,
+                             &shared, 0);
+    else if (axis == 1)
+        mc_render_march_axis(pool, bricks, work, frame, tf, accum, counters, ring, wFast, wSlow,
+                             &shared, 1);
+    else
+        mc_render_march_axis(pool, bricks, work, frame, tf, accum, counters, ring, wFast, wSlow,
+                             &shared, 2);
+#else
+    mc_render_march_axis(pool, bricks, work, frame, tf, accum, counters, ring, wFast, wSlow,
+                         &shared, axis);
+#endif
+}
+
 /* Test probe: the configured classification of the device at positions of one brick
  * (float4 xyz in block coordinates: voxel (i, j, k) of the block at (i, j, k)), exactly as the
- * ray-casting kernels compute samples; writes r, g, b, sigma per position. `view` is the
- * direction towards the eye for shading. */
+ * ray-casting kernels compute samples along axis 0; writes r, g, b, sigma per position. `view` is
+ * the direction towards the eye for shading. */
 __kernel void mc_probe_classify(__global const float* restrict vox,
                                 int dim,
                                 __global const float4* restrict positions,
@@ -651,9 +884,11 @@ __kernel void mc_probe_classify(__global const float* restrict vox,
     const int lo[3] = {MC_FILTER_LO, MC_FILTER_LO, MC_FILTER_LO};
     float cell[3], frac[3], taps[MC_TAPS], rgbs[4];
     mc_cell(p, cell, frac);
-    mc_gather_global(vox, dim, cell, lo, taps);
-    const float v[3] = {view.x, view.y, view.z};
-    mc_sample_rgbs(frame, tf, taps, frac, v, rgbs);
+    mc_gather_global(vox, dim, cell, lo, taps, 0);
+    const float eye[3] = {view.x, view.y, view.z};
+    /* No ray, so the sums run in the reference's default order (axis 0). */
+    const float v = mc_sample_value(frame, taps, frac, 0);
+    mc_sample_rgbs(frame, tf, v, taps, frac, eye, rgbs);
     out[i] = (float4)(rgbs[0], rgbs[1], rgbs[2], rgbs[3]);
 }
 

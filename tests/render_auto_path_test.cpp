@@ -1,0 +1,57 @@
+// What `--path auto` picks: the marching cache where local memory is on chip; elsewhere (CPU
+// devices, local memory in RAM) only for a cubic value filter alone, whose plane sums save more
+// arithmetic than the ring costs (docs/BENCHMARKS.md), and the lock-step march otherwise.
+#include "render/renderer.h"
+
+#include <gtest/gtest.h>
+
+using namespace vdbmarch;
+using filters::FilterKind;
+using filters::Shading;
+
+namespace {
+
+device::DeviceInfo deviceWithLocalMemory(bool onChip) {
+    device::DeviceInfo info;
+    info.type = onChip ? "gpu" : "cpu";
+    info.localMemoryOnChip = onChip;
+    info.localMemoryBytes = onChip ? 48 * 1024 : 512 * 1024;
+    return info;
+}
+
+TEST(AutoPath, OnChipLocalMemoryAlwaysMarches) {
+    const device::DeviceInfo gpu = deviceWithLocalMemory(true);
+    for (const auto& f : filters::allFilters()) {
+        for (Shading shading : {Shading::Auto, Shading::Phong}) {
+            const auto config = filters::configureFilters(f.kind, shading, false, 2);
+            EXPECT_EQ(render::autoPath(gpu, config), device::Path::March) << f.name;
+        }
+    }
+}
+
+TEST(AutoPath, CpuMarchesOnlyForACubicValueFilterAlone) {
+    const device::DeviceInfo cpu = deviceWithLocalMemory(false);
+    auto pick = [&](FilterKind kind, Shading shading, bool ao) {
+        return render::autoPath(cpu, filters::configureFilters(kind, shading, ao, 2));
+    };
+    EXPECT_EQ(pick(FilterKind::CatmullRom, Shading::Auto, false), device::Path::March);
+    EXPECT_EQ(pick(FilterKind::BSpline, Shading::None, false), device::Path::March);
+    // Two taps along the axis: the plane sums do not repay the ring.
+    EXPECT_EQ(pick(FilterKind::Trilinear, Shading::Auto, false), device::Path::Lockstep);
+    // Gradients and occlusion need every tap of a sample: no plane sums.
+    EXPECT_EQ(pick(FilterKind::CatmullRom, Shading::Phong, false), device::Path::Lockstep);
+    EXPECT_EQ(pick(FilterKind::CatmullRom, Shading::Auto, true), device::Path::Lockstep);
+    EXPECT_EQ(pick(FilterKind::Gradient, Shading::Auto, false), device::Path::Lockstep);
+    EXPECT_EQ(pick(FilterKind::Bilateral, Shading::Auto, false), device::Path::Lockstep);
+}
+
+TEST(AutoPath, PlaneSumsCostOneMoreSliceOfLocalMemory) {
+    const auto cubic = filters::configureFilters(FilterKind::CatmullRom, Shading::None, false, 2);
+    EXPECT_TRUE(cubic.planeSums());
+    EXPECT_EQ(cubic.marchSlices(), cubic.taps() + 1);
+    const auto shaded = filters::configureFilters(FilterKind::CatmullRom, Shading::Phong, false, 2);
+    EXPECT_FALSE(shaded.planeSums());
+    EXPECT_EQ(shaded.marchSlices(), shaded.taps());
+}
+
+}  // namespace
