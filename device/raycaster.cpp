@@ -253,15 +253,16 @@ void Raycaster::launch(Path path, const std::vector<McWork>& work, int wFast, in
     const std::size_t groupSize = static_cast<std::size_t>(mFrame.tile) * mFrame.tile;
     cl::Kernel& kernel = mKernels[static_cast<int>(path)];
     try {
-        const auto start = Clock::now();
         dropFinished();
-        // Keep the queued work lists within the control budget: wait for the oldest.
+        // Keep the queued work lists within the control budget: wait for the oldest. (That
+        // wait is kernel time, already in the launches' events: not upload time.)
         const std::uint64_t bytes = work.size() * sizeof(McWork);
         while (mControlBudget > 0 && !mWorkBuffers.empty() &&
                controlBytesInFlight() + bytes > mControlBudget) {
             mWorkBuffers.front().first.wait();
             mWorkBuffers.erase(mWorkBuffers.begin());
         }
+        const auto start = Clock::now();
         cl::Buffer workBuffer(mContext.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                               work.size() * sizeof(McWork), const_cast<McWork*>(work.data()));
         mStats.uploadSeconds += secondsSince(start);

@@ -112,11 +112,12 @@ device::Path autoPath(const device::DeviceInfo& info, const filters::FilterConfi
     // On-chip local memory is what the explicit cache is for. Where local memory is ordinary
     // RAM (CPU devices) the cache pays only where it also saves arithmetic: a cubic value
     // filter alone, whose sums of four taps along the sampling axis the group forms once per
-    // plane; for the other configurations (trilinear included: two taps along the axis) the
-    // lock-step march without the cache is faster there (docs/BENCHMARKS.md).
+    // plane. For the other configurations (trilinear included: two taps along the axis) one
+    // ray per work-item is the fastest there: PoCL does not vectorise the lock-step loops
+    // across rays, so their barriers cost without paying (docs/BENCHMARKS.md).
     if (info.localMemoryOnChip || (config.planeSums() && config.taps() >= 4))
         return device::Path::March;
-    return device::Path::Lockstep;
+    return device::Path::Direct;
 }
 
 FramePlan planFrame(const openvdb::FloatGrid& grid, const RenderSettings& s) {
