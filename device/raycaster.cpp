@@ -56,8 +56,9 @@ std::uint64_t frameDeviceBytes(int width, int height, int tile, std::size_t tfFl
 Raycaster::Raycaster(Context& context, ProgramCache& programs)
     : mContext(context), mPrograms(programs) {}
 
-void Raycaster::setProgram(const std::string& options, int marchSlices) {
+void Raycaster::setProgram(const std::string& options, int marchSlices, int marchRaysPerItem) {
     mMarchSlices = marchSlices;
+    mMarchRays = marchRaysPerItem;
     cl::Program& program = mPrograms.get(options);
     try {
         mKernels[static_cast<int>(Path::Direct)] = cl::Kernel(program, "mc_render_direct");
@@ -250,7 +251,9 @@ std::vector<std::uint8_t> Raycaster::readStoppedTiles() {
 void Raycaster::launch(Path path, const std::vector<McWork>& work, int wFast, int wSlow) {
     if (work.empty())
         return;
-    const std::size_t groupSize = static_cast<std::size_t>(mFrame.tile) * mFrame.tile;
+    const std::size_t tileRays = static_cast<std::size_t>(mFrame.tile) * mFrame.tile;
+    const auto raysPerItem = static_cast<std::size_t>(path == Path::March ? mMarchRays : 1);
+    const std::size_t groupSize = (tileRays + raysPerItem - 1) / raysPerItem;
     cl::Kernel& kernel = mKernels[static_cast<int>(path)];
     try {
         dropFinished();

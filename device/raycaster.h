@@ -48,8 +48,9 @@ class Raycaster {
 
     /// Selects the program of a filter configuration (`options`: its -D defines;
     /// `marchSlices`: FilterConfig::marchSlices, which sizes the march kernel's __local
-    /// memory); builds it on first use.
-    void setProgram(const std::string& options, int marchSlices);
+    /// memory; `marchRaysPerItem`: FilterConfig::marchRaysPerItem, which sizes its work-groups);
+    /// builds it on first use.
+    void setProgram(const std::string& options, int marchSlices, int marchRaysPerItem);
 
     /// Starts a frame: uploads the frame constants and the TF table (4 floats an entry) and
     /// clears width * height accumulators.
@@ -108,6 +109,7 @@ class Raycaster {
     ProgramCache& mPrograms;
     cl::Kernel mKernels[3];  // indexed by Path
     cl::Kernel mStoppedKernel;
+    int mMarchRays = 1;    ///< rays a work-item of the march kernel marches
     int mMarchSlices = 0;  ///< slices of wFast x wSlow floats in a march group's __local memory
     McFrame mFrame{};
     cl::Buffer mFrameBuffer, mTf, mAccum, mPool, mBricks, mCounters, mStopped;

@@ -42,6 +42,9 @@
 #define MC_FILTER_N (MC_FILTER_LO + MC_FILTER_HI + 1)
 /* A separable value filter alone: the march path sums each plane's taps along the sampling
  * axis once for the whole tile (FilterConfig::planeSums on the host). */
+/* Rays a work-item of the march kernel marches (FilterConfig::marchRaysPerItem): with plane
+ * sums, four, so that the group's per-plane work is paid once per four rays. */
+#define MC_MARCH_RAYS (MC_PLANE_SUMS ? 4 : 1)
 #define MC_PLANE_SUMS \
     (MC_GRADIENT == MC_GRADIENT_NONE && MC_AO_RADIUS == 0 && MC_VALUE_FILTER != MC_VALUE_BILATERAL)
 #endif

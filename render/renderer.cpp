@@ -482,7 +482,7 @@ io::Image Renderer::render(io::GridSource& source,
     raycaster.setControlBudget(workReserve);
 
     const double buildBefore = mPrograms.buildSeconds();
-    raycaster.setProgram(config.programOptions(), config.marchSlices());
+    raycaster.setProgram(config.programOptions(), config.marchSlices(), config.marchRaysPerItem());
     stats.buildSeconds = mPrograms.buildSeconds() - buildBefore;
 
     McFrame frame = toDeviceFrame(geometry, s.tile, static_cast<float>(plan.tauMax));

@@ -45,13 +45,15 @@ TEST(AutoPath, CpuMarchesOnlyForACubicValueFilterAloneElseDirect) {
     EXPECT_EQ(pick(FilterKind::Bilateral, Shading::Auto, false), device::Path::Direct);
 }
 
-TEST(AutoPath, PlaneSumsCostOneMoreSliceOfLocalMemory) {
+TEST(AutoPath, PlaneSumsCostOneMoreSliceAndMarchFourRaysAnItem) {
     const auto cubic = filters::configureFilters(FilterKind::CatmullRom, Shading::None, false, 2);
     EXPECT_TRUE(cubic.planeSums());
     EXPECT_EQ(cubic.marchSlices(), cubic.taps() + 1);
+    EXPECT_EQ(cubic.marchRaysPerItem(), 4);
     const auto shaded = filters::configureFilters(FilterKind::CatmullRom, Shading::Phong, false, 2);
     EXPECT_FALSE(shaded.planeSums());
     EXPECT_EQ(shaded.marchSlices(), shaded.taps());
+    EXPECT_EQ(shaded.marchRaysPerItem(), 1);
 }
 
 }  // namespace

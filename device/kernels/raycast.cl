@@ -573,15 +573,26 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
 #endif
     const McWork w = work[get_group_id(0)];
     const int lid = (int)get_local_id(0);
-    const int groupSize = frame->tile * frame->tile;
-    const int px = w.tileX + lid % frame->tile, py = w.tileY + lid / frame->tile;
+    /* Work-items of the group: each marches MC_MARCH_RAYS rays of the tile (pixels
+     * lid * MC_MARCH_RAYS + q), so the per-plane work of the group is paid per item, not per ray.
+     */
+    const int groupSize = (int)get_local_size(0);
     const McBrick b = bricks[w.brick];
     const int step = mc_work_step(w.march);
     const int fastAxis = axis == 0 ? 1 : 0, slowAxis = axis == 2 ? 1 : 2;
     const float B = (float)frame->brickSize;
     const float lo[3] = {(float)b.coreMin[0], (float)b.coreMin[1], (float)b.coreMin[2]};
-    McRay r;
-    mc_ray_begin(frame, accum, px, py, axis, step, lo, B, &r);
+    McRay rays[MC_MARCH_RAYS];
+    int taken[MC_MARCH_RAYS];
+    for (int q = 0; q < MC_MARCH_RAYS; ++q) {
+        const int idx = lid * MC_MARCH_RAYS + q;
+        const int inTile = idx < frame->tile * frame->tile;
+        /* A ray past the tile starts outside the image: inactive. */
+        const int px = inTile ? w.tileX + idx % frame->tile : frame->width;
+        const int py = inTile ? w.tileY + idx / frame->tile : frame->height;
+        mc_ray_begin(frame, accum, px, py, axis, step, lo, B, &rays[q]);
+        taken[q] = 0;
+    }
 
     const int dim = frame->brickDim;
     __global const float* vox = pool + (ulong)b.slot * (ulong)(dim * dim * dim);
@@ -617,16 +628,17 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
         planeRange[1] = INT_MIN;
     }
     barrier(CLK_LOCAL_MEM_FENCE);
-    if (r.active) {
-        atomic_min(&planeRange[0], r.k0);
-        atomic_max(&planeRange[1], r.k1);
+    for (int q = 0; q < MC_MARCH_RAYS; ++q) {
+        if (rays[q].active) {
+            atomic_min(&planeRange[0], rays[q].k0);
+            atomic_max(&planeRange[1], rays[q].k1);
+        }
     }
     barrier(CLK_LOCAL_MEM_FENCE);
     const int kA = planeRange[0], kB = planeRange[1];
     const int count = kB >= kA ? kB - kA + 1 : 0;
     /* Slices (block index along the axis) held by the ring: [ringLo, ringHi]. */
     int ringLo = 1 << 30, ringHi = -(1 << 30);
-    int taken = 0;
     uint reads = 0;
     for (int i = 0; i < count; ++i) {
         const int k = step > 0 ? kA + i : kB - i;
@@ -759,81 +771,88 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
         barrier(CLK_LOCAL_MEM_FENCE); /* the plane's sums are in */
 #endif
 
-        float p[3], t;
-        if (r.active && k >= r.k0 && k <= r.k1 && mc_ray_owns(frame, &r, axis, k, lo, B, p, &t)) {
-            float cell[3], frac[3];
-            mc_cell(p, cell, frac);
+        for (int q = 0; q < MC_MARCH_RAYS; ++q) {
+            McRay* r = &rays[q];
+            float p[3], t;
+            if (r->active && k >= r->k0 && k <= r->k1 &&
+                mc_ray_owns(frame, r, axis, k, lo, B, p, &t)) {
+                float cell[3], frac[3];
+                mc_cell(p, cell, frac);
 #if MC_PLANE_SUMS
-            /* First tap relative to the sums' window along the fast and slow axes. */
-            const int uf = (int)cell[fastAxis] - b.coreMin[fastAxis] - sumsOrg[0];
-            const int us = (int)cell[slowAxis] - b.coreMin[slowAxis] - sumsOrg[1];
-            float v;
-            if (uf >= 0 && uf + MC_FILTER_N <= sumsExt[0] && us >= 0 &&
-                us + MC_FILTER_N <= sumsExt[1]) {
-                float wu[MC_FILTER_N], wv[MC_FILTER_N];
-                mc_plane_weights(frac[fastAxis], wu);
-                mc_plane_weights(frac[slowAxis], wv);
-                __local const float* row = sums + us * wFast + uf;
-                v = 0.0f;
-                MC_UNROLL
-                for (int iv = 0; iv < MC_FILTER_N; ++iv) {
-                    float plane = 0.0f;
+                /* First tap relative to the sums' window along the fast and slow axes. */
+                const int uf = (int)cell[fastAxis] - b.coreMin[fastAxis] - sumsOrg[0];
+                const int us = (int)cell[slowAxis] - b.coreMin[slowAxis] - sumsOrg[1];
+                float v;
+                if (uf >= 0 && uf + MC_FILTER_N <= sumsExt[0] && us >= 0 &&
+                    us + MC_FILTER_N <= sumsExt[1]) {
+                    float wu[MC_FILTER_N], wv[MC_FILTER_N];
+                    mc_plane_weights(frac[fastAxis], wu);
+                    mc_plane_weights(frac[slowAxis], wv);
+                    __local const float* row = sums + us * wFast + uf;
+                    v = 0.0f;
                     MC_UNROLL
-                    for (int iu = 0; iu < MC_FILTER_N; ++iu)
-                        plane = mc_fma(wu[iu], row[iv * wFast + iu], plane);
-                    v = mc_fma(wv[iv], plane, v);
+                    for (int iv = 0; iv < MC_FILTER_N; ++iv) {
+                        float plane = 0.0f;
+                        MC_UNROLL
+                        for (int iu = 0; iu < MC_FILTER_N; ++iu)
+                            plane = mc_fma(wu[iu], row[iv * wFast + iu], plane);
+                        v = mc_fma(wv[iv], plane, v);
+                    }
+                } else { /* outside the window only by rounding: taps from global memory */
+                    float taps[MC_TAPS];
+                    mc_gather_global(vox, dim, cell, b.coreMin, taps, axis);
+                    reads += MC_TAPS;
+                    v = mc_sample_value(frame, taps, frac, axis);
                 }
-            } else { /* outside the window only by rounding: taps from global memory */
-                float taps[MC_TAPS];
-                mc_gather_global(vox, dim, cell, b.coreMin, taps, axis);
-                reads += MC_TAPS;
-                v = mc_sample_value(frame, taps, frac, axis);
-            }
-            /* Neither gradient nor occlusion: the taps are not read. */
-            mc_ray_shade(frame, tf, vox, dim, b.coreMin, v, frac, frac, p, t, k, &r);
-            ++taken;
+                /* Neither gradient nor occlusion: the taps are not read. */
+                mc_ray_shade(frame, tf, vox, dim, b.coreMin, v, frac, frac, p, t, k, r);
+                ++taken[q];
 #else
-            float taps[MC_TAPS];
-            /* First tap in block coordinates along each axis. */
-            int first[3];
-            for (int a = 0; a < 3; ++a)
-                first[a] = (int)cell[a] - b.coreMin[a];
-            /* Address of tap t along each axis, so that a tap's address is the sum of three
-             * table entries (the slot and its window origin fold into the axis table). */
-            int table[3][MC_FILTER_N];
-            int inWindow = 1;
-            for (int t = 0; t < MC_FILTER_N; ++t) {
-                const int slot = (first[axis] + t) % MC_FILTER_N;
-                const int of = origin[slot][0], os = origin[slot][1];
-                inWindow &= first[fastAxis] >= of &&
-                            first[fastAxis] + MC_FILTER_N <= of + extent[slot][0] &&
-                            first[slowAxis] >= os &&
-                            first[slowAxis] + MC_FILTER_N <= os + extent[slot][1];
-                table[axis][t] = slot * sliceSize - of - os * wFast;
-                table[fastAxis][t] = first[fastAxis] + t;
-                table[slowAxis][t] = (first[slowAxis] + t) * wFast;
-            }
-            if (inWindow) {
-                for (int z = 0; z < MC_FILTER_N; ++z) {
-                    for (int y = 0; y < MC_FILTER_N; ++y) {
-                        for (int x = 0; x < MC_FILTER_N; ++x) {
-                            taps[(z * MC_FILTER_N + y) * MC_FILTER_N + x] =
-                                ring[table[0][x] + table[1][y] + table[2][z]];
+                float taps[MC_TAPS];
+                /* First tap in block coordinates along each axis. */
+                int first[3];
+                for (int a = 0; a < 3; ++a)
+                    first[a] = (int)cell[a] - b.coreMin[a];
+                /* Address of tap t along each axis, so that a tap's address is the sum of three
+                 * table entries (the slot and its window origin fold into the axis table). */
+                int table[3][MC_FILTER_N];
+                int inWindow = 1;
+                for (int t = 0; t < MC_FILTER_N; ++t) {
+                    const int slot = (first[axis] + t) % MC_FILTER_N;
+                    const int of = origin[slot][0], os = origin[slot][1];
+                    inWindow &= first[fastAxis] >= of &&
+                                first[fastAxis] + MC_FILTER_N <= of + extent[slot][0] &&
+                                first[slowAxis] >= os &&
+                                first[slowAxis] + MC_FILTER_N <= os + extent[slot][1];
+                    table[axis][t] = slot * sliceSize - of - os * wFast;
+                    table[fastAxis][t] = first[fastAxis] + t;
+                    table[slowAxis][t] = (first[slowAxis] + t) * wFast;
+                }
+                if (inWindow) {
+                    for (int z = 0; z < MC_FILTER_N; ++z) {
+                        for (int y = 0; y < MC_FILTER_N; ++y) {
+                            for (int x = 0; x < MC_FILTER_N; ++x) {
+                                taps[(z * MC_FILTER_N + y) * MC_FILTER_N + x] =
+                                    ring[table[0][x] + table[1][y] + table[2][z]];
+                            }
                         }
                     }
+                } else {
+                    mc_gather_global(vox, dim, cell, b.coreMin, taps, axis);
+                    reads += MC_TAPS;
                 }
-            } else {
-                mc_gather_global(vox, dim, cell, b.coreMin, taps, axis);
-                reads += MC_TAPS;
-            }
-            const float v = mc_sample_value(frame, taps, frac, axis);
-            mc_ray_shade(frame, tf, vox, dim, b.coreMin, v, taps, frac, p, t, k, &r);
-            ++taken;
+                const float v = mc_sample_value(frame, taps, frac, axis);
+                mc_ray_shade(frame, tf, vox, dim, b.coreMin, v, taps, frac, p, t, k, r);
+                ++taken[q];
 #endif
+            }
         }
     }
-    mc_iso_leave(frame, vox, dim, b.coreMin, &r);
-    mc_ray_end(accum, counters, &r, taken, reads);
+    for (int q = 0; q < MC_MARCH_RAYS; ++q) {
+        mc_iso_leave(frame, vox, dim, b.coreMin, &rays[q]);
+        /* The group's loads are counted once, with the first ray. */
+        mc_ray_end(accum, counters, &rays[q], taken[q], q == 0 ? reads : 0u);
+    }
 }
 
 __kernel void mc_render_march(__global const float* restrict pool,
