@@ -1,6 +1,7 @@
 /* Identifiers of the filter components a render combines, shared by the host
  * (filters/filter.h) and the OpenCL program, which is built with
  *   -D MC_VALUE_FILTER=<MC_VALUE_*> -D MC_GRADIENT=<MC_GRADIENT_*> -D MC_AO_RADIUS=<0..3>
+ *   -D MC_PLANE_SUMS=<0|1> -D MC_MARCH_RAYS=<n> (filters/filter_select_shared.h)
  * so that only what a render uses is compiled (dead branches fold away) and only its halo is
  * paid for. To add a filter: an id here, a <name>_shared.h with its eval and LO/HI support, a
  * case in filters/classify_shared.h and filter_select_shared.h, a row in filters/filter.cpp. */

@@ -2,7 +2,7 @@
  * host computes the same in filters/filter.cpp):
  *   MC_FILTER_LO, MC_FILTER_HI  taps before / after the sample's cell (the brick halo)
  *   MC_FILTER_N                 taps per axis gathered for a sample, lo + hi + 1
- *   MC_PLANE_SUMS               1 where the value filter is separable and alone */
+ *   MC_PLANE_SUMS, MC_MARCH_RAYS  the march kernel's layout, from the host (below) */
 #if defined(MC_OPENCL)
 #define MC_SUPPORT_MAX(a, b) ((a) > (b) ? (a) : (b))
 #if MC_VALUE_FILTER == MC_VALUE_TRILINEAR
@@ -40,11 +40,11 @@
 #define MC_FILTER_LO MC_SUPPORT_MAX(MC_VALUE_LO, MC_SUPPORT_MAX(MC_GRAD_LO, MC_AO_LO))
 #define MC_FILTER_HI MC_SUPPORT_MAX(MC_VALUE_HI, MC_SUPPORT_MAX(MC_GRAD_HI, MC_AO_HI))
 #define MC_FILTER_N (MC_FILTER_LO + MC_FILTER_HI + 1)
-/* A separable value filter alone: the march path sums each plane's taps along the sampling
- * axis once for the whole tile (FilterConfig::planeSums on the host). */
-/* Rays a work-item of the march kernel marches (FilterConfig::marchRaysPerItem): with plane
- * sums, four, so that the group's per-plane work is paid once per four rays. */
-#define MC_MARCH_RAYS (MC_PLANE_SUMS ? 4 : 1)
-#define MC_PLANE_SUMS \
-    (MC_GRADIENT == MC_GRADIENT_NONE && MC_AO_RADIUS == 0 && MC_VALUE_FILTER != MC_VALUE_BILATERAL)
+/* Set by the host (FilterConfig::programOptions), which alone decides them:
+ *   MC_PLANE_SUMS  1 where the value filter is separable and alone: the march path sums each
+ *                  plane's taps along the sampling axis once for the tile (planeSums)
+ *   MC_MARCH_RAYS  rays a work-item of the march kernel marches (marchRaysPerItem) */
+#if !defined(MC_PLANE_SUMS) || !defined(MC_MARCH_RAYS)
+#error "MC_PLANE_SUMS and MC_MARCH_RAYS come from FilterConfig::programOptions"
+#endif
 #endif
