@@ -1,6 +1,7 @@
 # mc_device: OpenCL devices, the embedded ray-casting program and the frame launcher.
 set(MC_RAYCAST_CL_SOURCES
     ${PROJECT_SOURCE_DIR}/device/cl_compat.h
+    ${PROJECT_SOURCE_DIR}/device/expm1_shared.h
     ${PROJECT_SOURCE_DIR}/filters/shading_params_shared.h
     ${PROJECT_SOURCE_DIR}/device/frame_shared.h
     ${PROJECT_SOURCE_DIR}/filters/filter_ids_shared.h

@@ -24,15 +24,17 @@ typedef float mc_real;
 #define mc_fabs fabs
 #define mc_sqrt sqrt
 #define mc_exp exp
-#define mc_expm1 expm1
 #define mc_fmin fmin
 #define mc_fmax fmax
 #define mc_pow pow
 #define mc_fma __builtin_fmaf
+/* 2^k as a float, k in [-126, 127]: the exponent field written directly. */
+#define mc_pow2i(k) as_float(((k) + 127) << 23)
 #define MC_REAL(x) x##f
 #else
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #define MC_FN inline
 #define MC_UNROLL
 #define MC_GLOBAL
@@ -45,11 +47,16 @@ typedef std::uint32_t mc_u32;
 #define mc_fabs std::fabs
 #define mc_sqrt std::sqrt
 #define mc_exp std::exp
-#define mc_expm1 std::expm1
 #define mc_fmin std::fmin
 #define mc_fmax std::fmax
 #define mc_pow std::pow
 #define mc_fma std::fma
+inline float mc_pow2i(std::int32_t k) {
+    const std::uint32_t bits = static_cast<std::uint32_t>(k + 127) << 23;
+    float f;
+    std::memcpy(&f, &bits, sizeof f);
+    return f;
+}
 #define MC_REAL(x) static_cast<mc_real>(x)
 #endif
 

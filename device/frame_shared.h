@@ -17,6 +17,7 @@
 #define MC_FRAME_SHARED_H
 
 #include "device/cl_compat.h"
+#include "device/expm1_shared.h"
 #include "filters/shading_params_shared.h"
 
 /* Render modes (--mode) and what the two accumulators of a pixel, acc and aux (float4 each),
@@ -135,14 +136,15 @@ MC_FN mc_i32 mc_in_core(const float* p, const float* lo, float B) {
 /* Emission-absorption compositing of one segment: the accumulator holds premultiplied colour
  * and the optical depth tau (not a product of (1 - alpha)), so transmittance T = exp(-tau)
  * stays accurate over very many steps. The segment's opacity is 1 - exp(-sigma len), computed
- * with expm1 so that tiny optical depths keep their precision and infinite ones give 1. tau is
- * summed with Kahan compensation (`tauError` carries the lost low bits while a ray is in a
- * brick): a million tiny steps then lose no more than a few float roundings. */
+ * with expm1 (device/expm1_shared.h) so that tiny optical depths keep their precision and
+ * infinite ones give 1. tau is summed with Kahan compensation (`tauError` carries the lost low
+ * bits while a ray is in a brick): a million tiny steps then lose no more than a few float
+ * roundings. */
 MC_FN void mc_composite(float* acc, float* tauError, const float* rgbs, float len) {
     const float od = rgbs[3] * len;
     if (od > 0.0f) {
         const float T = mc_exp(-acc[3]);
-        const float alpha = -mc_expm1(-od);
+        const float alpha = -mc_expm1f(-od);
         const float w = T * alpha;
         acc[0] += w * rgbs[0];
         acc[1] += w * rgbs[1];

@@ -2,6 +2,9 @@
 // infinite against the analytic slab, convergence as the step shrinks (order measured),
 // Catmull-Rom overshoot next to an edge, NaN / Inf / denormal / 1e38 voxels under the voxel
 // policy (filters/voxel_policy.h), transfer functions with zero and infinite extinction.
+#include "device/expm1_shared.h"
+#include "device/opencl.h"
+#include "filters/filter.h"
 #include "filters/voxel_policy.h"
 #include "io/vdb_reader.h"
 #include "render/renderer.h"
@@ -12,6 +15,8 @@
 #include <openvdb/openvdb.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <limits>
@@ -270,6 +275,40 @@ TEST(StabilityRender, ZeroExtinctionIsTransparentAndCulled) {
     const io::Image ref = render::renderReferenceFrame(*g, s);
     for (float v : ref.rgba)
         ASSERT_EQ(v, 0.0f);
+}
+
+// The compositing's expm1 on the device gives the bits of its C++ build (the same source,
+// explicit multiply-adds): arguments from -20 to 0 by bit pattern, and the special values.
+TEST(StabilityRender, DeviceExpm1EqualsTheHostBuildBitForBit) {
+    MC_REQUIRE_OPENCL();
+    std::vector<float> x;
+    for (std::uint32_t bits = 0x80000000u; bits <= 0xC1A00000u; bits += 4099u) {
+        float v;
+        std::memcpy(&v, &bits, sizeof v);
+        x.push_back(v);
+    }
+    for (float v : {0.0f, -std::numeric_limits<float>::infinity(),
+                    std::numeric_limits<float>::quiet_NaN(), 1e30f, 1.0f, 10.0f, -17.5f})
+        x.push_back(v);
+    device::Context& ctx = *test::openclContext();
+    const filters::FilterConfig config =
+        filters::configureFilters(filters::FilterKind::Trilinear, filters::Shading::Auto, false, 2);
+    cl::Kernel kernel(test::programCache()->get(config.programOptions()), "mc_probe_expm1");
+    cl::Buffer in(ctx.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, x.size() * 4, x.data());
+    cl::Buffer out(ctx.context(), CL_MEM_WRITE_ONLY, x.size() * 4);
+    kernel.setArg(0, in);
+    kernel.setArg(1, out);
+    ctx.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(x.size()));
+    std::vector<float> got(x.size());
+    ctx.queue().enqueueReadBuffer(out, CL_TRUE, 0, got.size() * 4, got.data());
+    int mismatches = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+        const float want = mc_expm1f(x[i]);
+        const bool same = std::memcmp(&want, &got[i], sizeof want) == 0;
+        if (!same && ++mismatches <= 5)
+            ADD_FAILURE() << "expm1(" << x[i] << "): device " << got[i] << ", host " << want;
+    }
+    EXPECT_EQ(mismatches, 0) << "of " << x.size();
 }
 
 }  // namespace

@@ -911,6 +911,13 @@ __kernel void mc_probe_classify(__global const float* restrict vox,
     out[i] = (float4)(rgbs[0], rgbs[1], rgbs[2], rgbs[3]);
 }
 
+/* Test probe: the compositing's expm1 (device/expm1_shared.h) of each argument, to compare
+ * with the C++ build of the same source. */
+__kernel void mc_probe_expm1(__global const float* restrict x, __global float* restrict out) {
+    const int i = (int)get_global_id(0);
+    out[i] = mc_expm1f(x[i]);
+}
+
 /* Occlusion between layers: one work-item per screen tile of `frame->tile` pixels writes 1
  * when every ray of the tile has stopped (its optical depth passed tauMax), so the host can
  * leave out the tiles, bricks, uploads and launches behind it. A stopped ray takes no further
