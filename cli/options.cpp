@@ -165,4 +165,16 @@ void storeConfigFile(const std::string& path,
     }
 }
 
+std::string tunedPathsFile() {
+    if (const char* file = std::getenv("VDBMARCH_TUNED_PATHS"))
+        return file;
+    const char* xdg = std::getenv("XDG_CACHE_HOME");
+    if (xdg && *xdg)
+        return std::string(xdg) + "/vdbmarch/tuned-paths.tsv";
+    const char* home = std::getenv("HOME");
+    if (home && *home)
+        return std::string(home) + "/.cache/vdbmarch/tuned-paths.tsv";
+    return "";
+}
+
 }  // namespace vdbmarch::cli

@@ -43,4 +43,9 @@ void storeConfigFile(const std::string& path,
                      const boost::program_options::options_description& options,
                      boost::program_options::variables_map& vm);
 
+/// The tuned paths file (render/tuned_paths.h) of this user: $VDBMARCH_TUNED_PATHS when set
+/// (set to nothing: none), else $XDG_CACHE_HOME/vdbmarch/tuned-paths.tsv, else
+/// $HOME/.cache/vdbmarch/tuned-paths.tsv; empty when none of them is set.
+std::string tunedPathsFile();
+
 }  // namespace vdbmarch::cli

@@ -147,8 +147,9 @@ int runRender(int argc, char** argv) {
             "see 'vdbmarch info --devices')")
         ("path", po::value(&path)->default_value("auto"),
             "kernel path: direct (a work-item per ray), lockstep (tile marches plane by plane), "
-            "march (lockstep + marching cache in local memory), auto (march where local memory "
-            "is on chip, else lockstep)")
+            "march (lockstep + marching cache in local memory), auto (the path 'vdbmarch tune "
+            "--store' measured fastest for this device and filter, else march where local "
+            "memory is on chip or for a cubic filter alone, direct otherwise)")
         ("frames", po::value(&frames)->default_value(1),
             "turntable: render N frames orbiting the volume, written as NAME_0000.EXT, ... "
             "(bricks stay resident between frames)")
@@ -240,6 +241,7 @@ int runRender(int argc, char** argv) {
     s.camera.farDepth = farDepth;
     if (path != "auto")
         s.path = device::parsePath(path);
+    s.tunedPaths = tunedPathsFile();
     if (vm.count("device-memory"))
         s.deviceMemory = parseSize("device-memory", deviceMemory);
     if (vm.count("host-memory"))

@@ -7,12 +7,15 @@
 #include "filters/filter.h"
 #include "io/atomic_file.h"
 #include "io/errors.h"
+#include "render/renderer.h"
+#include "render/tuned_paths.h"
 #include "tools/tune.h"
 
 #include <boost/program_options.hpp>
 
 #include <cstdio>
 #include <iostream>
+#include <sstream>
 #include <unistd.h>
 
 namespace po = boost::program_options;
@@ -22,8 +25,8 @@ namespace vdbmarch::cli {
 int runTune(int argc, char** argv) {
     SceneOptions scene;
     std::string filter, bricks, tiles, steps, paths, csv, json, configOut;
-    double step, earlyStop;
-    int views, repeats;
+    double step = 1.0, earlyStop = 2.0;
+    int views = 1, repeats = 3;
     po::options_description opts(
         "vdbmarch tune [FILE.vdb] [options]\n\n"
         "Renders a scene with every combination of brick size, tile size (and, if asked, step "
@@ -56,6 +59,10 @@ int runTune(int argc, char** argv) {
         ("json", po::value(&json), "write the results as JSON to this file")
         ("write-config", po::value(&configOut),
             "write the recommendation to this file, for 'vdbmarch render --config FILE'")
+        ("store",
+            "store the fastest path for this device and filter, for 'vdbmarch render --path "
+            "auto' (needs --paths with two or more paths; the file is $VDBMARCH_TUNED_PATHS, "
+            "else tuned-paths.tsv in the user's cache folder)")
         ("quiet,q", "print nothing but errors");
     // clang-format on
     po::variables_map vm = parseWithInput(argc, argv, opts, scene.input);
@@ -86,6 +93,16 @@ int runTune(int argc, char** argv) {
         }
         o.paths.push_back(device::parsePath(p));
     }
+    const bool store = vm.count("store") > 0;
+    const std::string storeFile = tunedPathsFile();
+    if (store && o.paths.size() < 2)
+        MC_THROW(InputError,
+                 "--store needs --paths with at least two paths to compare (e.g. "
+                 "--paths direct,lockstep,march)");
+    if (store && storeFile.empty())
+        MC_THROW(InputError,
+                 "--store: no file for tuned paths: set VDBMARCH_TUNED_PATHS, "
+                 "XDG_CACHE_HOME or HOME");
     o.views = views;
     o.repeats = repeats;
     o.earlyStopFactor = earlyStop;
@@ -123,6 +140,20 @@ int runTune(int argc, char** argv) {
         MC_THROW(InputError, "no configuration could be measured: every one was skipped");
     if (!configOut.empty())
         io::writeTextAtomically(configOut, tools::recommendationConfig(report));
+    if (store) {
+        const tools::TuneResult& best = report.results[*report.best];
+        // The program the scene's frames build (a level set's surfaces add a gradient).
+        const filters::FilterConfig config = render::planFrame(*grid, o.base).filters;
+        std::ostringstream note;
+        note << "median " << best.median << " s on " << scene.name() << " at brick "
+             << best.config.brickSize << " tile " << best.config.tile;
+        render::storeTunedPath(storeFile, render::tunedPathKey(context.info(), config),
+                               best.config.path, note.str());
+        if (!quiet)
+            std::cout << "stored path " << device::pathName(best.config.path) << " for "
+                      << context.info().name << ", filter " << filter << " in " << storeFile
+                      << "\n";
+    }
     return kExitOk;
 }
 

@@ -7,6 +7,7 @@
 #include "io/errors.h"
 #include "render/frame.h"
 #include "render/reference_renderer.h"
+#include "render/tuned_paths.h"
 
 #include <openvdb/tools/Count.h>
 #include <tbb/blocked_range.h>
@@ -377,8 +378,12 @@ io::Image Renderer::render(io::GridSource& source,
 
     stats = RenderStats{};
     stats.device = mContext.info().name;
-    const device::Path path = s.path ? *s.path : autoPath(mContext.info(), config);
+    std::optional<device::Path> tuned;
+    if (!s.path && !s.tunedPaths.empty())
+        tuned = lookupTunedPath(s.tunedPaths, tunedPathKey(mContext.info(), config));
+    const device::Path path = s.path ? *s.path : tuned ? *tuned : autoPath(mContext.info(), config);
     stats.path = device::pathName(path);
+    stats.pathSource = s.path ? "option" : tuned ? "tuned" : "device";
     stats.filter = filter.name;
     stats.brickSize = s.brickSize;
     stats.haloLo = config.lo;

@@ -47,9 +47,11 @@ struct RenderSettings {
     bool cullTransparent = true;
     /// Local memory a march work-group may use, bytes; 0: the device's local memory size.
     std::uint64_t localMemoryLimit = 0;
-    /// Kernel path; empty: chosen per device (march where local memory is on chip, else
-    /// lockstep).
+    /// Kernel path; empty: `auto`, the path stored for this device and filter program in
+    /// `tunedPaths` if any, else the device rule (autoPath).
     std::optional<device::Path> path;
+    /// File of paths measured by `vdbmarch tune --store` (render/tuned_paths.h); empty: none.
+    std::string tunedPaths;
     /// Device memory the frame may use (brick pool, frame buffers, work lists), bytes;
     /// 0: three quarters of the device's global memory.
     std::uint64_t deviceMemory = 0;
@@ -73,6 +75,7 @@ device::Path autoPath(const device::DeviceInfo& info, const filters::FilterConfi
 struct RenderStats {
     std::string device;
     std::string path;
+    std::string pathSource;  ///< "option", "tuned" (a stored measurement) or "device" (autoPath)
     std::string filter;
     int brickSize = 0;
     int haloLo = 0, haloHi = 0;

@@ -11,6 +11,7 @@ nlohmann::ordered_json toJson(const RenderStats& s, const OuterTimes& o) {
     nlohmann::ordered_json j;
     j["device"] = s.device;
     j["path"] = s.path;
+    j["path_source"] = s.pathSource;
     j["filter"] = s.filter;
     j["brick_size"] = s.brickSize;
     j["halo_lo"] = s.haloLo;
@@ -66,8 +67,11 @@ std::string statsText(const RenderStats& s, const OuterTimes& o) {
     std::ostringstream out;
     char line[256];
     out << "device   " << s.device << "\n";
-    out << "path     " << s.path << ", filter " << s.filter << ", bricks " << s.brickSize
-        << "^3 + halo " << s.haloLo << "/" << s.haloHi << "\n";
+    const std::string source = s.pathSource == "option"  ? "--path"
+                               : s.pathSource == "tuned" ? "auto: measured by tune --store"
+                                                         : "auto: device rule";
+    out << "path     " << s.path << " (" << source << "), filter " << s.filter << ", bricks "
+        << s.brickSize << "^3 + halo " << s.haloLo << "/" << s.haloHi << "\n";
     std::snprintf(line, sizeof line,
                   "time     open %.3f s, bricks %.3f s, build %.3f s, upload %.3f s, kernels "
                   "%.3f s, read %.3f s, write %.3f s, total %.3f s (%.3f s of bricking and "

@@ -68,8 +68,9 @@ TEST(CliTune, WritesTablesAndAConfigThatRenderUses) {
     // The recommendation is the first result and the fastest measured one.
     EXPECT_EQ(rec["brick"], j["results"][0]["brick"]);
     for (const auto& e : j["results"]) {
-        if (e["outcome"] == "measured")
+        if (e["outcome"] == "measured") {
             EXPECT_LE(rec["median_s"].get<double>(), e["median_s"].get<double>());
+        }
     }
     const std::string csvText = readText(csv);
     EXPECT_EQ(std::count(csvText.begin(), csvText.end(), '\n'), 17) << csvText;
@@ -178,4 +179,60 @@ TEST(CliBench, BadInputIsAUsageError) {
         EXPECT_EQ(r.exitCode, kUsage) << args << "\n" << r.output;
         EXPECT_FALSE(fs::exists(fig)) << args;
     }
+}
+
+// tune --store: the fastest path measured is what 'render --path auto' then runs, and the
+// statistics say it came from the measurement; --path still wins; a corrupt store is a usage
+// error that writes no image; --store without paths to compare is refused.
+TEST(CliTune, StoredPathIsWhatAutoRuns) {
+    test::TempDir dir;
+    const std::string store = dir.file("cache/tuned-paths.tsv"), json = dir.file("t.json");
+    const std::string env = "VDBMARCH_TUNED_PATHS=" + quote(store);
+    const test::CommandResult t = test::runVdbmarch(
+        "tune --scene marschner-lobb --res 40x32 --bricks 16 --tiles 8 --filter bspline "
+        "--paths direct,lockstep,march --repeats 1 --early-stop 0 --store --json " +
+            quote(json),
+        env);
+    if (t.exitCode == 3)
+        GTEST_SKIP() << "no OpenCL device";
+    ASSERT_EQ(t.exitCode, kOk) << t.output;
+    const std::string best =
+        nlohmann::json::parse(readText(json))["recommended"]["path"].get<std::string>();
+    EXPECT_NE(t.output.find("stored path " + best), std::string::npos) << t.output;
+
+    const std::string render = "render --scene marschner-lobb --res 40x32 -q ";
+    const auto statsOf = [&](const std::string& args, const std::string& environment) {
+        const std::string stats = dir.file("s.json");
+        const test::CommandResult r = test::runVdbmarch(
+            render + args + " -o " + quote(dir.file("r.exr")) + " --stats-json " + quote(stats),
+            environment);
+        EXPECT_EQ(r.exitCode, kOk) << r.output;
+        return nlohmann::json::parse(readText(stats));
+    };
+    const nlohmann::json tuned = statsOf("--filter bspline", env);
+    EXPECT_EQ(tuned["path"], best);
+    EXPECT_EQ(tuned["path_source"], "tuned");
+    // Another filter has no entry: the device rule.
+    const nlohmann::json other = statsOf("--filter trilinear", env);
+    EXPECT_EQ(other["path_source"], "device");
+    const std::string forced = best == "direct" ? "march" : "direct";
+    const nlohmann::json option = statsOf("--filter bspline --path " + forced, env);
+    EXPECT_EQ(option["path"], forced);
+    EXPECT_EQ(option["path_source"], "option");
+    // No store: the device rule.
+    EXPECT_EQ(statsOf("--filter bspline", "VDBMARCH_TUNED_PATHS=")["path_source"], "device");
+
+    // A corrupt store: exit 2, the file named, no image.
+    std::ofstream(store, std::ios::app) << "not an entry\n";
+    const std::string out = dir.file("corrupt.exr");
+    const test::CommandResult bad =
+        test::runVdbmarch(render + "--filter bspline -o " + quote(out), env);
+    EXPECT_EQ(bad.exitCode, kUsage) << bad.output;
+    EXPECT_NE(bad.output.find(store), std::string::npos) << bad.output;
+    EXPECT_FALSE(fs::exists(out));
+
+    const test::CommandResult single = test::runVdbmarch(
+        "tune --scene sphere --res 16x16 --bricks 16 --tiles 8 --repeats 1 --store", env);
+    EXPECT_EQ(single.exitCode, kUsage) << single.output;
+    EXPECT_NE(single.output.find("--store needs --paths"), std::string::npos) << single.output;
 }

@@ -82,9 +82,9 @@ std::string realDataFile(const std::string& name) {
     return std::filesystem::exists(path) ? path : std::string();
 }
 
-CommandResult runVdbmarch(const std::string& args) {
+CommandResult runVdbmarch(const std::string& args, const std::string& env) {
     CommandResult r;
-    const std::string cmd = std::string("\"") + MC_VDBMARCH_EXE + "\" " + args + " 2>&1";
+    const std::string cmd = env + " \"" + MC_VDBMARCH_EXE + "\" " + args + " 2>&1";
     FILE* pipe = ::popen(cmd.c_str(), "r");
     if (!pipe)
         return r;

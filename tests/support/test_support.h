@@ -55,7 +55,10 @@ struct CommandResult {
     int exitCode = -1;
     std::string output;  ///< stdout and stderr together
 };
-/// Runs `vdbmarch <args>` through the shell; args are passed as written.
-CommandResult runVdbmarch(const std::string& args);
+/// Runs `vdbmarch <args>` through the shell; args are passed as written. `env` are shell
+/// assignments for the command; by default no tuned paths file (render/tuned_paths.h) is read,
+/// so a user's stored measurements do not change what the tests run.
+CommandResult runVdbmarch(const std::string& args,
+                          const std::string& env = "VDBMARCH_TUNED_PATHS=");
 
 }  // namespace vdbmarch::test
