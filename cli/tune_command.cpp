@@ -103,6 +103,8 @@ int runTune(int argc, char** argv) {
         MC_THROW(InputError,
                  "--store: no file for tuned paths: set VDBMARCH_TUNED_PATHS, "
                  "XDG_CACHE_HOME or HOME");
+    if (store)  // a corrupt store fails now, not after the sweep
+        render::lookupTunedPath(storeFile, render::TunedPathKey{});
     o.views = views;
     o.repeats = repeats;
     o.earlyStopFactor = earlyStop;

@@ -383,6 +383,7 @@ io::Image Renderer::render(io::GridSource& source,
         tuned = lookupTunedPath(s.tunedPaths, tunedPathKey(mContext.info(), config));
     const device::Path path = s.path ? *s.path : tuned ? *tuned : autoPath(mContext.info(), config);
     stats.path = device::pathName(path);
+    const bool byDeviceRule = !s.path && !tuned;
     stats.pathSource = s.path ? "option" : tuned ? "tuned" : "device";
     stats.filter = filter.name;
     stats.brickSize = s.brickSize;
@@ -546,6 +547,12 @@ io::Image Renderer::render(io::GridSource& source,
     const int sideCap = static_cast<int>(
         std::sqrt(static_cast<double>(localBudget) / (sizeof(float) * config.marchSlices())));
     const std::uint64_t batchWorkCap = workReserve / sizeof(McWork) / 2;
+    // `auto` by the device rule where local memory is ordinary RAM: a march tile whose window
+    // is wide next to its rays (a pixel covering a voxel or more) costs more in loads and plane
+    // sums than it saves, so such tiles go to direct (the same samples and image).
+    const bool wideTilesDirect =
+        path == device::Path::March && byDeviceRule && !info.localMemoryOnChip;
+    const std::int64_t wideWindow = static_cast<std::int64_t>(kMarchWindowPerRay * s.tile * s.tile);
 
     RenderProgress prog;
     prog.layers = layers.size();
@@ -695,6 +702,12 @@ io::Image Renderer::render(io::GridSource& source,
                     if (w.fast > sideCap || w.slow > sideCap) {  // footprint too large
                         ++stats.tilesFallback;
                         lockstep.push_back(item);
+                        return;
+                    }
+                    if (wideTilesDirect &&
+                        static_cast<std::int64_t>(w.fast) * w.slow > wideWindow) {
+                        ++stats.tilesWideDirect;
+                        direct.push_back(McWork{descIndex, tx, ty, mc_work_march(axis, 1)});
                         return;
                     }
                     // Launches share one window size: round up to limit their number.

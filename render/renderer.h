@@ -69,6 +69,12 @@ struct RenderSettings {
     double depthOpacity = kDefaultDepthOpacity;   ///< dvr: opacity at which the depth is taken
 };
 
+/// Where local memory is ordinary RAM, `auto`'s march sends a tile to direct when its ring
+/// window (voxels a slice, render/frame.h marchWindow) exceeds this many per ray of the tile:
+/// the loads and plane sums then cost more than the taps they save. Measured on PoCL
+/// (docs/BENCHMARKS.md): march wins at 1.3 voxels of window a ray and loses at 3.7.
+inline constexpr double kMarchWindowPerRay = 2.5;
+
 /// The path `auto` picks for a device and a filter configuration.
 device::Path autoPath(const device::DeviceInfo& info, const filters::FilterConfig& config);
 
@@ -117,6 +123,8 @@ struct RenderStats {
     std::uint64_t globalVoxelReads = 0;  ///< counted on the device
     std::uint64_t tiles = 0;             ///< work-groups (a screen tile inside a brick)
     std::uint64_t tilesFallback = 0;     ///< tiles the chosen path could not take
+    /// Tiles `auto` sent from march to direct: window wider than kMarchWindowPerRay a ray.
+    std::uint64_t tilesWideDirect = 0;
     std::uint64_t localBytesPerGroup = 0;
     double haloOverhead = 0.0;  ///< dense voxels per core voxel, minus one
 };

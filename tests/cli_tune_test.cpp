@@ -230,6 +230,15 @@ TEST(CliTune, StoredPathIsWhatAutoRuns) {
     EXPECT_EQ(bad.exitCode, kUsage) << bad.output;
     EXPECT_NE(bad.output.find(store), std::string::npos) << bad.output;
     EXPECT_FALSE(fs::exists(out));
+    // tune refuses it before sweeping, and leaves it as it was.
+    const std::string corrupt = readText(store);
+    const test::CommandResult badTune = test::runVdbmarch(
+        "tune --scene sphere --res 16x16 --bricks 16 --tiles 8 --repeats 1 "
+        "--paths direct,march --store",
+        env);
+    EXPECT_EQ(badTune.exitCode, kUsage) << badTune.output;
+    EXPECT_EQ(badTune.output.find("rank"), std::string::npos) << badTune.output;  // no table
+    EXPECT_EQ(readText(store), corrupt);
 
     const test::CommandResult single = test::runVdbmarch(
         "tune --scene sphere --res 16x16 --bricks 16 --tiles 8 --repeats 1 --store", env);

@@ -103,6 +103,48 @@ TEST(KernelPaths, MarchCutsGlobalReadsForCubicFilters) {
     EXPECT_EQ(sm.tilesFallback, 0u);
 }
 
+TEST(KernelPaths, AutoSendsWideMarchTilesToDirectWhereLocalMemoryIsRam) {
+    MC_REQUIRE_OPENCL();
+    // Catmull-Rom alone: auto's device rule picks march. Zoomed out (about three voxels a
+    // pixel) a tile's window is many voxels a ray; on a device whose local memory is RAM those
+    // tiles go to direct. Same image either way; an explicit --path march keeps every tile.
+    const openvdb::FloatGrid::Ptr grid = samples::makeMarschnerLobb(64);
+    render::RenderSettings s;
+    s.filter = filters::FilterKind::CatmullRom;
+    s.camera.width = s.camera.height = 48;
+    s.camera.orthographic = true;
+    s.camera.rotate = openvdb::Vec3d(20, 20, 0);
+    s.camera.frame = 6.0;
+    s.cutoff = 0.0;
+    const bool ram = !test::openclContext()->info().localMemoryOnChip;
+    render::RenderStats sa, sd, sm;
+    const io::Image autoImage =
+        render::renderFrame(*grid, s, *test::openclContext(), *test::programCache(), sa);
+    const io::Image direct = renderWith(*grid, s, device::Path::Direct, sd);
+    const io::Image march = renderWith(*grid, s, device::Path::March, sm);
+    EXPECT_EQ(sa.path, "march");
+    EXPECT_EQ(sa.pathSource, "device");
+    expectIdentical(autoImage, direct, "auto, zoomed out");
+    expectIdentical(march, direct, "march, zoomed out");
+    EXPECT_EQ(sa.samples, sd.samples);
+    std::cout << "zoomed out: tiles " << sa.tiles << ", wide to direct " << sa.tilesWideDirect
+              << "\n";
+    if (ram) {
+        EXPECT_GT(sa.tilesWideDirect, sa.tiles / 2);
+    } else {
+        EXPECT_EQ(sa.tilesWideDirect, 0u);
+    }
+    EXPECT_EQ(sm.tilesWideDirect, 0u);  // asked for march: no choice made
+
+    // Closer in (about half a voxel a pixel) every tile marches.
+    s.camera.frame = 1.0;
+    const io::Image closeAuto =
+        render::renderFrame(*grid, s, *test::openclContext(), *test::programCache(), sa);
+    expectIdentical(closeAuto, renderWith(*grid, s, device::Path::Direct, sd), "auto, close");
+    EXPECT_EQ(sa.tilesWideDirect, 0u);
+    EXPECT_GT(sa.tiles, 0u);
+}
+
 TEST(KernelPaths, ZoomedOutMarchFallsBackAndStillMatches) {
     MC_REQUIRE_OPENCL();
     // Far away: each pixel covers many voxels, so a tile's footprint exceeds the local memory
