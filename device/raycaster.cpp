@@ -193,6 +193,15 @@ std::uint64_t Raycaster::stagingBytesInFlight() {
 }
 
 void Raycaster::setBrickDescs(const std::vector<McBrick>& descs) {
+    // The blocking write below waits for everything queued before it. The previous batch's
+    // launches are kernel time (in their events): wait for them first, outside the upload
+    // timer, so that upload_seconds holds only the uploads.
+    try {
+        if (mLastLaunch())
+            mLastLaunch.wait();
+    } catch (const cl::Error& e) {
+        rethrow(e, "waiting for the previous launches", 0);
+    }
     const auto start = Clock::now();
     const std::size_t bytes = std::max<std::size_t>(descs.size() * sizeof(McBrick), 4);
     try {
