@@ -23,8 +23,8 @@ namespace vdbmarch::cli {
 int runBench(int argc, char** argv) {
     SceneOptions scene;
     std::string filterList, pathList, stepList, reference, csv, json, figure;
-    double referenceStep, figureStep, gain;
-    int repeats, supersample, brick, tile;
+    double referenceStep{}, figureStep{}, gain{};
+    int repeats{}, supersample{}, brick{}, tile{};
     po::options_description opts(
         "vdbmarch bench [FILE.vdb] [options]\n\n"
         "Renders a scene with each value filter, kernel path and step and prints, side by "

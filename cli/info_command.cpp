@@ -20,7 +20,7 @@ namespace vdbmarch::cli {
 
 int runInfo(int argc, char** argv) {
     std::string input, filter;
-    int brickSize;
+    int brickSize{};
     po::options_description opts(
         "vdbmarch info [FILE.vdb] [options]\n\n"
         "Lists the grids of FILE.vdb, or the OpenCL devices.\n\nOptions");

@@ -54,9 +54,10 @@ int runRender(int argc, char** argv) {
     std::string input, output, grid, filter, transfer, tfRange, res, camera, translate, rotate,
         lookat, up, deviceSel, path, scene, statsJson, shading, light, deviceMemory, hostMemory,
         config, mode, shader;
-    double densityScale, step, fov, frame, nearDepth, farDepth, cutoff, aoStrength, ambient,
-        diffuse, specular, shininess, bilateralSigma, orbit, isovalue, depthOpacity;
-    int brick, tile, aoRadius, frames;
+    double densityScale{}, step{}, fov{}, frame{}, nearDepth{}, farDepth{}, cutoff{}, aoStrength{},
+        ambient{}, diffuse{}, specular{}, shininess{}, bilateralSigma{}, orbit{}, isovalue{},
+        depthOpacity{};
+    int brick{}, tile{}, aoRadius{}, frames{};
     po::options_description opts(
         "vdbmarch render [FILE.vdb] [options]\n\n"
         "Renders a float grid of FILE.vdb (or, with no file, a built-in "
