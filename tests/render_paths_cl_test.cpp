@@ -103,6 +103,37 @@ TEST(KernelPaths, MarchCutsGlobalReadsForCubicFilters) {
     EXPECT_EQ(sm.tilesFallback, 0u);
 }
 
+TEST(KernelPaths, MarchGroupLeavesWhenItsRaysHaveStopped) {
+    MC_REQUIRE_OPENCL();
+    // One brick along the view: in an opaque volume every ray stops a few voxels in, and the
+    // march group stops loading slices then. Its counted loads fall far below those of a
+    // transparent volume with the same bricks and windows; the image is still direct's.
+    const openvdb::FloatGrid::Ptr grid = samples::makeMarschnerLobb(64);
+    render::RenderSettings s;
+    s.filter = filters::FilterKind::CatmullRom;
+    s.camera.width = s.camera.height = 48;
+    s.camera.orthographic = true;
+    s.camera.frame = 2.0;
+    s.camera.translate = openvdb::Vec3d(0.0, 0.0, 3.0);
+    s.brickSize = 128;
+    s.cutoff = 1e-3;
+    s.cullOccluded = false;
+    std::uint64_t reads[2] = {0, 0};
+    for (int opaque = 0; opaque < 2; ++opaque) {
+        s.densityScale = opaque ? 1000.0 : 1e-4;
+        render::RenderStats sd, sm;
+        const io::Image direct = renderWith(*grid, s, device::Path::Direct, sd);
+        const io::Image march = renderWith(*grid, s, device::Path::March, sm);
+        expectIdentical(march, direct, opaque ? "opaque" : "transparent");
+        EXPECT_EQ(sm.bricksRendered, sd.bricksRendered);
+        reads[opaque] = sm.globalVoxelReads;
+    }
+    std::cout << "march reads: transparent " << reads[0] << ", opaque " << reads[1] << "\n";
+    // Measured: 3.7x fewer with the group leaving, 2.0x without (the transparent rays also take
+    // every sample, and the few whose taps rounding puts outside the window read globally).
+    EXPECT_LT(reads[1] * 3, reads[0]);
+}
+
 TEST(KernelPaths, AutoSendsWideMarchTilesToDirectWhereLocalMemoryIsRam) {
     MC_REQUIRE_OPENCL();
     // Catmull-Rom alone: auto's device rule picks march. Zoomed out (about three voxels a

@@ -549,6 +549,7 @@ typedef struct McMarchShared {
     int extent[MC_FILTER_N][2]; /* voxels loaded from the origin, <= (wFast, wSlow) */
     int planeRange[2];          /* planes any ray of the tile samples in this brick */
     int sumsWindow[4];          /* MC_PLANE_SUMS: origin (fast, slow) and extent of the sums */
+    int live[2]; /* plane i may be marched: live[i & 1] (some ray has samples left) */
 } McMarchShared;
 
 MC_FN void mc_render_march_axis(__global const float* restrict pool,
@@ -626,6 +627,7 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
     if (lid == 0) {
         planeRange[0] = INT_MAX;
         planeRange[1] = INT_MIN;
+        shared->live[0] = 1;
     }
     barrier(CLK_LOCAL_MEM_FENCE);
     for (int q = 0; q < MC_MARCH_RAYS; ++q) {
@@ -640,16 +642,21 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
     /* Slices (block index along the axis) held by the ring: [ringLo, ringHi]. */
     int ringLo = 1 << 30, ringHi = -(1 << 30);
     uint reads = 0;
-    for (int i = 0; i < count; ++i) {
+    /* The group leaves when none of its rays has samples left (stopped rays, or all past their
+     * planes): no more loads or sums for it. The flag of plane i is set by the samples of plane
+     * i - 1 and read after the barrier that ends that plane, so the exit is uniform. */
+    for (int i = 0; i < count && shared->live[i & 1]; ++i) {
         const int k = step > 0 ? kA + i : kB - i;
         const float s = frame->c0 + (float)k * frame->dz;
         /* Slices the plane's taps need, clamped to the block. */
         const int j0 = (int)floor(s) - MC_FILTER_LO - blockLo[axis];
         const int jLo = max(j0, 0), jHi = min(j0 + MC_FILTER_N - 1, dim - 1);
-        barrier(CLK_LOCAL_MEM_FENCE); /* everyone is done with the slots about to be refilled */
         /* The windows of the entering slices are uniform: one work-item computes them (a CPU
          * device runs this region once per work-item, so every redundant copy would cost). */
         if (lid == 0) {
+            /* Everyone has read live[(i + 1) & 1] for plane i - 1: clear it for the samples of
+             * this plane to set. */
+            shared->live[(i + 1) & 1] = 0;
             for (int j = jLo; j <= jHi; ++j) {
                 if (j >= ringLo && j <= ringHi)
                     continue; /* already in the ring */
@@ -846,7 +853,10 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                 ++taken[q];
 #endif
             }
+            if (r->active && (step > 0 ? k < r->k1 : k > r->k0))
+                shared->live[(i + 1) & 1] = 1; /* this ray has planes left */
         }
+        barrier(CLK_LOCAL_MEM_FENCE); /* everyone is done with the slots and has set the flag */
     }
     for (int q = 0; q < MC_MARCH_RAYS; ++q) {
         mc_iso_leave(frame, vox, dim, b.coreMin, &rays[q]);
