@@ -482,6 +482,7 @@ MC_FN void mc_render_lockstep_axis(__global const float* restrict pool,
                                    __global const float* restrict tf,
                                    __global float4* restrict accum,
                                    __global uint* restrict counters,
+                                   __local int* live,
                                    const int axis) {
     const McWork w = work[get_group_id(0)];
     const int lid = (int)get_local_id(0);
@@ -499,13 +500,26 @@ MC_FN void mc_render_lockstep_axis(__global const float* restrict pool,
     mc_group_planes(frame, lo, B, axis, &kA, &kB);
     const int count = kB - kA + 1;
     int taken = 0;
-    for (int i = 0; i < count; ++i) {
+    /* The group leaves when none of its rays has samples left. Plane i may be marched when
+     * live[i % 3] is set: by the samples of plane i - 1, read at the loop's head after that
+     * plane's barrier (a uniform exit). Three flags, because the one region of a plane both
+     * sets the next plane's flag and clears the one after it. */
+    if (lid == 0) {
+        live[0] = 1;
+        live[1] = 0;
+    }
+    barrier(CLK_LOCAL_MEM_FENCE);
+    for (int i = 0; i < count && live[i % 3]; ++i) {
         const int k = step > 0 ? kA + i : kB - i;
+        if (lid == 0)
+            live[(i + 2) % 3] = 0;
         float p[3], t;
         if (r.active && k >= r.k0 && k <= r.k1 && mc_ray_owns(frame, &r, axis, k, lo, B, p, &t)) {
             mc_ray_sample_global(frame, tf, vox, dim, b.coreMin, p, t, k, &r);
             ++taken;
         }
+        if (r.active && (step > 0 ? k < r.k1 : k > r.k0))
+            live[(i + 1) % 3] = 1; /* this ray has planes left */
         barrier(CLK_LOCAL_MEM_FENCE);
     }
     mc_iso_leave(frame, vox, dim, b.coreMin, &r);
@@ -519,18 +533,19 @@ __kernel void mc_render_lockstep(__global const float* restrict pool,
                                  __global const float* restrict tf,
                                  __global float4* restrict accum,
                                  __global uint* restrict counters) {
+    __local int live[3];
     const int axis = mc_work_axis(work[get_group_id(0)].march);
 #if MC_PLANE_SUMS
     /* Small programs: one copy per sampling axis, so that the axis and everything that
      * depends on it (tap order, strides) are constants in each. */
     if (axis == 0)
-        mc_render_lockstep_axis(pool, bricks, work, frame, tf, accum, counters, 0);
+        mc_render_lockstep_axis(pool, bricks, work, frame, tf, accum, counters, live, 0);
     else if (axis == 1)
-        mc_render_lockstep_axis(pool, bricks, work, frame, tf, accum, counters, 1);
+        mc_render_lockstep_axis(pool, bricks, work, frame, tf, accum, counters, live, 1);
     else
-        mc_render_lockstep_axis(pool, bricks, work, frame, tf, accum, counters, 2);
+        mc_render_lockstep_axis(pool, bricks, work, frame, tf, accum, counters, live, 2);
 #else
-    mc_render_lockstep_axis(pool, bricks, work, frame, tf, accum, counters, axis);
+    mc_render_lockstep_axis(pool, bricks, work, frame, tf, accum, counters, live, axis);
 #endif
 }
 
