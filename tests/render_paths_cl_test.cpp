@@ -22,6 +22,16 @@ io::Image renderWith(const openvdb::FloatGrid& grid,
     return render::renderFrame(grid, s, *test::openclContext(), *test::programCache(), stats);
 }
 
+// Catmull-Rom, a 48x48 orthographic view `frame` world units across.
+render::RenderSettings cubicOrthographic(double frame) {
+    render::RenderSettings s;
+    s.filter = filters::FilterKind::CatmullRom;
+    s.camera.width = s.camera.height = 48;
+    s.camera.orthographic = true;
+    s.camera.frame = frame;
+    return s;
+}
+
 void expectIdentical(const io::Image& a, const io::Image& b, const std::string& what) {
     const test::ImageDiff d = test::compareImages(a, b);
     EXPECT_EQ(d.maxAbs, 0.0) << what << ": " << test::describe(d);
@@ -109,11 +119,7 @@ TEST(KernelPaths, MarchGroupLeavesWhenItsRaysHaveStopped) {
     // march group stops loading slices then. Its counted loads fall far below those of a
     // transparent volume with the same bricks and windows; the image is still direct's.
     const openvdb::FloatGrid::Ptr grid = samples::makeMarschnerLobb(64);
-    render::RenderSettings s;
-    s.filter = filters::FilterKind::CatmullRom;
-    s.camera.width = s.camera.height = 48;
-    s.camera.orthographic = true;
-    s.camera.frame = 2.0;
+    render::RenderSettings s = cubicOrthographic(2.0);
     s.camera.translate = openvdb::Vec3d(0.0, 0.0, 3.0);
     s.brickSize = 128;
     s.cutoff = 1e-3;
@@ -140,12 +146,8 @@ TEST(KernelPaths, AutoSendsWideMarchTilesToDirectWhereLocalMemoryIsRam) {
     // pixel) a tile's window is many voxels a ray; on a device whose local memory is RAM those
     // tiles go to direct. Same image either way; an explicit --path march keeps every tile.
     const openvdb::FloatGrid::Ptr grid = samples::makeMarschnerLobb(64);
-    render::RenderSettings s;
-    s.filter = filters::FilterKind::CatmullRom;
-    s.camera.width = s.camera.height = 48;
-    s.camera.orthographic = true;
+    render::RenderSettings s = cubicOrthographic(6.0);
     s.camera.rotate = openvdb::Vec3d(20, 20, 0);
-    s.camera.frame = 6.0;
     s.cutoff = 0.0;
     const bool ram = !test::openclContext()->info().localMemoryOnChip;
     render::RenderStats sa, sd, sm;
