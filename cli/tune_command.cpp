@@ -119,7 +119,7 @@ int runTune(int argc, char** argv) {
         o.progress = [](const tools::TuneProgress& p) {
             const tools::TuneConfig& c = p.last->config;
             std::fprintf(stderr, "\rtune: %d/%d  %s brick %d tile %d step %g: %s   ", p.done,
-                         p.total, device::pathName(c.path), c.brickSize, c.tile, c.step,
+                         p.total, tools::configPathName(c), c.brickSize, c.tile, c.step,
                          p.last->outcome == tools::TuneOutcome::Skipped ? "skipped" : "done");
             if (p.done == p.total)
                 std::fprintf(stderr, "\n");

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <string>
 
 using namespace vdbmarch;
 
@@ -131,4 +132,32 @@ TEST(Tune, StopsEarlyOnConfigurationsFarSlowerThanTheBest) {
     EXPECT_EQ(r.results[1].outcome, tools::TuneOutcome::StoppedEarly);
     EXPECT_EQ(r.results[1].times.size(), 1u);
     EXPECT_GT(r.results[1].times[0], 2.0 * r.results[0].median);
+}
+
+// Without --paths the sweep leaves the path to the renderer's auto, so it measures what a
+// default render runs (per-tile choices included); the report and the recommendation say
+// "auto", and the recommendation file keeps it.
+TEST(Tune, WithoutPathsMeasuresWhatAutoRuns) {
+    MC_REQUIRE_OPENCL();
+    openvdb::FloatGrid::Ptr grid = samples::makeMarschnerLobb(33);
+    tools::TuneOptions o = smallOptions();
+    o.base.filter = filters::FilterKind::CatmullRom;
+    o.bricks = {16};
+    o.tiles = {8};
+    o.repeats = 1;
+    const tools::TuneReport r =
+        tools::runTune(*grid, o, *test::openclContext(), *test::programCache());
+    ASSERT_EQ(r.results.size(), 1u);
+    const tools::TuneResult& x = r.results[0];
+    EXPECT_TRUE(x.config.automatic);
+    EXPECT_STREQ(tools::configPathName(x.config), "auto");
+    EXPECT_NE(tools::recommendationConfig(r).find("\npath = auto\n"), std::string::npos);
+    EXPECT_GT(x.counts.tiles, 0u);
+
+    // A path asked for is measured as that path.
+    o.paths = {device::Path::Direct};
+    const tools::TuneReport d =
+        tools::runTune(*grid, o, *test::openclContext(), *test::programCache());
+    EXPECT_FALSE(d.results[0].config.automatic);
+    EXPECT_STREQ(tools::configPathName(d.results[0].config), "direct");
 }

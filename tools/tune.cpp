@@ -13,6 +13,10 @@
 
 namespace vdbmarch::tools {
 
+const char* configPathName(const TuneConfig& config) {
+    return config.automatic ? "auto" : device::pathName(config.path);
+}
+
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -118,13 +122,14 @@ TuneReport runTune(const openvdb::FloatGrid& grid,
                                                                  o.base.ao, o.base.aoRadius));
     const std::vector<device::Path> paths =
         o.paths.empty() ? std::vector<device::Path>{defaultPath} : o.paths;
+    const bool automatic = o.paths.empty() && !o.base.path;
 
     std::vector<TuneConfig> configs;
     for (device::Path p : paths)
         for (double step : steps)
             for (int tile : o.tiles)
                 for (int brick : o.bricks)
-                    configs.push_back(TuneConfig{brick, tile, step, p});
+                    configs.push_back(TuneConfig{brick, tile, step, p, automatic});
 
     TuneReport report;
     report.device = context.info().name;
@@ -138,7 +143,7 @@ TuneReport runTune(const openvdb::FloatGrid& grid,
         s.brickSize = c.brickSize;
         s.tile = c.tile;
         s.step = c.step;
-        s.path = c.path;
+        s.path = c.automatic ? std::nullopt : std::optional<device::Path>(c.path);
         double seconds = 0.0;
         for (const render::CameraSettings& cam : cameras) {
             s.camera = cam;
@@ -241,7 +246,7 @@ std::string tuneTable(const TuneReport& report) {
         const TuneConfig& c = r.config;
         if (r.outcome == TuneOutcome::Skipped) {
             std::snprintf(line, sizeof line, "%-5s %-8s %5d %4d %5s  skipped: %s\n", "-",
-                          device::pathName(c.path), c.brickSize, c.tile, stepText(c.step).c_str(),
+                          configPathName(c), c.brickSize, c.tile, stepText(c.step).c_str(),
                           r.reason.c_str());
             out << line;
             continue;
@@ -253,9 +258,9 @@ std::string tuneTable(const TuneReport& report) {
         std::snprintf(
             line, sizeof line,
             "%-5d %-8s %5d %4d %5s %10.4f %10.4f %10.4f %11.2f %8.2f %6.3f %16s %10llu %7llu  %s\n",
-            rankNo, device::pathName(c.path), c.brickSize, c.tile, stepText(c.step).c_str(),
-            r.median, r.minimum, r.maximum, n.bytesUploaded / 1e6, n.peakPoolBytes / 1e6,
-            n.haloOverhead, culled.c_str(), static_cast<unsigned long long>(n.localBytesPerGroup),
+            rankNo, configPathName(c), c.brickSize, c.tile, stepText(c.step).c_str(), r.median,
+            r.minimum, r.maximum, n.bytesUploaded / 1e6, n.peakPoolBytes / 1e6, n.haloOverhead,
+            culled.c_str(), static_cast<unsigned long long>(n.localBytesPerGroup),
             static_cast<unsigned long long>(n.tilesFallback),
             r.outcome == TuneOutcome::StoppedEarly ? "stopped early (1 run)" : "");
         out << line;
@@ -265,7 +270,7 @@ std::string tuneTable(const TuneReport& report) {
         std::snprintf(line, sizeof line,
                       "recommended: --brick %d --tile %d --step %s --path %s (median %.4f s)\n",
                       b.config.brickSize, b.config.tile, stepText(b.config.step).c_str(),
-                      device::pathName(b.config.path), b.median);
+                      configPathName(b.config), b.median);
         out << line;
     } else {
         out << "no configuration could be measured: nothing to recommend\n";
@@ -285,7 +290,7 @@ std::string tuneCsv(const TuneReport& report) {
         const TuneCounts& n = r.counts;
         std::string reason = r.reason;
         std::replace(reason.begin(), reason.end(), '"', '\'');
-        out << rankNo << "," << device::pathName(r.config.path) << "," << r.config.brickSize << ","
+        out << rankNo << "," << configPathName(r.config) << "," << r.config.brickSize << ","
             << r.config.tile << "," << stepText(r.config.step) << "," << outcomeName(r.outcome)
             << "," << r.median << "," << r.minimum << "," << r.maximum << "," << r.times.size()
             << "," << n.bytesUploaded << "," << n.haloOverhead << "," << n.bricksTotal << ","
@@ -306,7 +311,7 @@ std::string tuneJson(const TuneReport& report) {
     nlohmann::ordered_json list = nlohmann::ordered_json::array();
     for (const TuneResult& r : report.results) {
         nlohmann::ordered_json e;
-        e["path"] = device::pathName(r.config.path);
+        e["path"] = configPathName(r.config);
         e["brick"] = r.config.brickSize;
         e["tile"] = r.config.tile;
         e["step"] = r.config.step;
@@ -341,7 +346,7 @@ std::string tuneJson(const TuneReport& report) {
         j["recommended"] = {{"brick", b.config.brickSize},
                             {"tile", b.config.tile},
                             {"step", b.config.step},
-                            {"path", device::pathName(b.config.path)},
+                            {"path", configPathName(b.config)},
                             {"median_s", b.median}};
     } else {
         j["recommended"] = nullptr;
@@ -362,7 +367,7 @@ std::string recommendationConfig(const TuneReport& report) {
         << "brick = " << b.config.brickSize << "\n"
         << "tile = " << b.config.tile << "\n"
         << "step = " << stepText(b.config.step) << "\n"
-        << "path = " << device::pathName(b.config.path) << "\n";
+        << "path = " << configPathName(b.config) << "\n";
     return out.str();
 }
 

@@ -33,7 +33,14 @@ struct TuneConfig {
     int tile = 8;
     double step = 1.0;
     device::Path path = device::Path::Lockstep;
+    /// The path was left to the renderer's `auto` (no --paths, no base path): what a default
+    /// render runs, per tile choices included. `path` is then the device rule's pick. Reported
+    /// as "auto".
+    bool automatic = false;
 };
+
+/// "auto" for a configuration that left the path to the renderer, else the path's name.
+const char* configPathName(const TuneConfig& config);
 
 /// Statistics of one configuration, from its last render (summed over the orbit's views).
 struct TuneCounts {
