@@ -72,8 +72,9 @@ struct RenderSettings {
 /// Where local memory is ordinary RAM, `auto`'s march sends a tile to direct when its ring
 /// window (voxels a slice, render/frame.h marchWindow) exceeds this many per ray of the tile:
 /// the loads and plane sums then cost more than the taps they save. On PoCL march won at 0.78
-/// voxels a pixel and lost at 1.55 (docs/BENCHMARKS.md), about 1.3 and 3.7 window voxels a ray
-/// by the estimate (8 v + 3)^2 / 64 for 8x8 tiles and a cubic filter's support of 3.
+/// voxels a pixel and lost at 1.55 (docs/BENCHMARKS.md); at 0.78 the windows (which span the
+/// four planes that use a slice) straddle this bound, 28 % of the tiles exceed it, and `auto`
+/// measured level with march; at 1.55 every tile exceeds it and `auto` runs direct.
 inline constexpr double kMarchWindowPerRay = 2.5;
 
 /// The path `auto` picks for a device and a filter configuration.
