@@ -104,7 +104,7 @@ int runTune(int argc, char** argv) {
                  "--store: no file for tuned paths: set VDBMARCH_TUNED_PATHS, "
                  "XDG_CACHE_HOME or HOME");
     if (store)  // a corrupt store fails now, not after the sweep
-        render::lookupTunedPath(storeFile, render::TunedPathKey{});
+        render::checkTunedPaths(storeFile);
     o.views = views;
     o.repeats = repeats;
     o.earlyStopFactor = earlyStop;
@@ -149,10 +149,12 @@ int runTune(int argc, char** argv) {
         std::ostringstream note;
         note << "median " << best.median << " s on " << scene.name() << " at brick "
              << best.config.brickSize << " tile " << best.config.tile;
-        render::storeTunedPath(storeFile, render::tunedPathKey(context.info(), config),
-                               best.config.path, note.str());
+        // --store needs two or more --paths: every configuration has its path.
+        const device::Path bestPath = best.config.path.value();
+        render::storeTunedPath(storeFile, render::tunedPathKey(context.info(), config), bestPath,
+                               note.str());
         if (!quiet)
-            std::cout << "stored path " << device::pathName(best.config.path) << " for "
+            std::cout << "stored path " << device::pathName(bestPath) << " for "
                       << context.info().name << ", filter " << filter << " in " << storeFile
                       << "\n";
     }

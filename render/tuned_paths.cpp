@@ -100,6 +100,10 @@ std::optional<device::Path> lookupTunedPath(const std::string& file, const Tuned
     return it->path;
 }
 
+void checkTunedPaths(const std::string& file) {
+    readEntries(file);
+}
+
 void storeTunedPath(const std::string& file,
                     const TunedPathKey& key,
                     device::Path path,

@@ -27,6 +27,9 @@ TunedPathKey tunedPathKey(const device::DeviceInfo& info, const filters::FilterC
 /// entry (with what to do about it).
 std::optional<device::Path> lookupTunedPath(const std::string& file, const TunedPathKey& key);
 
+/// Throws as lookupTunedPath does when the file exists and is not a tuned paths file.
+void checkTunedPaths(const std::string& file);
+
 /// Adds or replaces the entry for `key` (other entries are kept), creating the file and its
 /// folder if needed. `note` (tabs and newlines replaced) says what was measured. Throws
 /// IoError when the file cannot be written and InputError when the existing one is corrupt

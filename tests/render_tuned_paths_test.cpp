@@ -45,6 +45,7 @@ TEST(TunedPaths, StoredPathIsFoundForItsDeviceAndProgramOnly) {
         render::tunedPathKey(someDevice("gpu"), config(filters::FilterKind::CatmullRom));
 
     EXPECT_FALSE(render::lookupTunedPath(file, cpuCubic));  // no file yet
+    EXPECT_NO_THROW(render::checkTunedPaths(file));
     render::storeTunedPath(file, cpuCubic, device::Path::March, "note\twith a tab\n");
     render::storeTunedPath(file, gpuCubic, device::Path::Lockstep, "");
     EXPECT_EQ(render::lookupTunedPath(file, cpuCubic), device::Path::March);
@@ -83,13 +84,15 @@ TEST(TunedPaths, CorruptFileNamesFileAndLineAndIsLeftAsItWas) {
             const std::string what = e.what();
             EXPECT_NE(what.find(file + "' line "), std::string::npos) << what;
         }
+        EXPECT_THROW(render::checkTunedPaths(file), InputError);
         EXPECT_THROW(render::storeTunedPath(file, key, device::Path::March, ""), InputError);
         EXPECT_EQ(readText(file), before);
     }
-    // A folder where the file should be cannot be written: IoError.
+    // A folder where the file should be: it cannot be read, and nothing is written over it.
     fs::create_directories(dir.file("folder.tsv"));
     EXPECT_THROW(render::storeTunedPath(dir.file("folder.tsv"), key, device::Path::March, ""),
-                 std::exception);
+                 InputError);
+    EXPECT_TRUE(fs::is_directory(dir.file("folder.tsv")));
 }
 
 }  // namespace

@@ -55,7 +55,7 @@ TEST(Tune, RecommendsTheFastestMeasuredConfiguration) {
         EXPECT_GT(x.counts.tiles, 0u);
         // Local memory is used by march launches only.
         EXPECT_EQ(x.counts.localBytesPerGroup > 0, x.config.path == device::Path::March)
-            << device::pathName(x.config.path);
+            << tools::configPathName(x.config);
     }
     // Best first.
     for (std::size_t i = 1; i < r.results.size(); ++i)
@@ -149,7 +149,7 @@ TEST(Tune, WithoutPathsMeasuresWhatAutoRuns) {
         tools::runTune(*grid, o, *test::openclContext(), *test::programCache());
     ASSERT_EQ(r.results.size(), 1u);
     const tools::TuneResult& x = r.results[0];
-    EXPECT_TRUE(x.config.automatic);
+    EXPECT_FALSE(x.config.path.has_value());
     EXPECT_STREQ(tools::configPathName(x.config), "auto");
     EXPECT_NE(tools::recommendationConfig(r).find("\npath = auto\n"), std::string::npos);
     EXPECT_GT(x.counts.tiles, 0u);
@@ -158,6 +158,6 @@ TEST(Tune, WithoutPathsMeasuresWhatAutoRuns) {
     o.paths = {device::Path::Direct};
     const tools::TuneReport d =
         tools::runTune(*grid, o, *test::openclContext(), *test::programCache());
-    EXPECT_FALSE(d.results[0].config.automatic);
+    EXPECT_EQ(d.results[0].config.path, device::Path::Direct);
     EXPECT_STREQ(tools::configPathName(d.results[0].config), "direct");
 }

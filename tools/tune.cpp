@@ -14,7 +14,7 @@
 namespace vdbmarch::tools {
 
 const char* configPathName(const TuneConfig& config) {
-    return config.automatic ? "auto" : device::pathName(config.path);
+    return config.path ? device::pathName(*config.path) : "auto";
 }
 
 namespace {
@@ -115,21 +115,18 @@ TuneReport runTune(const openvdb::FloatGrid& grid,
         MC_THROW(InputError, "--early-stop ", o.earlyStopFactor, " must be 0 (off) or >= 1");
     const std::vector<render::CameraSettings> cameras = orbitCameras(grid, o.base.camera, o.views);
     const std::vector<double> steps = o.steps.empty() ? std::vector<double>{o.base.step} : o.steps;
-    const device::Path defaultPath =
-        o.base.path ? *o.base.path
-                    : render::autoPath(context.info(),
-                                       filters::configureFilters(o.base.filter, o.base.shading,
-                                                                 o.base.ao, o.base.aoRadius));
-    const std::vector<device::Path> paths =
-        o.paths.empty() ? std::vector<device::Path>{defaultPath} : o.paths;
-    const bool automatic = o.paths.empty() && !o.base.path;
+    // No paths to sweep: the base's path, which when empty leaves the choice to the renderer's
+    // auto, as a default render does.
+    std::vector<std::optional<device::Path>> paths(o.paths.begin(), o.paths.end());
+    if (paths.empty())
+        paths.push_back(o.base.path);
 
     std::vector<TuneConfig> configs;
-    for (device::Path p : paths)
+    for (const std::optional<device::Path>& p : paths)
         for (double step : steps)
             for (int tile : o.tiles)
                 for (int brick : o.bricks)
-                    configs.push_back(TuneConfig{brick, tile, step, p, automatic});
+                    configs.push_back(TuneConfig{brick, tile, step, p});
 
     TuneReport report;
     report.device = context.info().name;
@@ -143,7 +140,7 @@ TuneReport runTune(const openvdb::FloatGrid& grid,
         s.brickSize = c.brickSize;
         s.tile = c.tile;
         s.step = c.step;
-        s.path = c.automatic ? std::nullopt : std::optional<device::Path>(c.path);
+        s.path = c.path;
         double seconds = 0.0;
         for (const render::CameraSettings& cam : cameras) {
             s.camera = cam;

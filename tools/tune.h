@@ -32,14 +32,12 @@ struct TuneConfig {
     int brickSize = 32;
     int tile = 8;
     double step = 1.0;
-    device::Path path = device::Path::Lockstep;
-    /// The path was left to the renderer's `auto` (no --paths, no base path): what a default
-    /// render runs, per tile choices included. `path` is then the device rule's pick. Reported
-    /// as "auto".
-    bool automatic = false;
+    /// Empty: left to the renderer's `auto` (no --paths, no base path), what a default render
+    /// runs, per-tile choices included; reported as "auto".
+    std::optional<device::Path> path;
 };
 
-/// "auto" for a configuration that left the path to the renderer, else the path's name.
+/// The path's name, or "auto" for a configuration that left the path to the renderer.
 const char* configPathName(const TuneConfig& config);
 
 /// Statistics of one configuration, from its last render (summed over the orbit's views).
@@ -80,7 +78,7 @@ struct TuneOptions {
     std::vector<int> bricks{8, 16, 32, 64, 128};
     std::vector<int> tiles{4, 8, 16};
     std::vector<double> steps;        ///< empty: base.step only
-    std::vector<device::Path> paths;  ///< empty: base.path (or the device's auto path)
+    std::vector<device::Path> paths;  ///< empty: base.path (empty: the renderer's auto)
     int views = 1;                    ///< orbit of N views around the volume (1: base camera)
     int repeats = 3;
     double earlyStopFactor = 2.0;  ///< 0: every configuration gets all its repeats
