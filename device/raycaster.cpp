@@ -56,10 +56,22 @@ std::uint64_t frameDeviceBytes(int width, int height, int tile, std::size_t tfFl
 Raycaster::Raycaster(Context& context, ProgramCache& programs)
     : mContext(context), mPrograms(programs) {}
 
-void Raycaster::setProgram(const std::string& options, int marchSlices, int marchRaysPerItem) {
+MarchCopies defaultMarchCopies(const DeviceInfo& info) {
+    return info.localMemoryOnChip ? MarchCopies::Elements : MarchCopies::Rows;
+}
+
+const char* marchCopiesName(MarchCopies copies) {
+    return copies == MarchCopies::Rows ? "rows" : "elements";
+}
+
+void Raycaster::setProgram(const std::string& options,
+                           int marchSlices,
+                           int marchRaysPerItem,
+                           MarchCopies copies) {
     mMarchSlices = marchSlices;
     mMarchRays = marchRaysPerItem;
-    cl::Program& program = mPrograms.get(options);
+    cl::Program& program =
+        mPrograms.get(options + " -D MC_ROW_COPIES=" + (copies == MarchCopies::Rows ? "1" : "0"));
     try {
         mKernels[static_cast<int>(Path::Direct)] = cl::Kernel(program, "mc_render_direct");
         mKernels[static_cast<int>(Path::Lockstep)] = cl::Kernel(program, "mc_render_lockstep");

@@ -23,6 +23,17 @@ static_assert(sizeof(McWork) == 16, "McWork layout changed");
 /// Which kernel renders the tiles (see device/kernels/raycast.cl).
 enum class Path { Direct, Lockstep, March };
 
+/// How a march work-group shares out copying slices into its ring and forming the plane sums
+/// (MC_ROW_COPIES in device/kernels/raycast.cl). The ring and the image are the same either way.
+enum class MarchCopies {
+    Elements,  ///< consecutive voxels to consecutive work-items: coalesced on a GPU
+    Rows,      ///< whole rows to a work-item: contiguous runs where work-items run in turn (CPU)
+};
+
+/// Rows where local memory is ordinary RAM (a CPU device), else Elements.
+MarchCopies defaultMarchCopies(const DeviceInfo& info);
+const char* marchCopiesName(MarchCopies copies);
+
 const char* pathName(Path path);
 /// Throws InputError unless name is direct, lockstep or march.
 Path parsePath(const std::string& name);
@@ -48,9 +59,12 @@ class Raycaster {
 
     /// Selects the program of a filter configuration (`options`: its -D defines;
     /// `marchSlices`: FilterConfig::marchSlices, which sizes the march kernel's __local
-    /// memory; `marchRaysPerItem`: FilterConfig::marchRaysPerItem, which sizes its work-groups);
-    /// builds it on first use.
-    void setProgram(const std::string& options, int marchSlices, int marchRaysPerItem);
+    /// memory; `marchRaysPerItem`: FilterConfig::marchRaysPerItem, which sizes its work-groups;
+    /// `copies`: how march groups share out their copies); builds it on first use.
+    void setProgram(const std::string& options,
+                    int marchSlices,
+                    int marchRaysPerItem,
+                    MarchCopies copies);
 
     /// Starts a frame: uploads the frame constants and the TF table (4 floats an entry) and
     /// clears width * height accumulators.

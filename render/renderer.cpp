@@ -488,7 +488,10 @@ io::Image Renderer::render(io::GridSource& source,
     raycaster.setControlBudget(workReserve);
 
     const double buildBefore = mPrograms.buildSeconds();
-    raycaster.setProgram(config.programOptions(), config.marchSlices(), config.marchRaysPerItem());
+    const device::MarchCopies copies = s.marchCopies.value_or(device::defaultMarchCopies(info));
+    stats.marchCopies = device::marchCopiesName(copies);
+    raycaster.setProgram(config.programOptions(), config.marchSlices(), config.marchRaysPerItem(),
+                         copies);
     stats.buildSeconds = mPrograms.buildSeconds() - buildBefore;
 
     McFrame frame = toDeviceFrame(geometry, s.tile, static_cast<float>(plan.tauMax));

@@ -52,6 +52,9 @@ struct RenderSettings {
     std::optional<device::Path> path;
     /// File of paths measured by `vdbmarch tune --store` (render/tuned_paths.h); empty: none.
     std::string tunedPaths;
+    /// How march groups share out their copies; empty: by the device (defaultMarchCopies). The
+    /// image is the same either way (set only to compare them).
+    std::optional<device::MarchCopies> marchCopies;
     /// Device memory the frame may use (brick pool, frame buffers, work lists), bytes;
     /// 0: three quarters of the device's global memory.
     std::uint64_t deviceMemory = 0;
@@ -83,7 +86,8 @@ device::Path autoPath(const device::DeviceInfo& info, const filters::FilterConfi
 struct RenderStats {
     std::string device;
     std::string path;
-    std::string pathSource;  ///< "option", "tuned" (a stored measurement) or "device" (autoPath)
+    std::string pathSource;   ///< "option", "tuned" (a stored measurement) or "device" (autoPath)
+    std::string marchCopies;  ///< "rows" or "elements" (device::MarchCopies)
     std::string filter;
     int brickSize = 0;
     int haloLo = 0, haloHi = 0;

@@ -76,6 +76,21 @@ TEST(KernelPaths, AgreeBitForBitFromRandomViews) {
                 const io::Image march = renderWith(*grid, s, device::Path::March, sm);
                 expectIdentical(lockstep, direct, what + " lockstep");
                 expectIdentical(march, direct, what + " march");
+                // The copy layout this device does not use by default gives the same ring and
+                // image (a CPU device checks the GPU's layout here and vice versa). One filter
+                // (each layout is another program build): Catmull-Rom, whose march both copies
+                // slices and forms plane sums.
+                if (f.kind == filters::FilterKind::CatmullRom) {
+                    render::RenderSettings other = s;
+                    other.marchCopies = sm.marchCopies == "rows" ? device::MarchCopies::Elements
+                                                                 : device::MarchCopies::Rows;
+                    render::RenderStats so;
+                    const io::Image marchOther = renderWith(*grid, other, device::Path::March, so);
+                    expectIdentical(marchOther, direct,
+                                    what + " march, " + so.marchCopies + " copies");
+                    EXPECT_NE(so.marchCopies, sm.marchCopies) << what;
+                    EXPECT_EQ(so.globalVoxelReads, sm.globalVoxelReads) << what;
+                }
                 EXPECT_EQ(sl.samples, sd.samples) << what;
                 EXPECT_EQ(sm.samples, sd.samples) << what;
                 EXPECT_GT(sd.samples, 0u) << what;

@@ -19,6 +19,17 @@
 
 #define MC_TAPS (MC_FILTER_N * MC_FILTER_N * MC_FILTER_N)
 
+/* How a march group shares out the copying of slices into its ring and the plane sums (set by
+ * the host from the device, device::MarchCopies; the ring holds the same values either way):
+ *   0  element e to work-item e % groupSize, so that neighbouring work-items touch neighbouring
+ *      voxels (coalesced on a GPU);
+ *   1  row r of the window to work-item r % groupSize. A CPU device runs a group's work-items
+ *      one after another, so with 0 each work-item's loop strides over the window; whole rows
+ *      are contiguous runs that its compiler vectorises (docs/BENCHMARKS.md). */
+#ifndef MC_ROW_COPIES
+#define MC_ROW_COPIES 0
+#endif
+
 /* The 1D weights of the separable value filter (MC_PLANE_SUMS programs). */
 #if MC_VALUE_FILTER == MC_VALUE_CATMULL_ROM
 #define mc_plane_weights mc_catmull_rom_weights
@@ -734,6 +745,17 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
             const int base =
                 j * stride[axis] + org[0] * stride[fastAxis] + org[1] * stride[slowAxis];
             const int loadSize = ext0 * extent[slot][1];
+#if MC_ROW_COPIES
+            /* Row es of the window to work-item es % groupSize: one contiguous run a work-item */
+            const int sf = stride[fastAxis], ss = stride[slowAxis];
+            for (int es = lid; es < extent[slot][1]; es += groupSize) {
+                __local float* row = dst + es * wFast;
+                __global const float* src = vox + base + es * ss;
+                for (int ef = 0; ef < ext0; ++ef)
+                    row[ef] = src[ef * sf];
+                reads += (uint)ext0;
+            }
+#else
             if (loadSize > 0) {
                 /* Element e = lid + i groupSize at (e % ext0, e / ext0), stepped without a
                  * division per element. */
@@ -751,6 +773,7 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                 }
             }
             reads += (uint)((loadSize - lid + groupSize - 1) / groupSize);
+#endif
         }
         if (jLo <= jHi) { /* the ring now holds exactly the slices this plane needs */
             ringLo = jLo;
@@ -772,6 +795,19 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                 const int slot = (j0 + t) % MC_FILTER_N;
                 slotBase[t] = slot * sliceSize - origin[slot][0] - origin[slot][1] * wFast;
             }
+#if MC_ROW_COPIES
+            for (int es = lid; es < sumsExt[1]; es += groupSize) {
+                const int at = (sumsOrg[1] + es) * wFast + sumsOrg[0];
+                __local float* row = sums + es * wFast;
+                for (int ef = 0; ef < sumsExt[0]; ++ef) {
+                    float line = 0.0f;
+                    MC_UNROLL
+                    for (int t = 0; t < MC_FILTER_N; ++t)
+                        line = mc_fma(wa[t], ring[slotBase[t] + at + ef], line);
+                    row[ef] = line;
+                }
+            }
+#else
             const int sumsSize = sumsExt[0] * sumsExt[1];
             const int df = groupSize % sumsExt[0], ds = groupSize / sumsExt[0];
             int ef = lid % sumsExt[0], es = lid / sumsExt[0];
@@ -789,6 +825,7 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                     ++es;
                 }
             }
+#endif
         }
         barrier(CLK_LOCAL_MEM_FENCE); /* the plane's sums are in */
 #endif
