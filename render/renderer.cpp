@@ -551,8 +551,8 @@ io::Image Renderer::render(io::GridSource& source,
         std::sqrt(static_cast<double>(localBudget) / (sizeof(float) * config.marchSlices())));
     const std::uint64_t batchWorkCap = workReserve / sizeof(McWork) / 2;
     // `auto` by the device rule where local memory is ordinary RAM: a march tile whose window
-    // is wide next to its rays (a pixel covering a voxel or more) costs more in loads and plane
-    // sums than it saves, so such tiles go to direct (the same samples and image).
+    // is wide next to its rays (a pixel covering about three voxels or more) costs more in loads
+    // and plane sums than it saves, so such tiles go to direct (the same samples and image).
     const bool wideTilesDirect =
         path == device::Path::March && byDeviceRule && !info.localMemoryOnChip;
     const std::int64_t wideWindow = static_cast<std::int64_t>(kMarchWindowPerRay * s.tile * s.tile);

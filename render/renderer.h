@@ -74,11 +74,12 @@ struct RenderSettings {
 
 /// Where local memory is ordinary RAM, `auto`'s march sends a tile to direct when its ring
 /// window (voxels a slice, render/frame.h marchWindow) exceeds this many per ray of the tile:
-/// the loads and plane sums then cost more than the taps they save. On PoCL march won at 0.78
-/// voxels a pixel and lost at 1.55 (docs/BENCHMARKS.md); at 0.78 the windows (which span the
-/// four planes that use a slice) straddle this bound, 28 % of the tiles exceed it, and `auto`
-/// measured level with march; at 1.55 every tile exceeds it and `auto` runs direct.
-inline constexpr double kMarchWindowPerRay = 2.5;
+/// the loads and plane sums then cost more than the taps they save. On PoCL, with row copies
+/// (device::MarchCopies), Catmull-Rom's march beat direct up to about 2.2 voxels a pixel, was
+/// level at 3.1 and lost at 6.2 (ML 512^3, docs/BENCHMARKS.md). The windows (which span the
+/// four planes that use a slice) exceed 12 voxels a ray in 3 % of the tiles at 2.2, 41 % at
+/// 2.65 and 89 % at 3.1.
+inline constexpr double kMarchWindowPerRay = 12.0;
 
 /// The path `auto` picks for a device and a filter configuration.
 device::Path autoPath(const device::DeviceInfo& info, const filters::FilterConfig& config);
