@@ -113,7 +113,7 @@ std::string statsText(const RenderStats& s, const OuterTimes& o) {
     out << line;
     std::snprintf(line, sizeof line,
                   "reads    %llu global voxel reads (%.2f a sample), %llu tiles, %llu fallback, "
-                  "%llu wide to direct, %llu B local a group (%s copies)\n",
+                  "%llu wide to direct, %llu B local a group, copies by %s\n",
                   static_cast<unsigned long long>(s.globalVoxelReads),
                   s.samples ? static_cast<double>(s.globalVoxelReads) / s.samples : 0.0,
                   static_cast<unsigned long long>(s.tiles),
