@@ -440,6 +440,9 @@ TEST_F(CliRender, StatsJsonHasTheDocumentedKeys) {
     }
     const std::string path = j["path"].get<std::string>();
     EXPECT_TRUE(path == "direct" || path == "lockstep" || path == "march") << path;
+    ASSERT_TRUE(j.contains("march_copies")) << j.dump(2);
+    const std::string copies = j["march_copies"].get<std::string>();
+    EXPECT_TRUE(copies == "rows" || copies == "elements") << copies;
     EXPECT_GT(j["samples"].get<double>(), 0.0);
     EXPECT_GT(j["bricks_total"].get<double>(), 0.0);
     EXPECT_GT(j["global_voxel_reads"].get<double>(), 0.0);
