@@ -27,7 +27,7 @@ enum class Path { Direct, Lockstep, March };
 /// (MC_ROW_COPIES in device/kernels/raycast.cl). The ring and the image are the same either way.
 enum class MarchCopies {
     Elements,  ///< consecutive voxels to consecutive work-items: coalesced on a GPU
-    Rows,      ///< whole rows to a work-item: contiguous runs where work-items run in turn (CPU)
+    Rows,      ///< whole rows to a work-item: one inner loop a row where items run in turn (CPU)
 };
 
 /// Rows where local memory is ordinary RAM (a CPU device), else Elements.

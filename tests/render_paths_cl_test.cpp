@@ -157,7 +157,7 @@ TEST(KernelPaths, MarchGroupLeavesWhenItsRaysHaveStopped) {
 
 TEST(KernelPaths, AutoSendsWideMarchTilesToDirectWhereLocalMemoryIsRam) {
     MC_REQUIRE_OPENCL();
-    // Catmull-Rom alone: auto's device rule picks march. Zoomed out (about three voxels a
+    // Catmull-Rom alone: auto's device rule picks march. Zoomed out (about four voxels a
     // pixel) a tile's window is many voxels a ray; on a device whose local memory is RAM those
     // tiles go to direct. Same image either way; an explicit --path march keeps every tile.
     const openvdb::FloatGrid::Ptr grid = samples::makeMarschnerLobb(64);
@@ -184,7 +184,7 @@ TEST(KernelPaths, AutoSendsWideMarchTilesToDirectWhereLocalMemoryIsRam) {
     }
     EXPECT_EQ(sm.tilesWideDirect, 0u);  // asked for march: no choice made
 
-    // Closer in (about half a voxel a pixel) every tile marches.
+    // Closer in (about two thirds of a voxel a pixel) every tile marches.
     s.camera.frame = 1.0;
     const io::Image closeAuto =
         render::renderFrame(*grid, s, *test::openclContext(), *test::programCache(), sa);

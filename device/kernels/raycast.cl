@@ -24,8 +24,9 @@
  *   0  element e to work-item e % groupSize, so that neighbouring work-items touch neighbouring
  *      voxels (coalesced on a GPU);
  *   1  row r of the window to work-item r % groupSize. A CPU device runs a group's work-items
- *      one after another, so with 0 each work-item's loop strides over the window; whole rows
- *      are contiguous runs that its compiler vectorises (docs/BENCHMARKS.md). */
+ *      one after another, so with 0 each work-item's loop strides over the window; a whole row
+ *      is one inner loop over consecutive ring (and, unless the sampling axis is x, brick)
+ *      addresses, which its compiler vectorises (docs/BENCHMARKS.md). */
 #ifndef MC_ROW_COPIES
 #define MC_ROW_COPIES 0
 #endif
@@ -744,9 +745,8 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
             __local float* dst = ring + slot * sliceSize;
             const int base =
                 j * stride[axis] + org[0] * stride[fastAxis] + org[1] * stride[slowAxis];
-            const int loadSize = ext0 * extent[slot][1];
 #if MC_ROW_COPIES
-            /* Row es of the window to work-item es % groupSize: one contiguous run a work-item */
+            /* Row es of the window to work-item es % groupSize: one inner loop a row. */
             const int sf = stride[fastAxis], ss = stride[slowAxis];
             for (int es = lid; es < extent[slot][1]; es += groupSize) {
                 __local float* row = dst + es * wFast;
@@ -756,6 +756,7 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                 reads += (uint)ext0;
             }
 #else
+            const int loadSize = ext0 * extent[slot][1];
             if (loadSize > 0) {
                 /* Element e = lid + i groupSize at (e % ext0, e / ext0), stepped without a
                  * division per element. */
