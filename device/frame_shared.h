@@ -101,6 +101,7 @@ MC_FN mc_i32 mc_work_step(mc_i32 march) {
 /* The ray of pixel (px, py); returns 0 when the ray cannot be sampled along `axis`. */
 MC_FN void mc_frame_ray(MC_CONST const McFrame* f, mc_i32 px, mc_i32 py, float* o, float* d) {
     const float x = (float)px + 0.5f, y = (float)py + 0.5f;
+    MC_UNROLL
     for (mc_i32 a = 0; a < 3; ++a) {
         o[a] = f->o0[a] + x * f->ou[a] + y * f->ov[a];
         d[a] = f->d0[a] + x * f->du[a] + y * f->dv[a];
@@ -119,6 +120,7 @@ MC_FN float mc_sample_position(MC_CONST const McFrame* f,
                                float* p) {
     const float s = f->c0 + (float)k * f->dz;
     const float t = (s - o[axis]) * invDa;
+    MC_UNROLL
     for (mc_i32 a = 0; a < 3; ++a) {
         p[a] = o[a] + t * d[a];
     }
@@ -127,23 +129,24 @@ MC_FN float mc_sample_position(MC_CONST const McFrame* f,
 }
 
 /* Whether position p lies in the half-open core [lo, lo + B) of a brick: the exact partition
- * that gives every sample to one brick. */
+ * that gives every sample to one brick. All six tests are evaluated (no short circuit), so that
+ * the code is straight-line and vectorises across rays (device/kernels/raycast.cl). */
 MC_FN mc_i32 mc_in_core(const float* p, const float* lo, float B) {
-    return p[0] >= lo[0] && p[0] < lo[0] + B && p[1] >= lo[1] && p[1] < lo[1] + B &&
-           p[2] >= lo[2] && p[2] < lo[2] + B;
+    return (p[0] >= lo[0]) & (p[0] < lo[0] + B) & (p[1] >= lo[1]) & (p[1] < lo[1] + B) &
+           (p[2] >= lo[2]) & (p[2] < lo[2] + B);
 }
 
 /* Emission-absorption compositing of one segment: the accumulator holds premultiplied colour
  * and the optical depth tau (not a product of (1 - alpha)), so transmittance T = exp(-tau)
  * stays accurate over very many steps. The segment's opacity is 1 - exp(-sigma len), computed
- * with expm1 (device/expm1_shared.h) so that tiny optical depths keep their precision and
- * infinite ones give 1. tau is summed with Kahan compensation (`tauError` carries the lost low
- * bits while a ray is in a brick): a million tiny steps then lose no more than a few float
- * roundings. */
+ * with expm1 so that tiny optical depths keep their precision and infinite ones give 1; expm1
+ * and exp are the shared straight-line ones (device/expm1_shared.h). tau is summed with Kahan
+ * compensation (`tauError` carries the lost low bits while a ray is in a brick): a million tiny
+ * steps then lose no more than a few float roundings. */
 MC_FN void mc_composite(float* acc, float* tauError, const float* rgbs, float len) {
     const float od = rgbs[3] * len;
     if (od > 0.0f) {
-        const float T = mc_exp(-acc[3]);
+        const float T = mc_expf(-acc[3]);
         const float alpha = -mc_expm1f(-od);
         const float w = T * alpha;
         acc[0] += w * rgbs[0];

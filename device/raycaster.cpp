@@ -60,6 +60,12 @@ MarchCopies defaultMarchCopies(const DeviceInfo& info) {
     return info.localMemoryOnChip ? MarchCopies::Elements : MarchCopies::Rows;
 }
 
+int marchRaysPerItem(MarchCopies copies, bool planeSums) {
+    if (!planeSums)
+        return 1;
+    return copies == MarchCopies::Rows ? 64 : 4;
+}
+
 const char* marchCopiesName(MarchCopies copies) {
     return copies == MarchCopies::Rows ? "rows" : "elements";
 }
@@ -71,7 +77,8 @@ void Raycaster::setProgram(const std::string& options,
     mMarchSlices = marchSlices;
     mMarchRays = marchRaysPerItem;
     cl::Program& program =
-        mPrograms.get(options + " -D MC_ROW_COPIES=" + (copies == MarchCopies::Rows ? "1" : "0"));
+        mPrograms.get(options + " -D MC_MARCH_RAYS=" + std::to_string(marchRaysPerItem) +
+                      " -D MC_ROW_COPIES=" + (copies == MarchCopies::Rows ? "1" : "0"));
     try {
         mKernels[static_cast<int>(Path::Direct)] = cl::Kernel(program, "mc_render_direct");
         mKernels[static_cast<int>(Path::Lockstep)] = cl::Kernel(program, "mc_render_lockstep");

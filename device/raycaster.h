@@ -34,6 +34,13 @@ enum class MarchCopies {
 MarchCopies defaultMarchCopies(const DeviceInfo& info);
 const char* marchCopiesName(MarchCopies copies);
 
+/// Rays a work-item of the march kernel marches (MC_MARCH_RAYS), which sizes its work-groups.
+/// With plane sums (`planeSums`, FilterConfig::planeSums) and copies by rows (a CPU device):
+/// 64, a whole 8x8 tile, so that the work-item's loops over its rays vectorise across rays
+/// (a CPU compiler vectorises only innermost loops); elsewhere with plane sums 4, so that the
+/// group's per-plane work is paid once per four rays; otherwise 1.
+int marchRaysPerItem(MarchCopies copies, bool planeSums);
+
 const char* pathName(Path path);
 /// Throws InputError unless name is direct, lockstep or march.
 Path parsePath(const std::string& name);
@@ -59,7 +66,7 @@ class Raycaster {
 
     /// Selects the program of a filter configuration (`options`: its -D defines;
     /// `marchSlices`: FilterConfig::marchSlices, which sizes the march kernel's __local
-    /// memory; `marchRaysPerItem`: FilterConfig::marchRaysPerItem, which sizes its work-groups;
+    /// memory; `marchRaysPerItem`: marchRaysPerItem(), which sizes its work-groups;
     /// `copies`: how march groups share out their copies); builds it on first use.
     void setProgram(const std::string& options,
                     int marchSlices,

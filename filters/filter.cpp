@@ -104,8 +104,7 @@ std::string FilterConfig::programOptions() const {
     return "-D MC_VALUE_FILTER=" + std::to_string(value) +
            " -D MC_GRADIENT=" + std::to_string(gradient) +
            " -D MC_AO_RADIUS=" + std::to_string(aoRadius) +
-           " -D MC_PLANE_SUMS=" + std::to_string(planeSums() ? 1 : 0) +
-           " -D MC_MARCH_RAYS=" + std::to_string(marchRaysPerItem());
+           " -D MC_PLANE_SUMS=" + std::to_string(planeSums() ? 1 : 0);
 }
 
 FilterConfig configureFilters(FilterKind filter, Shading shading, bool ao, int aoRadius) {

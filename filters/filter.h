@@ -61,8 +61,6 @@ struct FilterConfig {
     /// Slices of local memory a march group holds: the ring of taps() slices, plus one of
     /// plane sums where planeSums().
     int marchSlices() const { return taps() + (planeSums() ? 1 : 0); }
-    /// Rays a work-item of the march kernel marches (MC_MARCH_RAYS): four with plane sums.
-    int marchRaysPerItem() const { return planeSums() ? 4 : 1; }
     /// -D options of the OpenCL program.
     std::string programOptions() const;
 };

@@ -40,11 +40,12 @@
 #define MC_FILTER_LO MC_SUPPORT_MAX(MC_VALUE_LO, MC_SUPPORT_MAX(MC_GRAD_LO, MC_AO_LO))
 #define MC_FILTER_HI MC_SUPPORT_MAX(MC_VALUE_HI, MC_SUPPORT_MAX(MC_GRAD_HI, MC_AO_HI))
 #define MC_FILTER_N (MC_FILTER_LO + MC_FILTER_HI + 1)
-/* Set by the host (FilterConfig::programOptions), which alone decides them:
+/* Set by the host (FilterConfig::programOptions), which alone decides it:
  *   MC_PLANE_SUMS  1 where the value filter is separable and alone: the march path sums each
  *                  plane's taps along the sampling axis once for the tile (planeSums)
- *   MC_MARCH_RAYS  rays a work-item of the march kernel marches (marchRaysPerItem) */
-#if !defined(MC_PLANE_SUMS) || !defined(MC_MARCH_RAYS)
-#error "MC_PLANE_SUMS and MC_MARCH_RAYS come from FilterConfig::programOptions"
+ * (The rays a march work-item marches, MC_MARCH_RAYS, depend on the device as well and come
+ * from device::Raycaster::setProgram; device/kernels/raycast.cl.) */
+#if !defined(MC_PLANE_SUMS)
+#error "MC_PLANE_SUMS comes from FilterConfig::programOptions"
 #endif
 #endif

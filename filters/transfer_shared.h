@@ -20,6 +20,7 @@ MC_FN void mc_tf_lookup(
     const MC_GLOBAL float* table, mc_real lo, mc_real scale, mc_i32 size, mc_real v, mc_real* out) {
     mc_i32 i;
     const mc_real w = mc_tf_position(v, lo, scale, size, &i);
+    MC_UNROLL
     for (mc_i32 c = 0; c < 4; ++c) {
         const mc_real a = (mc_real)table[4 * i + c], b = (mc_real)table[4 * (i + 1) + c];
         out[c] = a + w * (b - a);

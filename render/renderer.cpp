@@ -490,7 +490,8 @@ io::Image Renderer::render(io::GridSource& source,
     const double buildBefore = mPrograms.buildSeconds();
     const device::MarchCopies copies = s.marchCopies.value_or(device::defaultMarchCopies(info));
     stats.marchCopies = device::marchCopiesName(copies);
-    raycaster.setProgram(config.programOptions(), config.marchSlices(), config.marchRaysPerItem(),
+    stats.marchRaysPerItem = device::marchRaysPerItem(copies, config.planeSums());
+    raycaster.setProgram(config.programOptions(), config.marchSlices(), stats.marchRaysPerItem,
                          copies);
     stats.buildSeconds = mPrograms.buildSeconds() - buildBefore;
 

@@ -87,8 +87,9 @@ device::Path autoPath(const device::DeviceInfo& info, const filters::FilterConfi
 struct RenderStats {
     std::string device;
     std::string path;
-    std::string pathSource;   ///< "option", "tuned" (a stored measurement) or "device" (autoPath)
-    std::string marchCopies;  ///< "rows" or "elements" (device::MarchCopies)
+    std::string pathSource;    ///< "option", "tuned" (a stored measurement) or "device" (autoPath)
+    std::string marchCopies;   ///< "rows" or "elements" (device::MarchCopies)
+    int marchRaysPerItem = 1;  ///< rays a march work-item marches (device::marchRaysPerItem)
     std::string filter;
     int brickSize = 0;
     int haloLo = 0, haloHi = 0;

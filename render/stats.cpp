@@ -56,6 +56,7 @@ nlohmann::ordered_json toJson(const RenderStats& s, const OuterTimes& o) {
     j["tiles_wide_direct"] = s.tilesWideDirect;
     j["local_bytes_per_group"] = s.localBytesPerGroup;
     j["march_copies"] = s.marchCopies;
+    j["march_rays_per_item"] = s.marchRaysPerItem;
     j["halo_overhead"] = s.haloOverhead;
     return j;
 }
@@ -113,13 +114,14 @@ std::string statsText(const RenderStats& s, const OuterTimes& o) {
     out << line;
     std::snprintf(line, sizeof line,
                   "reads    %llu global voxel reads (%.2f a sample), %llu tiles, %llu fallback, "
-                  "%llu wide to direct, %llu B local a group, copies by %s\n",
+                  "%llu wide to direct, %llu B local a group, copies by %s, %d rays a march item\n",
                   static_cast<unsigned long long>(s.globalVoxelReads),
                   s.samples ? static_cast<double>(s.globalVoxelReads) / s.samples : 0.0,
                   static_cast<unsigned long long>(s.tiles),
                   static_cast<unsigned long long>(s.tilesFallback),
                   static_cast<unsigned long long>(s.tilesWideDirect),
-                  static_cast<unsigned long long>(s.localBytesPerGroup), s.marchCopies.c_str());
+                  static_cast<unsigned long long>(s.localBytesPerGroup), s.marchCopies.c_str(),
+                  s.marchRaysPerItem);
     out << line;
     return out.str();
 }

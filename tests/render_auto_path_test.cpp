@@ -45,15 +45,16 @@ TEST(AutoPath, CpuMarchesOnlyForACubicValueFilterAloneElseDirect) {
     EXPECT_EQ(pick(FilterKind::Bilateral, Shading::Auto, false), device::Path::Direct);
 }
 
-TEST(AutoPath, PlaneSumsCostOneMoreSliceAndMarchFourRaysAnItem) {
+TEST(AutoPath, PlaneSumsCostOneMoreSliceAndMarchSeveralRaysAnItem) {
     const auto cubic = filters::configureFilters(FilterKind::CatmullRom, Shading::None, false, 2);
     EXPECT_TRUE(cubic.planeSums());
     EXPECT_EQ(cubic.marchSlices(), cubic.taps() + 1);
-    EXPECT_EQ(cubic.marchRaysPerItem(), 4);
+    EXPECT_EQ(device::marchRaysPerItem(device::MarchCopies::Rows, cubic.planeSums()), 64);
+    EXPECT_EQ(device::marchRaysPerItem(device::MarchCopies::Elements, cubic.planeSums()), 4);
     const auto shaded = filters::configureFilters(FilterKind::CatmullRom, Shading::Phong, false, 2);
     EXPECT_FALSE(shaded.planeSums());
     EXPECT_EQ(shaded.marchSlices(), shaded.taps());
-    EXPECT_EQ(shaded.marchRaysPerItem(), 1);
+    EXPECT_EQ(device::marchRaysPerItem(device::MarchCopies::Rows, shaded.planeSums()), 1);
 }
 
 }  // namespace

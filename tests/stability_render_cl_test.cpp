@@ -277,36 +277,42 @@ TEST(StabilityRender, ZeroExtinctionIsTransparentAndCulled) {
         ASSERT_EQ(v, 0.0f);
 }
 
-// The compositing's expm1 on the device gives the bits of its C++ build (the same source,
-// explicit multiply-adds): arguments from -20 to 0 by bit pattern, and the special values.
-TEST(StabilityRender, DeviceExpm1EqualsTheHostBuildBitForBit) {
+// The compositing's expm1 and exp on the device give the bits of their C++ build (the same
+// source, explicit multiply-adds): arguments from -100 to 0 by bit pattern, and the special
+// values.
+TEST(StabilityRender, DeviceExpm1AndExpEqualTheHostBuildBitForBit) {
     MC_REQUIRE_OPENCL();
     std::vector<float> x;
-    for (std::uint32_t bits = 0x80000000u; bits <= 0xC1A00000u; bits += 4099u) {
+    for (std::uint32_t bits = 0x80000000u; bits <= 0xC2C80000u; bits += 4099u) {
         float v;
         std::memcpy(&v, &bits, sizeof v);
         x.push_back(v);
     }
-    for (float v : {0.0f, -std::numeric_limits<float>::infinity(),
-                    std::numeric_limits<float>::quiet_NaN(), 1e30f, 1.0f, 10.0f, -17.5f})
+    for (float v :
+         {0.0f, -std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN(),
+          1e30f, 1.0f, 10.0f, -17.5f, -87.0f, 88.0f})
         x.push_back(v);
     device::Context& ctx = *test::openclContext();
     const filters::FilterConfig config =
         filters::configureFilters(filters::FilterKind::Trilinear, filters::Shading::Auto, false, 2);
-    cl::Kernel kernel(test::programCache()->get(config.programOptions()), "mc_probe_expm1");
+    cl::Kernel kernel(test::programCache()->get(config.programOptions()), "mc_probe_exp");
     cl::Buffer in(ctx.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, x.size() * 4, x.data());
-    cl::Buffer out(ctx.context(), CL_MEM_WRITE_ONLY, x.size() * 4);
+    cl::Buffer out(ctx.context(), CL_MEM_WRITE_ONLY, x.size() * 8);
     kernel.setArg(0, in);
     kernel.setArg(1, out);
     ctx.queue().enqueueNDRangeKernel(kernel, cl::NullRange, cl::NDRange(x.size()));
-    std::vector<float> got(x.size());
+    std::vector<float> got(2 * x.size());
     ctx.queue().enqueueReadBuffer(out, CL_TRUE, 0, got.size() * 4, got.data());
     int mismatches = 0;
     for (std::size_t i = 0; i < x.size(); ++i) {
-        const float want = mc_expm1f(x[i]);
-        const bool same = std::memcmp(&want, &got[i], sizeof want) == 0;
-        if (!same && ++mismatches <= 5)
-            ADD_FAILURE() << "expm1(" << x[i] << "): device " << got[i] << ", host " << want;
+        const float want[2] = {mc_expm1f(x[i]), mc_expf(x[i])};
+        for (int f = 0; f < 2; ++f) {
+            const bool same = std::memcmp(&want[f], &got[2 * i + f], sizeof(float)) == 0;
+            if (!same && ++mismatches <= 5) {
+                ADD_FAILURE() << (f ? "exp(" : "expm1(") << x[i] << "): device " << got[2 * i + f]
+                              << ", host " << want[f];
+            }
+        }
     }
     EXPECT_EQ(mismatches, 0) << "of " << x.size();
 }

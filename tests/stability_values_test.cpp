@@ -303,4 +303,49 @@ TEST(Expm1, WithinAnUlpOfDoubleExpm1AndExactAtTheLimits) {
         EXPECT_LE(ulpError(x), 1.5) << x;
 }
 
+// The compositing's transmittance exp (device/expm1_shared.h) against double exp: floats of
+// [-87, 0] at a stride that visits each binade, both sides of the reduction's switch points,
+// and the limits of its range.
+TEST(Exp, WithinAnUlpOfDoubleExpAndExactAtTheLimits) {
+    const auto ulpError = [](float x) {
+        const double exact = std::exp(static_cast<double>(x));
+        const float got = mc_expf(x);
+        const float rounded = static_cast<float>(exact);
+        const double ulp = std::nextafter(rounded, kInf) - rounded;
+        return std::fabs(static_cast<double>(got) - exact) / ulp;
+    };
+    double worst = 0.0;
+    float worstAt = 0.0f;
+    std::uint32_t visited = 0;
+    // -0 to -87 by bit pattern: every 97th float.
+    for (std::uint32_t bits = 0x80000000u; bits <= 0xC2AE0000u; bits += 97u) {
+        float x;
+        std::memcpy(&x, &bits, sizeof x);
+        const double e = ulpError(x);
+        if (e > worst) {
+            worst = e;
+            worstAt = x;
+        }
+        ++visited;
+    }
+    for (int k = 1; k <= 125; ++k) {
+        const float at = static_cast<float>(-(k - 0.5) * std::log(2.0));
+        float x = at;
+        for (int i = 0; i < 16; ++i, x = std::nextafter(x, 0.0f)) {
+            worst = std::max(worst, ulpError(x));
+            worst = std::max(worst, ulpError(std::nextafter(at, -kInf) - i * 1e-6f));
+        }
+    }
+    EXPECT_GT(visited, 10000000u);
+    EXPECT_LE(worst, 1.0) << "at " << worstAt;
+    EXPECT_EQ(mc_expf(0.0f), 1.0f);
+    EXPECT_EQ(mc_expf(-0.0f), 1.0f);
+    EXPECT_EQ(mc_expf(-kDenormal), 1.0f);
+    EXPECT_EQ(mc_expf(-87.5f), 0.0f);
+    EXPECT_EQ(mc_expf(-kInf), 0.0f);
+    EXPECT_TRUE(std::isnan(mc_expf(kNaN)));
+    EXPECT_EQ(mc_expf(1e30f), kInf);
+    EXPECT_EQ(mc_expf(kInf), kInf);
+}
+
 }  // namespace

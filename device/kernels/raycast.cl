@@ -31,6 +31,24 @@
 #define MC_ROW_COPIES 0
 #endif
 
+/* Rays a work-item of the march kernel marches (device::marchRaysPerItem, which sizes the
+ * groups of every launch of this program; test probes that launch no march leave it out). */
+#ifndef MC_MARCH_RAYS
+#define MC_MARCH_RAYS 1
+#endif
+
+/* A march work-item with many rays runs on a CPU device (device::marchRaysPerItem), whose
+ * compiler vectorises only innermost loops and, in PoCL, not the loops over work-items of these
+ * kernels (docs/BENCHMARKS.md). Its own loops over rays carry no dependence from one ray to the
+ * next (each touches its own ray; the ring, sums and table are only read), which is what the
+ * pragma asserts, and are written as straight-line code so that they vectorise across rays,
+ * sixteen float lanes (AVX-512; two halves on narrower vector units). */
+#if MC_MARCH_RAYS >= 16
+#define MC_ACROSS_RAYS _Pragma("clang loop vectorize(assume_safety) vectorize_width(16)")
+#else
+#define MC_ACROSS_RAYS
+#endif
+
 /* The 1D weights of the separable value filter (MC_PLANE_SUMS programs). */
 #if MC_VALUE_FILTER == MC_VALUE_CATMULL_ROM
 #define mc_plane_weights mc_catmull_rom_weights
@@ -44,6 +62,7 @@
  * itself (floor(p) and p - floor(p) are exact in float), never from a brick-local coordinate,
  * so every brick and path computes the same taps and weights for a sample. */
 MC_FN void mc_cell(const float* p, float* cell, float* f) {
+    MC_UNROLL
     for (int a = 0; a < 3; ++a) {
         cell[a] = floor(p[a]);
         f[a] = p[a] - cell[a];
@@ -330,10 +349,28 @@ MC_FN void mc_iso_leave(__constant const McFrame* f,
     r->acc[2] = g[2];
 }
 
+/* One sample of dvr mode (depth t) of value v, with its taps (read only for gradients and
+ * occlusion): classified, shaded and composited; the depth is recorded where the optical depth
+ * first reaches depthTau, and the ray stops when it turns opaque. Straight-line code apart
+ * from the classification's own tests, so that a loop over rays can be vectorised. */
+MC_FN void mc_ray_dvr(__constant const McFrame* f,
+                      __global const float* tf,
+                      float v,
+                      const float* taps,
+                      const float* frac,
+                      float t,
+                      McRay* r) {
+    float rgbs[4];
+    mc_sample_rgbs(f, tf, v, taps, frac, r->view, rgbs);
+    mc_composite(r->acc, &r->aux[0], rgbs, r->len);
+    const int depthNow = r->aux[2] == 0.0f && r->acc[3] >= f->depthTau;
+    r->aux[1] = depthNow ? t : r->aux[1];
+    r->aux[2] = depthNow ? 1.0f : r->aux[2];
+    r->active = r->acc[3] > f->tauMax ? 0 : r->active;
+}
+
 /* One sample at plane k (position p, depth t) of value v, with its taps (read only for
- * gradients and occlusion), in the frame's mode. dvr
- * classifies, shades and composites it, records the depth where the optical depth first
- * reaches depthTau, and stops the ray when it turns opaque; mip keeps the largest value (the
+ * gradients and occlusion), in the frame's mode. dvr: mc_ray_dvr; mip keeps the largest value (the
  * first of equal ones) with its colour and depth; iso: mc_ray_iso. */
 MC_FN void mc_ray_shade(__constant const McFrame* f,
                         __global const float* tf,
@@ -348,15 +385,7 @@ MC_FN void mc_ray_shade(__constant const McFrame* f,
                         int k,
                         McRay* r) {
     if (f->mode == MC_MODE_DVR) {
-        float rgbs[4];
-        mc_sample_rgbs(f, tf, v, taps, frac, r->view, rgbs);
-        mc_composite(r->acc, &r->aux[0], rgbs, r->len);
-        if (r->aux[2] == 0.0f && r->acc[3] >= f->depthTau) {
-            r->aux[1] = t;
-            r->aux[2] = 1.0f;
-        }
-        if (r->acc[3] > f->tauMax)
-            r->active = 0;
+        mc_ray_dvr(f, tf, v, taps, frac, t, r);
     } else if (f->mode == MC_MODE_MIP) {
         if (r->aux[2] == 0.0f || v > r->aux[3] || r->aux[3] != r->aux[3]) {
             mc_mip_colour(tf, f->tfLo, f->tfScale, f->tfSize, f->mipAlphaScale, v, r->acc);
@@ -396,7 +425,7 @@ MC_FN int mc_ray_owns(__constant const McFrame* f,
                       float* p,
                       float* t) {
     *t = mc_sample_position(f, r->o, r->d, r->invDa, axis, k, p);
-    return *t >= f->tnear && *t <= f->tfar && mc_in_core(p, lo, B);
+    return (*t >= f->tnear) & (*t <= f->tfar) & mc_in_core(p, lo, B);
 }
 
 MC_FN void mc_ray_end(
@@ -831,6 +860,85 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
         barrier(CLK_LOCAL_MEM_FENCE); /* the plane's sums are in */
 #endif
 
+#if MC_PLANE_SUMS
+        /* The plane's samples in passes over the work-item's rays, the first two straight-line
+         * code that a CPU compiler vectorises across rays (MC_ACROSS_RAYS): the value of each
+         * sample this brick owns, from the plane's sums; its dvr shading; then, one ray at a
+         * time, the other modes and the samples whose taps the window misses (only by
+         * rounding), from global memory. The samples and their order along each ray are those
+         * of the other paths: a ray has at most one sample on a plane. */
+        float value[MC_MARCH_RAYS], depth[MC_MARCH_RAYS];
+        int source[MC_MARCH_RAYS]; /* 0 no sample here, 1 the sums, 2 global memory */
+        /* The sums' window relative to O, as scalars: uniform across the loop. */
+        const int winFast = b.coreMin[fastAxis] + sumsOrg[0];
+        const int winSlow = b.coreMin[slowAxis] + sumsOrg[1];
+        const int extFast = sumsExt[0], extSlow = sumsExt[1];
+        MC_ACROSS_RAYS
+        for (int q = 0; q < MC_MARCH_RAYS; ++q) {
+            McRay* r = &rays[q];
+            float p[3], t;
+            const int owned = r->active & (k >= r->k0) & (k <= r->k1) &
+                              mc_ray_owns(frame, r, axis, k, lo, B, p, &t);
+            float cell[3], frac[3];
+            mc_cell(p, cell, frac);
+            /* First tap relative to the sums' window along the fast and slow axes. */
+            const int uf = (int)cell[fastAxis] - winFast, us = (int)cell[slowAxis] - winSlow;
+            const int inWindow = (uf >= 0) & (uf + MC_FILTER_N <= extFast) & (us >= 0) &
+                                 (us + MC_FILTER_N <= extSlow);
+            /* A ray outside reads the window's first taps (the window is at least N x N), so
+             * that every lane's loads stay in bounds; its value is not used. */
+            __local const float* row = sums + (inWindow ? us * wFast + uf : 0);
+            float wu[MC_FILTER_N], wv[MC_FILTER_N];
+            mc_plane_weights(frac[fastAxis], wu);
+            mc_plane_weights(frac[slowAxis], wv);
+            float v = 0.0f;
+            MC_UNROLL
+            for (int iv = 0; iv < MC_FILTER_N; ++iv) {
+                float plane = 0.0f;
+                MC_UNROLL
+                for (int iu = 0; iu < MC_FILTER_N; ++iu)
+                    plane = mc_fma(wu[iu], row[iv * wFast + iu], plane);
+                v = mc_fma(wv[iv], plane, v);
+            }
+            value[q] = v;
+            depth[q] = t;
+            source[q] = owned ? (inWindow ? 1 : 2) : 0;
+            taken[q] += owned;
+        }
+        const int dvr = frame->mode == MC_MODE_DVR;
+        if (dvr) {
+            /* Neither gradient nor occlusion: the taps are not read (value stands in). */
+            MC_ACROSS_RAYS
+            for (int q = 0; q < MC_MARCH_RAYS; ++q) {
+                if (source[q] == 1)
+                    mc_ray_dvr(frame, tf, value[q], &value[q], &value[q], depth[q], &rays[q]);
+            }
+        }
+        for (int q = 0; q < MC_MARCH_RAYS; ++q) {
+            if (source[q] == 0 || (source[q] == 1 && dvr))
+                continue;
+            McRay* r = &rays[q];
+            float p[3], cell[3], frac[3];
+            const float t = mc_sample_position(frame, r->o, r->d, r->invDa, axis, k, p);
+            float v = value[q];
+            if (source[q] == 2) {
+                float taps[MC_TAPS];
+                mc_cell(p, cell, frac);
+                mc_gather_global(vox, dim, cell, b.coreMin, taps, axis);
+                reads += MC_TAPS;
+                v = mc_sample_value(frame, taps, frac, axis);
+            }
+            mc_ray_shade(frame, tf, vox, dim, b.coreMin, v, &v, &v, p, t, k, r);
+        }
+        int anyLive = 0;
+        MC_ACROSS_RAYS
+        for (int q = 0; q < MC_MARCH_RAYS; ++q) {
+            const McRay* r = &rays[q];
+            anyLive |= r->active & (step > 0 ? k < r->k1 : k > r->k0);
+        }
+        if (anyLive)
+            shared->live[(i + 1) & 1] = 1; /* some ray has planes left */
+#else
         for (int q = 0; q < MC_MARCH_RAYS; ++q) {
             McRay* r = &rays[q];
             float p[3], t;
@@ -838,36 +946,6 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                 mc_ray_owns(frame, r, axis, k, lo, B, p, &t)) {
                 float cell[3], frac[3];
                 mc_cell(p, cell, frac);
-#if MC_PLANE_SUMS
-                /* First tap relative to the sums' window along the fast and slow axes. */
-                const int uf = (int)cell[fastAxis] - b.coreMin[fastAxis] - sumsOrg[0];
-                const int us = (int)cell[slowAxis] - b.coreMin[slowAxis] - sumsOrg[1];
-                float v;
-                if (uf >= 0 && uf + MC_FILTER_N <= sumsExt[0] && us >= 0 &&
-                    us + MC_FILTER_N <= sumsExt[1]) {
-                    float wu[MC_FILTER_N], wv[MC_FILTER_N];
-                    mc_plane_weights(frac[fastAxis], wu);
-                    mc_plane_weights(frac[slowAxis], wv);
-                    __local const float* row = sums + us * wFast + uf;
-                    v = 0.0f;
-                    MC_UNROLL
-                    for (int iv = 0; iv < MC_FILTER_N; ++iv) {
-                        float plane = 0.0f;
-                        MC_UNROLL
-                        for (int iu = 0; iu < MC_FILTER_N; ++iu)
-                            plane = mc_fma(wu[iu], row[iv * wFast + iu], plane);
-                        v = mc_fma(wv[iv], plane, v);
-                    }
-                } else { /* outside the window only by rounding: taps from global memory */
-                    float taps[MC_TAPS];
-                    mc_gather_global(vox, dim, cell, b.coreMin, taps, axis);
-                    reads += MC_TAPS;
-                    v = mc_sample_value(frame, taps, frac, axis);
-                }
-                /* Neither gradient nor occlusion: the taps are not read. */
-                mc_ray_shade(frame, tf, vox, dim, b.coreMin, v, frac, frac, p, t, k, r);
-                ++taken[q];
-#else
                 float taps[MC_TAPS];
                 /* First tap in block coordinates along each axis. */
                 int first[3];
@@ -904,11 +982,11 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                 const float v = mc_sample_value(frame, taps, frac, axis);
                 mc_ray_shade(frame, tf, vox, dim, b.coreMin, v, taps, frac, p, t, k, r);
                 ++taken[q];
-#endif
             }
             if (r->active && (step > 0 ? k < r->k1 : k > r->k0))
                 shared->live[(i + 1) & 1] = 1; /* this ray has planes left */
         }
+#endif
         barrier(CLK_LOCAL_MEM_FENCE); /* everyone is done with the slots and has set the flag */
     }
     for (int q = 0; q < MC_MARCH_RAYS; ++q) {
@@ -974,11 +1052,12 @@ __kernel void mc_probe_classify(__global const float* restrict vox,
     out[i] = (float4)(rgbs[0], rgbs[1], rgbs[2], rgbs[3]);
 }
 
-/* Test probe: the compositing's expm1 (device/expm1_shared.h) of each argument, to compare
- * with the C++ build of the same source. */
-__kernel void mc_probe_expm1(__global const float* restrict x, __global float* restrict out) {
+/* Test probe: the compositing's expm1 and exp (device/expm1_shared.h) of each argument, to
+ * compare with the C++ build of the same source: out[2 i] expm1, out[2 i + 1] exp. */
+__kernel void mc_probe_exp(__global const float* restrict x, __global float* restrict out) {
     const int i = (int)get_global_id(0);
-    out[i] = mc_expm1f(x[i]);
+    out[2 * i] = mc_expm1f(x[i]);
+    out[2 * i + 1] = mc_expf(x[i]);
 }
 
 /* Occlusion between layers: one work-item per screen tile of `frame->tile` pixels writes 1
