@@ -30,6 +30,11 @@
 #ifndef MC_ROW_COPIES
 #define MC_ROW_COPIES 0
 #endif
+/* The inner loop of a row copy or a row of plane sums stores into one slice of __local memory
+ * (the entering slot, or the sums) and loads from others or from the brick, never the same
+ * addresses, which the pragma asserts: the compiler otherwise checked the overlap at run time
+ * and mostly ran its scalar loop (docs/BENCHMARKS.md). */
+#define MC_ALONG_ROW _Pragma("clang loop vectorize(assume_safety) vectorize_width(16)")
 
 /* Rays a work-item of the march kernel marches (device::marchRaysPerItem, which sizes the
  * groups of every launch of this program; test probes that launch no march leave it out). */
@@ -780,6 +785,7 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
             for (int es = lid; es < extent[slot][1]; es += groupSize) {
                 __local float* row = dst + es * wFast;
                 __global const float* src = vox + base + es * ss;
+                MC_ALONG_ROW
                 for (int ef = 0; ef < ext0; ++ef)
                     row[ef] = src[ef * sf];
                 reads += (uint)ext0;
@@ -829,6 +835,7 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
             for (int es = lid; es < sumsExt[1]; es += groupSize) {
                 const int at = (sumsOrg[1] + es) * wFast + sumsOrg[0];
                 __local float* row = sums + es * wFast;
+                MC_ALONG_ROW
                 for (int ef = 0; ef < sumsExt[0]; ++ef) {
                     float line = 0.0f;
                     MC_UNROLL
@@ -879,8 +886,13 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
             float p[3], t;
             const int owned = r->active & (k >= r->k0) & (k <= r->k1) &
                               mc_ray_owns(frame, r, axis, k, lo, B, p, &t);
-            float cell[3], frac[3];
-            mc_cell(p, cell, frac);
+            /* A ray without a sample here takes the brick's corner instead of its position
+             * (which may not be finite), so that every lane's cell is a valid integer. */
+            float at[3], cell[3], frac[3];
+            MC_UNROLL
+            for (int a = 0; a < 3; ++a)
+                at[a] = owned ? p[a] : lo[a];
+            mc_cell(at, cell, frac);
             /* First tap relative to the sums' window along the fast and slow axes. */
             const int uf = (int)cell[fastAxis] - winFast, us = (int)cell[slowAxis] - winSlow;
             const int inWindow = (uf >= 0) & (uf + MC_FILTER_N <= extFast) & (us >= 0) &
