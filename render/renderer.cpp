@@ -111,12 +111,13 @@ McShading makeShading(const RenderSettings& s,
 
 device::Path autoPath(const device::DeviceInfo& info, const filters::FilterConfig& config) {
     // On-chip local memory is what the explicit cache is for. Where local memory is ordinary
-    // RAM (CPU devices) the cache pays only where it also saves arithmetic: a cubic value
-    // filter alone, whose sums of four taps along the sampling axis the group forms once per
-    // plane. For the other configurations (trilinear included: two taps along the axis) one
-    // ray per work-item is the fastest there: PoCL does not vectorise the lock-step loops
-    // across rays, so their barriers cost without paying (docs/BENCHMARKS.md).
-    if (info.localMemoryOnChip || (config.planeSums() && config.taps() >= 4))
+    // RAM (CPU devices) the cache pays where a separable value filter is alone (trilinear,
+    // Catmull-Rom, B-spline): the group forms each plane's sums along the sampling axis once,
+    // and a work-item marches a whole tile in loops that vectorise across its rays
+    // (device::marchRaysPerItem). For the other configurations one ray per work-item is the
+    // fastest there: PoCL does not vectorise the lock-step loops over work-items, so their
+    // barriers cost without paying (docs/BENCHMARKS.md).
+    if (info.localMemoryOnChip || config.planeSums())
         return device::Path::March;
     return device::Path::Direct;
 }

@@ -1,6 +1,7 @@
 // What `--path auto` picks: the marching cache where local memory is on chip; elsewhere (CPU
-// devices, local memory in RAM) only for a cubic value filter alone, whose plane sums save more
-// arithmetic than the ring costs, and one ray per work-item otherwise (docs/BENCHMARKS.md).
+// devices, local memory in RAM) only for a separable value filter alone, whose plane sums and
+// whole-tile work-items vectorise across rays, and one ray per work-item otherwise
+// (docs/BENCHMARKS.md).
 #include "render/renderer.h"
 
 #include <gtest/gtest.h>
@@ -29,15 +30,14 @@ TEST(AutoPath, OnChipLocalMemoryAlwaysMarches) {
     }
 }
 
-TEST(AutoPath, CpuMarchesOnlyForACubicValueFilterAloneElseDirect) {
+TEST(AutoPath, CpuMarchesOnlyForASeparableValueFilterAloneElseDirect) {
     const device::DeviceInfo cpu = deviceWithLocalMemory(false);
     auto pick = [&](FilterKind kind, Shading shading, bool ao) {
         return render::autoPath(cpu, filters::configureFilters(kind, shading, ao, 2));
     };
     EXPECT_EQ(pick(FilterKind::CatmullRom, Shading::Auto, false), device::Path::March);
     EXPECT_EQ(pick(FilterKind::BSpline, Shading::None, false), device::Path::March);
-    // Two taps along the axis: the plane sums do not repay the ring.
-    EXPECT_EQ(pick(FilterKind::Trilinear, Shading::Auto, false), device::Path::Direct);
+    EXPECT_EQ(pick(FilterKind::Trilinear, Shading::Auto, false), device::Path::March);
     // Gradients and occlusion need every tap of a sample: no plane sums.
     EXPECT_EQ(pick(FilterKind::CatmullRom, Shading::Phong, false), device::Path::Direct);
     EXPECT_EQ(pick(FilterKind::CatmullRom, Shading::Auto, true), device::Path::Direct);
