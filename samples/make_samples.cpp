@@ -45,7 +45,15 @@ void write(const std::filesystem::path& path, openvdb::FloatGrid::Ptr grid) {
 int main(int argc, char** argv) {
     if (argc < 2)
         return usage("missing output folder");
-    const std::filesystem::path outdir = argv[1];
+    const std::string first = argv[1];
+    if (first == "--help" || first == "-h") {
+        usage("writes synthetic test grids");
+        return 0;
+    }
+    // An option where the folder belongs is a mistake, not a folder to create.
+    if (first.rfind('-', 0) == 0)
+        return usage(("the output folder comes first, not '" + first + "'").c_str());
+    const std::filesystem::path outdir = first;
     std::vector<int> mlSizes, sparseSizes;
     std::uint32_t seed = 1;
     for (int i = 2; i < argc; ++i) {
