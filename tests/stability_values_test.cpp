@@ -252,43 +252,58 @@ TEST(TransferRange, NonFiniteVoxelsDoNotStretchThePresetRange) {
     EXPECT_EQ(big.hi, static_cast<double>(filters::kVoxelLimit));
 }
 
-// The compositing's expm1 (device/expm1_shared.h) against double expm1: floats of [-20, 0] at a
-// stride that visits each binade, the boundaries of the argument reduction, and the special
-// values. (An exhaustive run over every float found 0.88 ulp at worst for x <= 0.)
-TEST(Expm1, WithinAnUlpOfDoubleExpm1AndExactAtTheLimits) {
-    const auto ulpError = [](float x) {
-        const double exact = std::expm1(static_cast<double>(x));
-        const float got = mc_expm1f(x);
-        // The ulp of the exact value's float rounding.
-        const float rounded = static_cast<float>(exact);
-        const double ulp = std::nextafter(std::fabs(rounded), kInf) - std::fabs(rounded);
-        return std::fabs(static_cast<double>(got) - exact) / ulp;
-    };
+// Error of got against the exact value, in ulps of the exact value's float rounding.
+double ulpsOff(float got, double exact) {
+    const float rounded = static_cast<float>(exact);
+    const double ulp = std::nextafter(std::fabs(rounded), kInf) - std::fabs(rounded);
+    return std::fabs(static_cast<double>(got) - exact) / ulp;
+}
+
+struct UlpSweep {
     double worst = 0.0;
     float worstAt = 0.0f;
     std::uint32_t visited = 0;
-    // -0 to -20 by bit pattern: every 97th float (all binades, all mantissa regions).
-    for (std::uint32_t bits = 0x80000000u; bits <= 0xC1A00000u; bits += 97u) {
+};
+
+// The worst error of fn against exact (in double) over the negative floats from -0 down to the
+// one with bits lastBits, every 97th by bit pattern (all binades, all mantissa regions), and
+// `near` floats each side of the argument reduction's switch points -(k - 1/2) ln2 for
+// k = 1 .. kMax (beyond them stepping by `step`).
+template <class Fn, class Exact>
+UlpSweep sweepNegativeFloats(
+    Fn fn, Exact exact, std::uint32_t lastBits, int kMax, int near, float step) {
+    const auto error = [&](float x) { return ulpsOff(fn(x), exact(static_cast<double>(x))); };
+    UlpSweep sweep;
+    for (std::uint32_t bits = 0x80000000u; bits <= lastBits; bits += 97u) {
         float x;
         std::memcpy(&x, &bits, sizeof x);
-        const double e = ulpError(x);
-        if (e > worst) {
-            worst = e;
-            worstAt = x;
+        const double e = error(x);
+        if (e > sweep.worst) {
+            sweep.worst = e;
+            sweep.worstAt = x;
         }
-        ++visited;
+        ++sweep.visited;
     }
-    // Around the reduction's switch points k ln2 (k = -1 .. -26), both sides.
-    for (int k = 1; k <= 26; ++k) {
+    for (int k = 1; k <= kMax; ++k) {
         const float at = static_cast<float>(-(k - 0.5) * std::log(2.0));
         float x = at;
-        for (int i = 0; i < 64; ++i, x = std::nextafter(x, 0.0f)) {
-            worst = std::max(worst, ulpError(x));
-            worst = std::max(worst, ulpError(std::nextafter(at, -kInf) - i * 1e-7f));
+        for (int i = 0; i < near; ++i, x = std::nextafter(x, 0.0f)) {
+            sweep.worst = std::max(sweep.worst, error(x));
+            sweep.worst = std::max(sweep.worst, error(std::nextafter(at, -kInf) - i * step));
         }
     }
-    EXPECT_GT(visited, 10000000u);
-    EXPECT_LE(worst, 1.0) << "at " << worstAt;
+    return sweep;
+}
+
+// The compositing's expm1 (device/expm1_shared.h) against double expm1: floats of [-20, 0],
+// the boundaries of the argument reduction (k = -1 .. -26), and the special values. (An
+// exhaustive run over every float found 0.88 ulp at worst for x <= 0.)
+TEST(Expm1, WithinAnUlpOfDoubleExpm1AndExactAtTheLimits) {
+    const UlpSweep sweep =
+        sweepNegativeFloats([](float x) { return mc_expm1f(x); },
+                            [](double x) { return std::expm1(x); }, 0xC1A00000u, 26, 64, 1e-7f);
+    EXPECT_GT(sweep.visited, 10000000u);
+    EXPECT_LE(sweep.worst, 1.0) << "at " << sweep.worstAt;
     // Tiny arguments keep their precision (the reason for expm1), large ones reach -1.
     EXPECT_EQ(mc_expm1f(0.0f), 0.0f);
     EXPECT_EQ(mc_expm1f(-1e-30f), -1e-30f);
@@ -300,44 +315,18 @@ TEST(Expm1, WithinAnUlpOfDoubleExpm1AndExactAtTheLimits) {
     EXPECT_EQ(mc_expm1f(1e30f), kInf);
     // Positive arguments (not used by the compositing): 1.44 ulp at worst over every float.
     for (float x = 1e-6f; x < 88.0f; x *= 1.001f)
-        EXPECT_LE(ulpError(x), 1.5) << x;
+        EXPECT_LE(ulpsOff(mc_expm1f(x), std::expm1(static_cast<double>(x))), 1.5) << x;
 }
 
 // The compositing's transmittance exp (device/expm1_shared.h) against double exp: floats of
-// [-87, 0] at a stride that visits each binade, both sides of the reduction's switch points,
-// and the limits of its range.
+// [-87, 0], both sides of the reduction's switch points (k = -1 .. -125), and the limits of
+// its range.
 TEST(Exp, WithinAnUlpOfDoubleExpAndExactAtTheLimits) {
-    const auto ulpError = [](float x) {
-        const double exact = std::exp(static_cast<double>(x));
-        const float got = mc_expf(x);
-        const float rounded = static_cast<float>(exact);
-        const double ulp = std::nextafter(rounded, kInf) - rounded;
-        return std::fabs(static_cast<double>(got) - exact) / ulp;
-    };
-    double worst = 0.0;
-    float worstAt = 0.0f;
-    std::uint32_t visited = 0;
-    // -0 to -87 by bit pattern: every 97th float.
-    for (std::uint32_t bits = 0x80000000u; bits <= 0xC2AE0000u; bits += 97u) {
-        float x;
-        std::memcpy(&x, &bits, sizeof x);
-        const double e = ulpError(x);
-        if (e > worst) {
-            worst = e;
-            worstAt = x;
-        }
-        ++visited;
-    }
-    for (int k = 1; k <= 125; ++k) {
-        const float at = static_cast<float>(-(k - 0.5) * std::log(2.0));
-        float x = at;
-        for (int i = 0; i < 16; ++i, x = std::nextafter(x, 0.0f)) {
-            worst = std::max(worst, ulpError(x));
-            worst = std::max(worst, ulpError(std::nextafter(at, -kInf) - i * 1e-6f));
-        }
-    }
-    EXPECT_GT(visited, 10000000u);
-    EXPECT_LE(worst, 1.0) << "at " << worstAt;
+    const UlpSweep sweep =
+        sweepNegativeFloats([](float x) { return mc_expf(x); },
+                            [](double x) { return std::exp(x); }, 0xC2AE0000u, 125, 16, 1e-6f);
+    EXPECT_GT(sweep.visited, 10000000u);
+    EXPECT_LE(sweep.worst, 1.0) << "at " << sweep.worstAt;
     EXPECT_EQ(mc_expf(0.0f), 1.0f);
     EXPECT_EQ(mc_expf(-0.0f), 1.0f);
     EXPECT_EQ(mc_expf(-kDenormal), 1.0f);
