@@ -112,16 +112,16 @@ std::string statsText(const RenderStats& s, const OuterTimes& o) {
                   static_cast<unsigned long long>(s.workGroups), s.bytesUploaded / 1048576.0,
                   100.0 * s.haloOverhead);
     out << line;
-    std::snprintf(line, sizeof line,
-                  "reads    %llu global voxel reads (%.2f a sample), %llu tiles, %llu fallback, "
-                  "%llu wide to direct, %llu B local a group, copies by %s, %d rays a march item\n",
-                  static_cast<unsigned long long>(s.globalVoxelReads),
-                  s.samples ? static_cast<double>(s.globalVoxelReads) / s.samples : 0.0,
-                  static_cast<unsigned long long>(s.tiles),
-                  static_cast<unsigned long long>(s.tilesFallback),
-                  static_cast<unsigned long long>(s.tilesWideDirect),
-                  static_cast<unsigned long long>(s.localBytesPerGroup), s.marchCopies.c_str(),
-                  s.marchRaysPerItem);
+    std::snprintf(
+        line, sizeof line,
+        "reads    %llu global voxel reads (%.2f a sample), %llu tiles, %llu fallback, "
+        "%llu wide to direct, %llu B local a group, copies by %s, rays a march item: %d\n",
+        static_cast<unsigned long long>(s.globalVoxelReads),
+        s.samples ? static_cast<double>(s.globalVoxelReads) / s.samples : 0.0,
+        static_cast<unsigned long long>(s.tiles), static_cast<unsigned long long>(s.tilesFallback),
+        static_cast<unsigned long long>(s.tilesWideDirect),
+        static_cast<unsigned long long>(s.localBytesPerGroup), s.marchCopies.c_str(),
+        s.marchRaysPerItem);
     out << line;
     return out.str();
 }
