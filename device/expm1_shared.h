@@ -13,8 +13,8 @@
  * where 2^k - 1 is exact in float for k >= -24 (half an ulp off at k = -25, the last k before
  * the result is -1), so the result is rounded once more after the polynomial. Against double
  * expm1, checked over every float: at most 0.88 ulp for x <= 0 (the compositing's range) and
- * 1.44 ulp for x > 0 (tests/stability_values_test.cpp samples both); exp is within an ulp of
- * double exp on [-87, 0] (the same test file).
+ * 1.44 ulp for x > 0 (tests/stability_values_test.cpp samples both); exp, over every float
+ * of [-87, 0], at most 0.99 ulp of double exp (the same test file samples it).
  *
  * Ranges: expm1 x in [-inf, 88]: below -17.5 the float result is -1 (e^x is under half an ulp
  * of 1); above 88 it is +inf (never reached by the compositing, whose argument is <= 0). exp

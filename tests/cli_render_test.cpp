@@ -444,10 +444,10 @@ TEST_F(CliRender, StatsJsonHasTheDocumentedKeys) {
     const std::string copies = j["march_copies"].get<std::string>();
     EXPECT_TRUE(copies == "rows" || copies == "elements") << copies;
     // Rays a march work-item marches follow the same device split (device::marchRaysPerItem):
-    // a whole tile where copies go by rows, four on a GPU, one without plane sums.
+    // the default filter, trilinear alone, has plane sums, so a whole 8x8 tile where copies go
+    // by rows, four on a GPU.
     ASSERT_TRUE(j.contains("march_rays_per_item")) << j.dump(2);
-    const int rays = j["march_rays_per_item"].get<int>();
-    EXPECT_TRUE(rays == 1 || rays == (copies == "rows" ? 64 : 4)) << rays << " with " << copies;
+    EXPECT_EQ(j["march_rays_per_item"].get<int>(), copies == "rows" ? 64 : 4) << copies;
     EXPECT_GT(j["samples"].get<double>(), 0.0);
     EXPECT_GT(j["bricks_total"].get<double>(), 0.0);
     EXPECT_GT(j["global_voxel_reads"].get<double>(), 0.0);
