@@ -42,10 +42,18 @@ openvdb::CoordBBox keysTouching(const openvdb::CoordBBox& box, const BrickLayout
 }
 }  // namespace
 
+openvdb::CoordBBox sampledRegion(const openvdb::FloatGrid& grid, int lo, int hi) {
+    const openvdb::CoordBBox active = grid.evalActiveVoxelBoundingBox();
+    if (active.empty())
+        return openvdb::CoordBBox();
+    return openvdb::CoordBBox(active.min() - openvdb::Coord(hi), active.max() + openvdb::Coord(lo));
+}
+
 BrickSet coverActiveTopology(const openvdb::FloatGrid& grid, const BrickLayout& layout) {
     validateLayout(layout);
     BrickSet set;
     set.layout = layout;
+    set.sampledCells = sampledRegion(grid, layout.lo, layout.hi);
     std::vector<openvdb::Coord>& keys = set.keys;
     auto addBox = [&](const openvdb::CoordBBox& box) {
         const openvdb::CoordBBox k = keysTouching(box, layout);

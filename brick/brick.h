@@ -47,7 +47,24 @@ struct BrickSet {
     BrickLayout layout;
     std::vector<openvdb::Coord> keys;  ///< sorted, unique
     openvdb::CoordBBox keyBounds;      ///< bounding box of the keys (empty when no bricks)
+    /// The sampled region: the cells (integer lower corners, inclusive) whose samples can have a
+    /// tap on the active voxel bounding box [min, max], i.e. [min - hi, max + lo]. Samples
+    /// elsewhere read only the background and are not taken (the same region as the C++
+    /// reference renderer's), so what is sampled does not depend on the brick size.
+    openvdb::CoordBBox sampledCells;
+
+    /// The cells of brick `key`'s core that lie in the sampled region: the samples it owns
+    /// (empty when it owns none).
+    openvdb::CoordBBox ownedCells(const openvdb::Coord& key) const {
+        openvdb::CoordBBox box = layout.coreBox(key);
+        box.intersect(sampledCells);
+        return box;
+    }
 };
+
+/// The sampled region (BrickSet::sampledCells) of a grid for a filter whose taps of a sample in
+/// cell c are c - lo .. c + hi; empty when the grid has no active voxels.
+openvdb::CoordBBox sampledRegion(const openvdb::FloatGrid& grid, int lo, int hi);
 
 /// Throws InputError unless B is a positive multiple of 8 no larger than 512 and the halo fits.
 void validateLayout(const BrickLayout& layout);

@@ -72,10 +72,15 @@ typedef struct McFrame {
     McShading shading;
 } McFrame;
 
-/* One brick of the device pool. */
+/* One brick of the device pool. It owns the samples in [ownMin, ownMax): its core [coreMin,
+ * coreMin + B) clipped to the sampled region, where a sample can have a tap on the grid's active
+ * voxels (brick::sampledRegion). Samples outside that region have only background taps; no
+ * brick owns them, and the C++ reference does not take them either. */
 typedef struct McBrick {
     mc_i32 coreMin[4]; /* index-space core origin relative to O; w unused */
-    mc_u32 slot;       /* slot in the pool: its voxels start at slot * dim^3 */
+    mc_i32 ownMin[4];  /* owned box, relative to O, half-open; w unused */
+    mc_i32 ownMax[4];
+    mc_u32 slot; /* slot in the pool: its voxels start at slot * dim^3 */
     mc_i32 pad0, pad1, pad2;
 } McBrick;
 
@@ -128,12 +133,13 @@ MC_FN float mc_sample_position(MC_CONST const McFrame* f,
     return t;
 }
 
-/* Whether position p lies in the half-open core [lo, lo + B) of a brick: the exact partition
- * that gives every sample to one brick. All six tests are evaluated (no short circuit), so that
- * the code is straight-line and vectorises across rays (device/kernels/raycast.cl). */
-MC_FN mc_i32 mc_in_core(const float* p, const float* lo, float B) {
-    return (p[0] >= lo[0]) & (p[0] < lo[0] + B) & (p[1] >= lo[1]) & (p[1] < lo[1] + B) &
-           (p[2] >= lo[2]) & (p[2] < lo[2] + B);
+/* Whether position p lies in the half-open box [lo, hi) a brick owns (McBrick): the exact
+ * partition that gives every sample to one brick. All six tests are evaluated (no short
+ * circuit), so that the code is straight-line and vectorises across rays
+ * (device/kernels/raycast.cl). */
+MC_FN mc_i32 mc_in_box(const float* p, const float* lo, const float* hi) {
+    return (p[0] >= lo[0]) & (p[0] < hi[0]) & (p[1] >= lo[1]) & (p[1] < hi[1]) & (p[2] >= lo[2]) &
+           (p[2] < hi[2]);
 }
 
 /* Emission-absorption compositing of one segment: the accumulator holds premultiplied colour

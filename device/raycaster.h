@@ -17,7 +17,7 @@ namespace vdbmarch::device {
 static_assert(sizeof(McShading) == 36 * 4, "McShading layout changed: update the device");
 static_assert(sizeof(McFrame) == 6 * 16 + 16 * 4 + 12 * 4 + 8 * 4 + sizeof(McShading),
               "McFrame layout changed: update the device");
-static_assert(sizeof(McBrick) == 32, "McBrick layout changed");
+static_assert(sizeof(McBrick) == 64, "McBrick layout changed");
 static_assert(sizeof(McWork) == 16, "McWork layout changed");
 
 /// Which kernel renders the tiles (see device/kernels/raycast.cl).

@@ -1,5 +1,6 @@
 #include "render/reference_renderer.h"
 
+#include "brick/brick.h"
 #include "filters/voxel_policy.h"
 
 #include <tbb/blocked_range.h>
@@ -30,13 +31,12 @@ io::Image renderReference(const openvdb::FloatGrid& grid,
                        std::numeric_limits<float>::infinity());
     const double depthTau = mode.depthTau();
 
-    const openvdb::CoordBBox active = grid.evalActiveVoxelBoundingBox();
-    if (active.empty())
+    // The region sampled (the device's too, brick/brick.h), relative to the frame origin.
+    const openvdb::CoordBBox cells = brick::sampledRegion(grid, config.lo, config.hi);
+    if (cells.empty())
         return image;
-    // A sample can see a non-background tap only if its cell base lies in
-    // [min - hi, max + lo]: the region sampled, relative to the frame origin.
-    const Vec3d boxLo = (active.min() - openvdb::Coord(config.hi) - g.origin).asVec3d();
-    const Vec3d boxHi = (active.max() + openvdb::Coord(config.lo + 1) - g.origin).asVec3d();
+    const Vec3d boxLo = (cells.min() - g.origin).asVec3d();
+    const Vec3d boxHi = (cells.max() + openvdb::Coord(1) - g.origin).asVec3d();
     const filters::TfTable table{tf.table.data(), tf.lo, 1.0 / (tf.hi - tf.lo), tf.size()};
     const int n = config.taps();
     std::atomic<std::uint64_t> sampleCount{0};

@@ -400,15 +400,20 @@ io::Image Renderer::render(io::GridSource& source,
     std::vector<std::uint32_t> visible;  // indices into set.keys
     std::vector<PixelRect> rects;
     for (std::uint32_t i = 0; i < set.keys.size(); ++i) {
-        const openvdb::Vec3d lo = layout.coreOrigin(set.keys[i]).asVec3d();
-        const PixelRect r =
-            projectBox(camera, xform, openvdb::BBoxd(lo, lo + openvdb::Vec3d(layout.size)));
+        const openvdb::CoordBBox owned = set.ownedCells(set.keys[i]);
+        if (owned.empty()) {
+            ++stats.bricksCulledUnsampled;
+            continue;
+        }
+        const PixelRect r = projectBox(
+            camera, xform,
+            openvdb::BBoxd(owned.min().asVec3d(), (owned.max() + openvdb::Coord(1)).asVec3d()));
         if (r.empty())
             continue;
         visible.push_back(i);
         rects.push_back(r);
     }
-    stats.bricksCulledFrustum = set.keys.size() - visible.size();
+    stats.bricksCulledFrustum = set.keys.size() - stats.bricksCulledUnsampled - visible.size();
     stats.haloOverhead = static_cast<double>(layout.voxels()) /
                              (static_cast<double>(layout.size) * layout.size * layout.size) -
                          1.0;
@@ -682,8 +687,16 @@ io::Image Renderer::render(io::GridSource& source,
                 }
                 const auto descIndex = static_cast<mc_u32>(descs.size());
                 const openvdb::Coord coreMin = layout.coreOrigin(key) - geometry.origin;
-                descs.push_back(
-                    McBrick{{coreMin.x(), coreMin.y(), coreMin.z(), 0}, lookup->slot, 0, 0, 0});
+                const openvdb::CoordBBox owned = set.ownedCells(key);
+                const openvdb::Coord ownMin = owned.min() - geometry.origin;
+                const openvdb::Coord ownMax = owned.max() + openvdb::Coord(1) - geometry.origin;
+                descs.push_back(McBrick{{coreMin.x(), coreMin.y(), coreMin.z(), 0},
+                                        {ownMin.x(), ownMin.y(), ownMin.z(), 0},
+                                        {ownMax.x(), ownMax.y(), ownMax.z(), 0},
+                                        lookup->slot,
+                                        0,
+                                        0,
+                                        0});
                 forLiveTiles(rects[b], [&](int tx, int ty) {
                     const int axis = geometry.axisAt(tx, ty);
                     ++stats.tiles;

@@ -29,6 +29,7 @@ nlohmann::ordered_json toJson(const RenderStats& s, const OuterTimes& o) {
     j["samples"] = s.samples;
     j["bricks_total"] = s.bricksTotal;
     j["bricks_culled_empty"] = s.bricksCulledEmpty;
+    j["bricks_culled_unsampled"] = s.bricksCulledUnsampled;
     j["bricks_culled_frustum"] = s.bricksCulledFrustum;
     j["bricks_culled_transparent"] = s.bricksCulledTransparent;
     j["bricks_culled_occluded"] = s.bricksCulledOccluded;
@@ -83,9 +84,10 @@ std::string statsText(const RenderStats& s, const OuterTimes& o) {
                   s.readSeconds, o.writeSeconds, o.totalSeconds, s.overlapSeconds);
     out << line;
     out << "bricks   " << s.bricksTotal << " total (" << s.bricksCulledEmpty << " empty left out), "
-        << s.bricksCulledFrustum << " outside the view, " << s.bricksCulledTransparent
-        << " transparent, " << s.bricksCulledOccluded << " occluded, " << s.bricksRendered
-        << " rendered in " << s.layers << " layers\n";
+        << s.bricksCulledUnsampled << " outside the sampled region, " << s.bricksCulledFrustum
+        << " outside the view, " << s.bricksCulledTransparent << " transparent, "
+        << s.bricksCulledOccluded << " occluded, " << s.bricksRendered << " rendered in "
+        << s.layers << " layers\n";
     const double mibf = 1048576.0;
     std::snprintf(line, sizeof line,
                   "pool     %llu slots (%.1f MiB peak of a %.1f MiB device budget), %llu batches, "

@@ -107,10 +107,49 @@ TEST(Bricks, CoverExactlyTheBricksThatCanSeeActiveVoxels) {
     }
 }
 
+TEST(Bricks, EverySampleWithAnActiveTapIsOwnedByOneBrickOfTheSampledRegion) {
+    const openvdb::FloatGrid::Ptr g = mixedGrid();
+    const BrickLayout layout{16, 1, 2};
+    const auto set = vdbmarch::brick::coverActiveTopology(*g, layout);
+    // The region is the active box grown by the support: [min - hi, max + lo].
+    const openvdb::CoordBBox active = g->evalActiveVoxelBoundingBox();
+    EXPECT_EQ(set.sampledCells.min(), active.min() - openvdb::Coord(layout.hi));
+    EXPECT_EQ(set.sampledCells.max(), active.max() + openvdb::Coord(layout.lo));
+    const std::set<openvdb::Coord> keys(set.keys.begin(), set.keys.end());
+    for (const openvdb::Coord& k : set.keys) {
+        const openvdb::CoordBBox owned = set.ownedCells(k);
+        if (!owned.empty()) {
+            EXPECT_TRUE(layout.coreBox(k).isInside(owned)) << "brick " << k;
+            EXPECT_TRUE(set.sampledCells.isInside(owned)) << "brick " << k;
+        }
+    }
+    // Cells c whose taps c - lo .. c + hi reach an active voxel v: c in [v - hi, v + lo].
+    for (auto it = g->cbeginValueOn(); it; ++it) {
+        if (!it.isVoxelValue())
+            continue;
+        const openvdb::Coord v = it.getCoord();
+        for (int dz : {-layout.hi, layout.lo}) {
+            for (int dy : {-layout.hi, layout.lo}) {
+                for (int dx : {-layout.hi, layout.lo}) {
+                    const openvdb::Coord c = v + openvdb::Coord(dx, dy, dz);
+                    openvdb::Coord key;
+                    for (int a = 0; a < 3; ++a)
+                        key[a] = static_cast<int>(std::floor(c[a] / double(layout.size)));
+                    ASSERT_TRUE(keys.count(key)) << "cell " << c << " needs brick " << key;
+                    ASSERT_TRUE(set.ownedCells(key).isInside(c))
+                        << "cell " << c << " is not owned by brick " << key;
+                }
+            }
+        }
+    }
+}
+
 TEST(Bricks, EmptyGridHasNoBricks) {
     vdbmarch::io::initialize();
     openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
-    EXPECT_TRUE(vdbmarch::brick::coverActiveTopology(*g, BrickLayout{32, 1, 2}).keys.empty());
+    const auto set = vdbmarch::brick::coverActiveTopology(*g, BrickLayout{32, 1, 2});
+    EXPECT_TRUE(set.keys.empty());
+    EXPECT_TRUE(set.sampledCells.empty());
 }
 
 TEST(Bricks, BadSizesAreRefused) {

@@ -144,6 +144,46 @@ TEST(DeviceRender, BrickedEqualsUnbrickedBitForBit) {
     }
 }
 
+// Where the transfer function gives the background an extinction, what is sampled matters: the
+// device samples exactly the region the reference does (the active box grown by the filter
+// support, brick/brick.h), whatever the brick size, rather than the whole core of every brick.
+TEST(DeviceRender, SampledRegionDoesNotDependOnTheBricksWhenTheBackgroundIsNotTransparent) {
+    MC_REQUIRE_OPENCL();
+    // A fully active box off the brick lattice (inside one 256^3 brick, the unbricked render):
+    // every brick owning part of the region exists.
+    io::initialize();
+    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(0.3f);  // absorbs
+    grid->setName("box");
+    auto acc = grid->getAccessor();
+    for (int z = 105; z < 134; ++z)
+        for (int y = 103; y < 130; ++y)
+            for (int x = 106; x < 137; ++x)
+                acc.setValue(
+                    openvdb::Coord(x, y, z),
+                    static_cast<float>(0.5 + 0.4 * std::sin(0.3 * x + 0.2 * y - 0.25 * z)));
+    for (const auto& f : filters::allFilters()) {
+        render::RenderSettings s = smallSettings();
+        s.filter = f.kind;
+        s.tfRange = std::pair<double, double>{0.0, 1.0};
+        s.densityScale = 0.05;
+        s.camera.translate = openvdb::Vec3d(170, 150, 190);
+        s.camera.lookat = openvdb::Vec3d(120, 116, 119);
+        s.brickSize = 256;
+        render::RenderStats one;
+        const io::Image whole = renderDevice(*grid, s, &one);
+        ASSERT_EQ(one.bricksRendered, 1u) << f.name;
+        expectClose(whole, render::renderReferenceFrame(*grid, s), 2e-4, f.name);
+        for (int b : {8, 16, 32}) {
+            s.brickSize = b;
+            render::RenderStats st;
+            const io::Image bricked = renderDevice(*grid, s, &st);
+            EXPECT_EQ(st.samples, one.samples) << f.name << " B=" << b;
+            const test::ImageDiff d = test::compareImages(bricked, whole);
+            EXPECT_EQ(d.maxAbs, 0.0) << f.name << " B=" << b << " " << test::describe(d);
+        }
+    }
+}
+
 TEST(DeviceRender, TransparentBricksAreSkippedWithoutChangingTheImage) {
     MC_REQUIRE_OPENCL();
     io::initialize();

@@ -41,7 +41,7 @@ std::uint64_t budgetForSlots(const openvdb::FloatGrid& grid,
     const std::uint64_t dim = s.brickSize + plan.filters.lo + plan.filters.hi;
     return render::frameReserveBytes(s.camera.width, s.camera.height, s.tile,
                                      plan.tf.table.size()) +
-           slots * (dim * dim * dim * sizeof(float) + 32);
+           slots * (dim * dim * dim * sizeof(float) + sizeof(McBrick));
 }
 
 io::Image renderOnce(const openvdb::FloatGrid& grid,

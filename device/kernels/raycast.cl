@@ -121,7 +121,7 @@ MC_FN void mc_sample_rgbs(__constant const McFrame* f,
 }
 
 /* Conservative range of planes [k0, k1] on which ray (o, d) can be inside the box
- * [lo, lo + B)^3, from a slab test in t clipped to [tnear, tfar]; returns 0 when it misses. The
+ * [lo, hi), from a slab test in t clipped to [tnear, tfar]; returns 0 when it misses. The
  * box is grown by a hundredth of a voxel and the range by one plane, so rounding can only make
  * the range too wide: the ownership test of each sample decides exactly. */
 MC_FN int mc_plane_range(__constant const McFrame* f,
@@ -129,7 +129,7 @@ MC_FN int mc_plane_range(__constant const McFrame* f,
                          const float* d,
                          int axis,
                          const float* lo,
-                         float B,
+                         const float* hi,
                          int* k0,
                          int* k1) {
     const float eps = 0.01f;
@@ -137,10 +137,10 @@ MC_FN int mc_plane_range(__constant const McFrame* f,
     for (int a = 0; a < 3; ++a) {
         if (d[a] != 0.0f) {
             const float inv = 1.0f / d[a];
-            const float ta = (lo[a] - eps - o[a]) * inv, tb = (lo[a] + B + eps - o[a]) * inv;
+            const float ta = (lo[a] - eps - o[a]) * inv, tb = (hi[a] + eps - o[a]) * inv;
             t0 = fmax(t0, fmin(ta, tb));
             t1 = fmin(t1, fmax(ta, tb));
-        } else if (o[a] < lo[a] || o[a] >= lo[a] + B) {
+        } else if (o[a] < lo[a] || o[a] >= hi[a]) {
             return 0;
         }
     }
@@ -148,9 +148,9 @@ MC_FN int mc_plane_range(__constant const McFrame* f,
         return 0;
     const float s0 = o[axis] + t0 * d[axis], s1 = o[axis] + t1 * d[axis];
     const float sMin = fmin(s0, s1), sMax = fmax(s0, s1);
-    /* Planes owned by the brick also satisfy lo <= s < lo + B along the axis. */
+    /* Planes owned by the brick also satisfy lo <= s < hi along the axis. */
     const float kLo = ceil((fmax(sMin, lo[axis]) - f->c0) / f->dz) - 1.0f;
-    const float kHi = floor((fmin(sMax, lo[axis] + B) - f->c0) / f->dz) + 1.0f;
+    const float kHi = floor((fmin(sMax, hi[axis]) - f->c0) / f->dz) + 1.0f;
     *k0 = (int)kLo;
     *k1 = (int)kHi;
     return *k0 <= *k1;
@@ -173,7 +173,7 @@ typedef struct McRay {
     float view[3]; /* unit world-space direction towards the eye (shading only) */
 } McRay;
 
-/* Sets up the ray of pixel (px, py) for brick core [lo, lo + B): inactive when the pixel is
+/* Sets up the ray of pixel (px, py) for the box [lo, hi) a brick owns: inactive when the pixel is
  * outside the image, the ray misses the brick or is already opaque, or (lockstep and march)
  * when it does not run in the group's direction `step` (the host routes such tiles to the
  * direct kernel, so this never drops a sample). */
@@ -184,7 +184,7 @@ MC_FN void mc_ray_begin(__constant const McFrame* f,
                         int axis,
                         int step,
                         const float* lo,
-                        float B,
+                        const float* hi,
                         McRay* r) {
     r->active = 0;
     r->k0 = 0;
@@ -217,7 +217,7 @@ MC_FN void mc_ray_begin(__constant const McFrame* f,
         return;
     if (step != 0 && (r->invDa > 0.0f) != (step > 0))
         return;
-    if (!mc_plane_range(f, r->o, r->d, axis, lo, B, &r->k0, &r->k1))
+    if (!mc_plane_range(f, r->o, r->d, axis, lo, hi, &r->k0, &r->k1))
         return;
     r->pixel = py * f->width + px;
     const float4 a4 = accum[2 * r->pixel];
@@ -426,11 +426,11 @@ MC_FN int mc_ray_owns(__constant const McFrame* f,
                       int axis,
                       int k,
                       const float* lo,
-                      float B,
+                      const float* hi,
                       float* p,
                       float* t) {
     *t = mc_sample_position(f, r->o, r->d, r->invDa, axis, k, p);
-    return (*t >= f->tnear) & (*t <= f->tfar) & mc_in_core(p, lo, B);
+    return (*t >= f->tnear) & (*t <= f->tfar) & mc_in_box(p, lo, hi);
 }
 
 MC_FN void mc_ray_end(
@@ -462,10 +462,11 @@ MC_FN void mc_render_direct_axis(__global const float* restrict pool,
     const int lid = (int)get_local_id(0);
     const int px = w.tileX + lid % frame->tile, py = w.tileY + lid / frame->tile;
     const McBrick b = bricks[w.brick];
-    const float B = (float)frame->brickSize;
-    const float lo[3] = {(float)b.coreMin[0], (float)b.coreMin[1], (float)b.coreMin[2]};
+    /* The box the brick owns (McBrick). */
+    const float lo[3] = {(float)b.ownMin[0], (float)b.ownMin[1], (float)b.ownMin[2]};
+    const float hi[3] = {(float)b.ownMax[0], (float)b.ownMax[1], (float)b.ownMax[2]};
     McRay r;
-    mc_ray_begin(frame, accum, px, py, axis, 0, lo, B, &r);
+    mc_ray_begin(frame, accum, px, py, axis, 0, lo, hi, &r);
     if (!r.active)
         return;
 
@@ -478,7 +479,7 @@ MC_FN void mc_render_direct_axis(__global const float* restrict pool,
     for (int i = 0; i < count && r.active; ++i) {
         float p[3], t;
         const int k = kFirst + step * i;
-        if (!mc_ray_owns(frame, &r, axis, k, lo, B, p, &t))
+        if (!mc_ray_owns(frame, &r, axis, k, lo, hi, p, &t))
             continue;
         mc_ray_sample_global(frame, tf, vox, dim, b.coreMin, p, t, k, &r);
         ++taken;
@@ -509,12 +510,12 @@ __kernel void mc_render_direct(__global const float* restrict pool,
 #endif
 }
 
-/* Planes of the loop that every work-item of a group runs for brick core [lo, lo + B) along the
+/* Planes of the loop that every work-item of a group runs for the owned box [lo, hi) along the
  * axis: uniform, from the brick and the frame alone, with one plane of margin each side. */
 MC_FN void mc_group_planes(
-    __constant const McFrame* f, const float* lo, float B, int axis, int* kA, int* kB) {
+    __constant const McFrame* f, const float* lo, const float* hi, int axis, int* kA, int* kB) {
     *kA = (int)ceil((lo[axis] - f->c0) / f->dz) - 1;
-    *kB = (int)floor((lo[axis] + B - f->c0) / f->dz) + 1;
+    *kB = (int)floor((hi[axis] - f->c0) / f->dz) + 1;
 }
 
 /* lockstep: the work-group of a tile marches plane by plane, with a barrier per step; taps from
@@ -535,15 +536,16 @@ MC_FN void mc_render_lockstep_axis(__global const float* restrict pool,
     const int px = w.tileX + lid % frame->tile, py = w.tileY + lid / frame->tile;
     const McBrick b = bricks[w.brick];
     const int step = mc_work_step(w.march);
-    const float B = (float)frame->brickSize;
-    const float lo[3] = {(float)b.coreMin[0], (float)b.coreMin[1], (float)b.coreMin[2]};
+    /* The box the brick owns (McBrick). */
+    const float lo[3] = {(float)b.ownMin[0], (float)b.ownMin[1], (float)b.ownMin[2]};
+    const float hi[3] = {(float)b.ownMax[0], (float)b.ownMax[1], (float)b.ownMax[2]};
     McRay r;
-    mc_ray_begin(frame, accum, px, py, axis, step, lo, B, &r);
+    mc_ray_begin(frame, accum, px, py, axis, step, lo, hi, &r);
 
     const int dim = frame->brickDim;
     __global const float* vox = pool + (ulong)b.slot * (ulong)(dim * dim * dim);
     int kA, kB;
-    mc_group_planes(frame, lo, B, axis, &kA, &kB);
+    mc_group_planes(frame, lo, hi, axis, &kA, &kB);
     const int count = kB - kA + 1;
     int taken = 0;
     /* The group leaves when none of its rays has samples left. Plane i may be marched when
@@ -560,7 +562,7 @@ MC_FN void mc_render_lockstep_axis(__global const float* restrict pool,
         if (lid == 0)
             live[(i + 2) % 3] = 0;
         float p[3], t;
-        if (r.active && k >= r.k0 && k <= r.k1 && mc_ray_owns(frame, &r, axis, k, lo, B, p, &t)) {
+        if (r.active && k >= r.k0 && k <= r.k1 && mc_ray_owns(frame, &r, axis, k, lo, hi, p, &t)) {
             mc_ray_sample_global(frame, tf, vox, dim, b.coreMin, p, t, k, &r);
             ++taken;
         }
@@ -642,8 +644,9 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
     const McBrick b = bricks[w.brick];
     const int step = mc_work_step(w.march);
     const int fastAxis = axis == 0 ? 1 : 0, slowAxis = axis == 2 ? 1 : 2;
-    const float B = (float)frame->brickSize;
-    const float lo[3] = {(float)b.coreMin[0], (float)b.coreMin[1], (float)b.coreMin[2]};
+    /* The box the brick owns (McBrick). */
+    const float lo[3] = {(float)b.ownMin[0], (float)b.ownMin[1], (float)b.ownMin[2]};
+    const float hi[3] = {(float)b.ownMax[0], (float)b.ownMax[1], (float)b.ownMax[2]};
     McRay rays[MC_MARCH_RAYS];
     int taken[MC_MARCH_RAYS];
     for (int q = 0; q < MC_MARCH_RAYS; ++q) {
@@ -652,7 +655,7 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
         /* A ray past the tile starts outside the image: inactive. */
         const int px = inTile ? w.tileX + idx % frame->tile : frame->width;
         const int py = inTile ? w.tileY + idx / frame->tile : frame->height;
-        mc_ray_begin(frame, accum, px, py, axis, step, lo, B, &rays[q]);
+        mc_ray_begin(frame, accum, px, py, axis, step, lo, hi, &rays[q]);
         taken[q] = 0;
     }
 
@@ -682,6 +685,14 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                             b.coreMin[2] - MC_FILTER_LO};
     const int wSize[2] = {wFast, wSlow};
     const int ab[2] = {fastAxis, slowAxis};
+    /* The voxels the taps of the owned samples can reach, in block coordinates along the fast
+     * and slow axes: [ownMin - LO, ownMax - 1 + HI] relative to blockLo. Windows are clipped to
+     * them (within the block; narrower where the brick owns only part of its core). */
+    int tapFirst[2], tapLast[2];
+    for (int q = 0; q < 2; ++q) {
+        tapFirst[q] = b.ownMin[ab[q]] - b.coreMin[ab[q]];
+        tapLast[q] = b.ownMax[ab[q]] - 1 + MC_FILTER_HI + MC_FILTER_LO - b.coreMin[ab[q]];
+    }
 
     /* The planes the group marches over: the union of its rays' ranges (a local reduction),
      * so that no slice is loaded for planes where no ray of the tile is inside the brick. */
@@ -724,7 +735,8 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                 const int slot = j % MC_FILTER_N;
                 /* Planes that use slice j: floor(s') in [j - HI, j + LO] (block coords along
                  * a). The footprint of the corner rays over those planes, grown by the support
-                 * and clipped to the block, is the part of the window that is loaded. (A ray
+                 * and clipped to the owned samples' taps, is the part of the window that is
+                 * loaded. (A ray
                  * whose taps rounding puts a voxel outside reads them from global memory.) */
                 const float sLo = (float)(j + blockLo[axis] - MC_FILTER_HI);
                 const float sHi = (float)(j + blockLo[axis] + MC_FILTER_LO + 1);
@@ -736,8 +748,10 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                         mn = fmin(mn, fmin(pLo, pHi));
                         mx = fmax(mx, fmax(pLo, pHi));
                     }
-                    const int first = max((int)floor(mn) - MC_FILTER_LO - blockLo[ab[q]], 0);
-                    const int last = min((int)floor(mx) + MC_FILTER_HI - blockLo[ab[q]], dim - 1);
+                    const int first =
+                        max((int)floor(mn) - MC_FILTER_LO - blockLo[ab[q]], tapFirst[q]);
+                    const int last =
+                        min((int)floor(mx) + MC_FILTER_HI - blockLo[ab[q]], tapLast[q]);
                     const int org = min(first, max(dim - wSize[q], 0));
                     origin[slot][q] = org;
                     extent[slot][q] = clamp(last - org + 1, 0, wSize[q]);
@@ -756,8 +770,8 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                         mn = fmin(mn, pc);
                         mx = fmax(mx, pc);
                     }
-                    first = max((int)floor(mn) - MC_FILTER_LO - blockLo[ab[q]], 0);
-                    last = min((int)floor(mx) + MC_FILTER_HI - blockLo[ab[q]], dim - 1);
+                    first = max((int)floor(mn) - MC_FILTER_LO - blockLo[ab[q]], tapFirst[q]);
+                    last = min((int)floor(mx) + MC_FILTER_HI - blockLo[ab[q]], tapLast[q]);
                     for (int t = 0; t < MC_FILTER_N; ++t) {
                         const int slot = (j0 + t) % MC_FILTER_N;
                         first = max(first, origin[slot][q]);
@@ -885,7 +899,7 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
             McRay* r = &rays[q];
             float p[3], t;
             const int owned = r->active & (k >= r->k0) & (k <= r->k1) &
-                              mc_ray_owns(frame, r, axis, k, lo, B, p, &t);
+                              mc_ray_owns(frame, r, axis, k, lo, hi, p, &t);
             /* A ray without a sample here takes the brick's corner instead of its position
              * (which may not be finite), so that every lane's cell is a valid integer. */
             float at[3], cell[3], frac[3];
@@ -955,7 +969,7 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
             McRay* r = &rays[q];
             float p[3], t;
             if (r->active && k >= r->k0 && k <= r->k1 &&
-                mc_ray_owns(frame, r, axis, k, lo, B, p, &t)) {
+                mc_ray_owns(frame, r, axis, k, lo, hi, p, &t)) {
                 float cell[3], frac[3];
                 mc_cell(p, cell, frac);
                 float taps[MC_TAPS];
