@@ -35,12 +35,28 @@ openvdb::CoordBBox keysTouching(const openvdb::CoordBBox& box, const BrickLayout
     openvdb::Coord lo, hi;
     for (int a = 0; a < 3; ++a) {
         // Block of key K spans [K*B - lo, K*B + B - 1 + hi].
-        lo[a] = floorDiv(box.min()[a] - layout.hi, layout.size);
-        hi[a] = floorDiv(box.max()[a] + layout.lo, layout.size);
+        lo[a] = floorDiv(box.min()[a] - layout.hi - layout.origin[a], layout.size);
+        hi[a] = floorDiv(box.max()[a] + layout.lo - layout.origin[a], layout.size);
     }
     return openvdb::CoordBBox(lo, hi);
 }
 }  // namespace
+
+openvdb::Coord keyOfCell(const BrickLayout& layout, const openvdb::Coord& c) {
+    return openvdb::Coord(floorDiv(c.x() - layout.origin.x(), layout.size),
+                          floorDiv(c.y() - layout.origin.y(), layout.size),
+                          floorDiv(c.z() - layout.origin.z(), layout.size));
+}
+
+BrickLayout anchoredLayout(const openvdb::FloatGrid& grid, int size, int lo, int hi) {
+    BrickLayout layout{size, lo, hi};
+    const openvdb::CoordBBox region = sampledRegion(grid, lo, hi);
+    if (!region.empty()) {
+        for (int a = 0; a < 3; ++a)
+            layout.origin[a] = floorDiv(region.min()[a], 8) * 8;
+    }
+    return layout;
+}
 
 openvdb::CoordBBox sampledRegion(const openvdb::FloatGrid& grid, int lo, int hi) {
     const openvdb::CoordBBox active = grid.evalActiveVoxelBoundingBox();
@@ -78,6 +94,11 @@ BrickSet coverActiveTopology(const openvdb::FloatGrid& grid, const BrickLayout& 
     }
     std::sort(keys.begin(), keys.end());
     keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+    // A block can touch a leaf while its core lies outside the sampled region (the leaf's
+    // active voxels are further away than the support): such a brick would own no sample.
+    keys.erase(std::remove_if(keys.begin(), keys.end(),
+                              [&](const openvdb::Coord& k) { return set.ownedCells(k).empty(); }),
+               keys.end());
     for (const openvdb::Coord& k : keys)
         set.keyBounds.expand(k);
     return set;

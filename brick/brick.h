@@ -1,10 +1,12 @@
 // Bricking: covering a grid's active topology with dense blocks of B^3 voxels plus a halo, and
 // extracting their voxels. Host-only (OpenVDB + oneTBB), no OpenCL.
 //
-// Bricks sit on a global lattice in index space: brick key K has the core [K*B, K*B + B) along
-// each axis (half-open). A sample belongs to the brick whose core contains it; the halo of `lo`
-// voxels before and `hi` after the core makes every filter tap of a core sample readable inside
-// the brick, so a kernel never reads a neighbour.
+// Bricks sit on a lattice in index space: brick key K has the core [O + K*B, O + K*B + B) along
+// each axis (half-open), for the lattice origin O. A sample belongs to the brick whose core
+// contains it; the halo of `lo` voxels before and `hi` after the core makes every filter tap of
+// a core sample readable inside the brick, so a kernel never reads a neighbour. The renderer
+// anchors the lattice at the grid's sampled region (anchoredLayout), so that a grid starting
+// at a lattice plane does not get a layer of bricks owning only the few planes in front of it.
 #pragma once
 
 #include <openvdb/openvdb.h>
@@ -19,6 +21,7 @@ struct BrickLayout {
     int size = 32;  ///< core edge B in voxels (a multiple of 8)
     int lo = 0;     ///< halo before the core (filter taps before the sample's cell)
     int hi = 1;     ///< halo after the core (filter taps after the cell's base voxel)
+    openvdb::Coord origin{0, 0, 0};  ///< lattice origin O: key 0's core starts here
 
     /// Edge of the dense block, halo included.
     int dim() const { return size + lo + hi; }
@@ -28,7 +31,7 @@ struct BrickLayout {
     }
     /// First voxel of the core of brick `key`.
     openvdb::Coord coreOrigin(const openvdb::Coord& key) const {
-        return openvdb::Coord(key.x() * size, key.y() * size, key.z() * size);
+        return origin + openvdb::Coord(key.x() * size, key.y() * size, key.z() * size);
     }
     /// Index-space box of the core of brick `key`.
     openvdb::CoordBBox coreBox(const openvdb::Coord& key) const {
@@ -66,12 +69,21 @@ struct BrickSet {
 /// cell c are c - lo .. c + hi; empty when the grid has no active voxels.
 openvdb::CoordBBox sampledRegion(const openvdb::FloatGrid& grid, int lo, int hi);
 
+/// The layout of B^3 bricks with halo lo/hi for a grid: its lattice starts at the sampled
+/// region's first cell, rounded down to a multiple of 8 (so blocks start on leaf boundaries up
+/// to the halo), and at 0 for a grid without active voxels. The first brick along each axis
+/// then owns at least B - 7 planes of the region.
+BrickLayout anchoredLayout(const openvdb::FloatGrid& grid, int size, int lo, int hi);
+
+/// The key of the brick whose core holds cell c.
+openvdb::Coord keyOfCell(const BrickLayout& layout, const openvdb::Coord& c);
+
 /// Throws InputError unless B is a positive multiple of 8 no larger than 512 and the halo fits.
 void validateLayout(const BrickLayout& layout);
 
-/// Every brick whose dense block (core + halo) overlaps a leaf node or an active tile: exactly
-/// the bricks one of whose core samples can have a tap on the active topology. Bricks over empty
-/// space are never produced.
+/// Every brick whose dense block (core + halo) overlaps a leaf node or an active tile and whose
+/// core holds part of the sampled region: the bricks one of whose core samples can have a tap
+/// on the active topology. Bricks over empty space are never produced.
 BrickSet coverActiveTopology(const openvdb::FloatGrid& grid, const BrickLayout& layout);
 
 /// Value range of one extracted brick (core and halo), after the voxel policy.

@@ -28,7 +28,7 @@ Layers layersFromEye(const BrickSet& set, const openvdb::Vec3d& eyeIndex) {
         return {};
     openvdb::Coord e;
     for (int a = 0; a < 3; ++a) {
-        const double b = std::floor(eyeIndex[a] / set.layout.size);
+        const double b = std::floor((eyeIndex[a] - set.layout.origin[a]) / set.layout.size);
         const double lo = set.keyBounds.min()[a], hi = set.keyBounds.max()[a];
         e[a] = static_cast<int>(std::clamp(b, lo, hi));
     }

@@ -55,8 +55,7 @@ int runInfo(int argc, char** argv) {
                  "--devices')");
     }
     const filters::FilterInfo& f = filters::parseFilter(filter);
-    brick::BrickLayout layout{brickSize, f.lo, f.hi};
-    brick::validateLayout(layout);
+    brick::validateLayout(brick::BrickLayout{brickSize, f.lo, f.hi});
     for (const io::GridSummary& g : io::listGrids(input)) {
         std::cout << "grid '" << g.name << "': " << g.valueType << ", " << g.gridClass << "\n";
         if (g.indexBBox.empty()) {
@@ -93,6 +92,7 @@ int runInfo(int argc, char** argv) {
                                    : "a volume: --mode dvr")
                       << " (default)\n"
                       << std::fixed << std::setprecision(1);
+            const brick::BrickLayout layout = brick::anchoredLayout(*grid, brickSize, f.lo, f.hi);
             const brick::BrickSet set = brick::coverActiveTopology(*grid, layout);
             std::cout << "  bricks        " << set.keys.size() << " of " << brickSize
                       << "^3 + halo " << f.lo << "/" << f.hi << " (" << f.name

@@ -227,7 +227,7 @@ std::uint64_t latticeVolume(const openvdb::CoordBBox& box) {
 }
 
 bool sameLayout(const brick::BrickLayout& a, const brick::BrickLayout& b) {
-    return a.size == b.size && a.lo == b.lo && a.hi == b.hi;
+    return a.size == b.size && a.lo == b.lo && a.hi == b.hi && a.origin == b.origin;
 }
 
 bool isTransferFile(const std::string& transfer) {
@@ -393,7 +393,8 @@ io::Image Renderer::render(io::GridSource& source,
 
     // Bricks: cover the topology, drop those outside the view.
     const auto coverStart = Clock::now();
-    const brick::BrickLayout layout{s.brickSize, config.lo, config.hi};
+    const brick::BrickLayout layout =
+        brick::anchoredLayout(source.grid(), s.brickSize, config.lo, config.hi);
     const brick::BrickSet set = brick::coverActiveTopology(source.grid(), layout);
     stats.bricksTotal = set.keys.size();
     stats.bricksCulledEmpty = latticeVolume(set.keyBounds) - set.keys.size();
@@ -401,10 +402,6 @@ io::Image Renderer::render(io::GridSource& source,
     std::vector<PixelRect> rects;
     for (std::uint32_t i = 0; i < set.keys.size(); ++i) {
         const openvdb::CoordBBox owned = set.ownedCells(set.keys[i]);
-        if (owned.empty()) {
-            ++stats.bricksCulledUnsampled;
-            continue;
-        }
         const PixelRect r = projectBox(
             camera, xform,
             openvdb::BBoxd(owned.min().asVec3d(), (owned.max() + openvdb::Coord(1)).asVec3d()));
@@ -413,7 +410,7 @@ io::Image Renderer::render(io::GridSource& source,
         visible.push_back(i);
         rects.push_back(r);
     }
-    stats.bricksCulledFrustum = set.keys.size() - stats.bricksCulledUnsampled - visible.size();
+    stats.bricksCulledFrustum = set.keys.size() - visible.size();
     stats.haloOverhead = static_cast<double>(layout.voxels()) /
                              (static_cast<double>(layout.size) * layout.size * layout.size) -
                          1.0;
@@ -567,7 +564,11 @@ io::Image Renderer::render(io::GridSource& source,
     RenderProgress prog;
     prog.layers = layers.size();
     prog.bricks = visible.size();
-    std::uint64_t loadedEstimate = 0;  // leaf bytes a delayed grid may have loaded
+    // Leaf bytes a delayed grid may have loaded: what it holds already (the value range of a
+    // preset reads leaves, and a previous frame may have left some), then an upper bound a brick.
+    std::uint64_t loadedEstimate = source.delayed() && source.memoryBytes() > source.baseBytes()
+                                       ? source.memoryBytes() - source.baseBytes()
+                                       : 0;
     std::vector<McWork> direct, lockstep;
     std::map<std::pair<int, int>, std::vector<McWork>> march;  // by rounded window size
     for (const auto& layer : layers) {

@@ -106,9 +106,6 @@ struct RenderStats {
     std::uint64_t bricksTotal = 0;  ///< bricks covering the active topology
     /// Bricks of the topology's bounding lattice box that cover no active topology.
     std::uint64_t bricksCulledEmpty = 0;
-    /// Bricks of the topology whose core lies outside the sampled region (brick/brick.h): their
-    /// blocks touch active leaves, but no sample of their core has a tap on an active voxel.
-    std::uint64_t bricksCulledUnsampled = 0;
     std::uint64_t bricksCulledFrustum = 0;
     std::uint64_t bricksCulledTransparent = 0;  ///< value range classifies as transparent
     std::uint64_t bricksCulledOccluded = 0;     ///< every ray through the brick had stopped

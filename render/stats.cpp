@@ -29,7 +29,6 @@ nlohmann::ordered_json toJson(const RenderStats& s, const OuterTimes& o) {
     j["samples"] = s.samples;
     j["bricks_total"] = s.bricksTotal;
     j["bricks_culled_empty"] = s.bricksCulledEmpty;
-    j["bricks_culled_unsampled"] = s.bricksCulledUnsampled;
     j["bricks_culled_frustum"] = s.bricksCulledFrustum;
     j["bricks_culled_transparent"] = s.bricksCulledTransparent;
     j["bricks_culled_occluded"] = s.bricksCulledOccluded;
@@ -84,8 +83,7 @@ std::string statsText(const RenderStats& s, const OuterTimes& o) {
                   s.readSeconds, o.writeSeconds, o.totalSeconds, s.overlapSeconds);
     out << line;
     out << "bricks   " << s.bricksTotal << " total (" << s.bricksCulledEmpty << " empty left out), "
-        << s.bricksCulledUnsampled << " outside the sampled region, " << s.bricksCulledFrustum
-        << " outside the view, " << s.bricksCulledTransparent << " transparent, "
+        << s.bricksCulledFrustum << " outside the view, " << s.bricksCulledTransparent << " transparent, "
         << s.bricksCulledOccluded << " occluded, " << s.bricksRendered << " rendered in "
         << s.layers << " layers\n";
     const double mibf = 1048576.0;

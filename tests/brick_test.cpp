@@ -109,37 +109,58 @@ TEST(Bricks, CoverExactlyTheBricksThatCanSeeActiveVoxels) {
 
 TEST(Bricks, EverySampleWithAnActiveTapIsOwnedByOneBrickOfTheSampledRegion) {
     const openvdb::FloatGrid::Ptr g = mixedGrid();
-    const BrickLayout layout{16, 1, 2};
-    const auto set = vdbmarch::brick::coverActiveTopology(*g, layout);
-    // The region is the active box grown by the support: [min - hi, max + lo].
-    const openvdb::CoordBBox active = g->evalActiveVoxelBoundingBox();
-    EXPECT_EQ(set.sampledCells.min(), active.min() - openvdb::Coord(layout.hi));
-    EXPECT_EQ(set.sampledCells.max(), active.max() + openvdb::Coord(layout.lo));
-    const std::set<openvdb::Coord> keys(set.keys.begin(), set.keys.end());
-    for (const openvdb::Coord& k : set.keys) {
-        const openvdb::CoordBBox owned = set.ownedCells(k);
-        if (!owned.empty()) {
+    // The lattice at 0 and anchored at the grid's sampled region.
+    for (const BrickLayout& layout :
+         {BrickLayout{16, 1, 2}, vdbmarch::brick::anchoredLayout(*g, 16, 1, 2)}) {
+        const auto set = vdbmarch::brick::coverActiveTopology(*g, layout);
+        // The region is the active box grown by the support: [min - hi, max + lo].
+        const openvdb::CoordBBox active = g->evalActiveVoxelBoundingBox();
+        EXPECT_EQ(set.sampledCells.min(), active.min() - openvdb::Coord(layout.hi));
+        EXPECT_EQ(set.sampledCells.max(), active.max() + openvdb::Coord(layout.lo));
+        const std::set<openvdb::Coord> keys(set.keys.begin(), set.keys.end());
+        for (const openvdb::Coord& k : set.keys) {
+            const openvdb::CoordBBox owned = set.ownedCells(k);
+            ASSERT_FALSE(owned.empty()) << "brick " << k << " owns no sample";
             EXPECT_TRUE(layout.coreBox(k).isInside(owned)) << "brick " << k;
             EXPECT_TRUE(set.sampledCells.isInside(owned)) << "brick " << k;
         }
-    }
-    // Cells c whose taps c - lo .. c + hi reach an active voxel v: c in [v - hi, v + lo].
-    for (auto it = g->cbeginValueOn(); it; ++it) {
-        if (!it.isVoxelValue())
-            continue;
-        const openvdb::Coord v = it.getCoord();
-        for (int dz : {-layout.hi, layout.lo}) {
-            for (int dy : {-layout.hi, layout.lo}) {
-                for (int dx : {-layout.hi, layout.lo}) {
-                    const openvdb::Coord c = v + openvdb::Coord(dx, dy, dz);
-                    openvdb::Coord key;
-                    for (int a = 0; a < 3; ++a)
-                        key[a] = static_cast<int>(std::floor(c[a] / double(layout.size)));
-                    ASSERT_TRUE(keys.count(key)) << "cell " << c << " needs brick " << key;
-                    ASSERT_TRUE(set.ownedCells(key).isInside(c))
-                        << "cell " << c << " is not owned by brick " << key;
+        // Cells c whose taps c - lo .. c + hi reach an active voxel v: c in [v - hi, v + lo].
+        for (auto it = g->cbeginValueOn(); it; ++it) {
+            if (!it.isVoxelValue())
+                continue;
+            const openvdb::Coord v = it.getCoord();
+            for (int dz : {-layout.hi, layout.lo}) {
+                for (int dy : {-layout.hi, layout.lo}) {
+                    for (int dx : {-layout.hi, layout.lo}) {
+                        const openvdb::Coord c = v + openvdb::Coord(dx, dy, dz);
+                        const openvdb::Coord key = vdbmarch::brick::keyOfCell(layout, c);
+                        ASSERT_TRUE(layout.coreBox(key).isInside(c));
+                        ASSERT_TRUE(keys.count(key)) << "cell " << c << " needs brick " << key;
+                        ASSERT_TRUE(set.ownedCells(key).isInside(c))
+                            << "cell " << c << " is not owned by brick " << key;
+                    }
                 }
             }
+        }
+    }
+}
+
+TEST(Bricks, AnchoredLatticeStartsOnALeafBoundaryJustBeforeTheSampledRegion) {
+    const openvdb::FloatGrid::Ptr g = mixedGrid();
+    const BrickLayout layout = vdbmarch::brick::anchoredLayout(*g, 32, 1, 2);
+    const openvdb::CoordBBox region = vdbmarch::brick::sampledRegion(*g, 1, 2);
+    for (int a = 0; a < 3; ++a) {
+        EXPECT_EQ(((layout.origin[a] % 8) + 8) % 8, 0) << "axis " << a;
+        EXPECT_LE(layout.origin[a], region.min()[a]) << "axis " << a;
+        EXPECT_GT(layout.origin[a] + 8, region.min()[a]) << "axis " << a;
+    }
+    // So the first brick along each axis owns at least B - 7 planes of the region.
+    const auto set = vdbmarch::brick::coverActiveTopology(*g, layout);
+    for (const openvdb::Coord& k : set.keys) {
+        const openvdb::CoordBBox owned = set.ownedCells(k);
+        for (int a = 0; a < 3; ++a) {
+            if (k[a] == set.keyBounds.min()[a])
+                EXPECT_GE(owned.dim()[a], std::min(32 - 7, region.dim()[a])) << "brick " << k;
         }
     }
 }

@@ -131,7 +131,7 @@ TEST(DeviceRender, BrickedEqualsUnbrickedBitForBit) {
             render::RenderStats one;
             const io::Image whole = renderDevice(*grid, s, &one);
             ASSERT_EQ(one.bricksTotal, 1u);
-            for (int b : {8, 16, 24, 32, 40}) {
+            for (int b : {8, 16, 24, 32}) {  // 40 holds the whole region in one brick
                 s.brickSize = b;
                 render::RenderStats st;
                 const io::Image bricked = renderDevice(*grid, s, &st);

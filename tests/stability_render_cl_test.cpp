@@ -272,8 +272,7 @@ TEST(StabilityRender, ZeroExtinctionIsTransparentAndCulled) {
         ASSERT_EQ(v, 0.0f);
     EXPECT_EQ(st.bricksRendered, 0u);
     EXPECT_GT(st.bricksCulledTransparent, 0u);
-    EXPECT_EQ(st.bricksCulledTransparent,
-              st.bricksTotal - st.bricksCulledUnsampled - st.bricksCulledFrustum);
+    EXPECT_EQ(st.bricksCulledTransparent, st.bricksTotal - st.bricksCulledFrustum);
     const io::Image ref = render::renderReferenceFrame(*g, s);
     for (float v : ref.rgba)
         ASSERT_EQ(v, 0.0f);
