@@ -83,9 +83,9 @@ std::string statsText(const RenderStats& s, const OuterTimes& o) {
                   s.readSeconds, o.writeSeconds, o.totalSeconds, s.overlapSeconds);
     out << line;
     out << "bricks   " << s.bricksTotal << " total (" << s.bricksCulledEmpty << " empty left out), "
-        << s.bricksCulledFrustum << " outside the view, " << s.bricksCulledTransparent << " transparent, "
-        << s.bricksCulledOccluded << " occluded, " << s.bricksRendered << " rendered in "
-        << s.layers << " layers\n";
+        << s.bricksCulledFrustum << " outside the view, " << s.bricksCulledTransparent
+        << " transparent, " << s.bricksCulledOccluded << " occluded, " << s.bricksRendered
+        << " rendered in " << s.layers << " layers\n";
     const double mibf = 1048576.0;
     std::snprintf(line, sizeof line,
                   "pool     %llu slots (%.1f MiB peak of a %.1f MiB device budget), %llu batches, "
