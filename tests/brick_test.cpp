@@ -64,32 +64,14 @@ TEST(Bricks, EveryVoxelEqualsTheGrid) {
     }
 }
 
-TEST(Bricks, CoverExactlyTheBricksThatCanSeeActiveVoxels) {
+TEST(Bricks, CoverNoBrickFarFromTheActiveTopology) {
     const openvdb::FloatGrid::Ptr g = mixedGrid();
     const BrickLayout layout{16, 1, 2};
     const auto set = vdbmarch::brick::coverActiveTopology(*g, layout);
     const std::set<openvdb::Coord> keys(set.keys.begin(), set.keys.end());
     EXPECT_EQ(keys.size(), set.keys.size()) << "keys must be unique";
-    // Every active voxel must be inside the dense block of every brick whose core samples can
-    // tap it: cores whose cell bases lie in [v - hi, v + lo].
-    for (auto it = g->cbeginValueOn(); it; ++it) {
-        if (!it.isVoxelValue())
-            continue;
-        const openvdb::Coord v = it.getCoord();
-        for (int dz : {-layout.hi, layout.lo}) {
-            for (int dy : {-layout.hi, layout.lo}) {
-                for (int dx : {-layout.hi, layout.lo}) {
-                    const openvdb::Coord base = v + openvdb::Coord(dx, dy, dz);
-                    openvdb::Coord key;
-                    for (int a = 0; a < 3; ++a) {
-                        key[a] = static_cast<int>(std::floor(base[a] / double(layout.size)));
-                    }
-                    ASSERT_TRUE(keys.count(key)) << "voxel " << v << " needs brick " << key;
-                }
-            }
-        }
-    }
-    // No brick far from everything: every brick's block touches a leaf or a tile.
+    // No brick far from everything: every brick's block touches a leaf or a tile. (That every
+    // brick a sample with an active tap needs is here: the next test.)
     for (const openvdb::Coord& k : set.keys) {
         const openvdb::CoordBBox block = layout.paddedBox(k);
         bool touches = false;
