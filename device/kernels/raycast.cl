@@ -736,8 +736,8 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                 /* Planes that use slice j: floor(s') in [j - HI, j + LO] (block coords along
                  * a). The footprint of the corner rays over those planes, grown by the support
                  * and clipped to the owned samples' taps, is the part of the window that is
-                 * loaded. (A ray
-                 * whose taps rounding puts a voxel outside reads them from global memory.) */
+                 * loaded. (A ray whose taps rounding puts a voxel outside reads them from global
+                 * memory.) */
                 const float sLo = (float)(j + blockLo[axis] - MC_FILTER_HI);
                 const float sHi = (float)(j + blockLo[axis] + MC_FILTER_LO + 1);
                 for (int q = 0; q < 2; ++q) {
