@@ -85,12 +85,13 @@ BrickSet coverActiveTopology(const openvdb::FloatGrid& grid, const BrickLayout& 
     for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf) {
         addBox(leaf->getNodeBoundingBox());
     }
-    for (auto it = tree.cbeginValueOn(); it; ++it) {
-        if (!it.isVoxelValue()) {
-            openvdb::CoordBBox box;
-            it.getBoundingBox(box);
-            addBox(box);
-        }
+    // Active tiles: the iterator stops above the leaves, so it does not visit every voxel.
+    auto tiles = tree.cbeginValueOn();
+    tiles.setMaxDepth(openvdb::FloatTree::ValueOnCIter::LEAF_DEPTH - 1);
+    for (; tiles; ++tiles) {
+        openvdb::CoordBBox box;
+        tiles.getBoundingBox(box);
+        addBox(box);
     }
     std::sort(keys.begin(), keys.end());
     keys.erase(std::unique(keys.begin(), keys.end()), keys.end());

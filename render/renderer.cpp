@@ -251,10 +251,11 @@ std::optional<std::pair<double, double>> streamedValueRange(io::GridSource& sour
         hi = std::max(hi, v);
         any = true;
     };
-    for (auto it = source.grid().tree().cbeginValueOn(); it; ++it) {
-        if (!it.isVoxelValue())
-            take(*it);  // active tiles live in the topology: no voxels loaded
-    }
+    // Active tiles live in the topology: no voxels loaded. The iterator stops above the leaves.
+    auto tiles = source.grid().tree().cbeginValueOn();
+    tiles.setMaxDepth(openvdb::FloatTree::ValueOnCIter::LEAF_DEPTH - 1);
+    for (; tiles; ++tiles)
+        take(*tiles);
     // Leaves in pieces that fit what the budget leaves beside the topology.
     const std::uint64_t leafBytes = sizeof(Leaf) + Leaf::SIZE * sizeof(float);
     const std::uint64_t base = source.baseBytes();
