@@ -58,9 +58,9 @@ typedef struct McFrame {
                                   in mip infinity */
     float tfLo, tfScale;       /* TF lookup: u = (v - tfLo) * tfScale in [0, 1] */
     mc_i32 tfSize;             /* entries in the TF table */
-    mc_i32 brickSize;          /* core edge B of every brick */
-    mc_i32 brickDim;           /* dense block edge B + lo + hi */
-    mc_i32 mode;               /* MC_MODE_* */
+    mc_i32 pad0;
+    mc_i32 brickDim; /* dense block edge B + lo + hi */
+    mc_i32 mode;     /* MC_MODE_* */
     mc_i32 pad1;
     float indexToWorld[12]; /* rows of the 3x3 linear part, padded to 4 (view directions) */
     float isovalue;         /* iso: the value of the surface */

@@ -503,7 +503,6 @@ io::Image Renderer::render(io::GridSource& source,
     frame.tfLo = static_cast<float>(tf.lo);
     frame.tfScale = static_cast<float>(1.0 / (tf.hi - tf.lo));
     frame.tfSize = tf.size();
-    frame.brickSize = layout.size;
     frame.brickDim = layout.dim();
     for (int r = 0; r < 3; ++r) {
         for (int c = 0; c < 3; ++c) {
@@ -567,9 +566,9 @@ io::Image Renderer::render(io::GridSource& source,
     prog.bricks = visible.size();
     // Leaf bytes a delayed grid may have loaded: what it holds already (the value range of a
     // preset reads leaves, and a previous frame may have left some), then an upper bound a brick.
-    std::uint64_t loadedEstimate = source.delayed() && source.memoryBytes() > source.baseBytes()
-                                       ? source.memoryBytes() - source.baseBytes()
-                                       : 0;
+    const std::uint64_t heldAtStart = source.delayed() ? source.memoryBytes() : 0;
+    std::uint64_t loadedEstimate =
+        heldAtStart > source.baseBytes() ? heldAtStart - source.baseBytes() : 0;
     std::vector<McWork> direct, lockstep;
     std::map<std::pair<int, int>, std::vector<McWork>> march;  // by rounded window size
     for (const auto& layer : layers) {

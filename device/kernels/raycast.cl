@@ -900,8 +900,8 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
             float p[3], t;
             const int owned = r->active & (k >= r->k0) & (k <= r->k1) &
                               mc_ray_owns(frame, r, axis, k, lo, hi, p, &t);
-            /* A ray without a sample here takes the brick's corner instead of its position
-             * (which may not be finite), so that every lane's cell is a valid integer. */
+            /* A ray without a sample here takes the corner of the owned box instead of its
+             * position (which may not be finite), so that every lane's cell is a valid integer. */
             float at[3], cell[3], frac[3];
             MC_UNROLL
             for (int a = 0; a < 3; ++a)
