@@ -105,6 +105,51 @@ BrickSet coverActiveTopology(const openvdb::FloatGrid& grid, const BrickLayout& 
     return set;
 }
 
+namespace {
+// The ranges of the 8^3 cells of a block's core over their taps (BrickRange::cellMin, cellMax):
+// cell c along an axis reads block voxels [8c, 8c + 8 + lo + hi). Separable, a plane of the
+// block at a time (min and max over x windows of each row, then over y windows), folded into
+// the cells whose z window holds the plane, so the scratch is one plane's worth.
+void computeCellRanges(const float* block, const BrickLayout& layout, BrickRange& r) {
+    const int n = layout.size / kRangeCell, dim = layout.dim();
+    const int w = kRangeCell + layout.lo + layout.hi;
+    const std::size_t cells = static_cast<std::size_t>(n) * n * n;
+    r.cellMin.assign(cells, std::numeric_limits<float>::max());
+    r.cellMax.assign(cells, std::numeric_limits<float>::lowest());
+    std::vector<float> rowMin(static_cast<std::size_t>(dim) * n), rowMax(rowMin.size());
+    for (int z = 0; z < dim; ++z) {
+        const float* plane = block + static_cast<std::size_t>(z) * dim * dim;
+        for (int y = 0; y < dim; ++y) {
+            const float* row = plane + static_cast<std::size_t>(y) * dim;
+            for (int cx = 0; cx < n; ++cx) {
+                const auto [mn, mx] =
+                    std::minmax_element(row + kRangeCell * cx, row + kRangeCell * cx + w);
+                rowMin[static_cast<std::size_t>(y) * n + cx] = *mn;
+                rowMax[static_cast<std::size_t>(y) * n + cx] = *mx;
+            }
+        }
+        // The cells whose window [8 cz, 8 cz + w) holds z.
+        const int czLo = z >= w ? (z - w) / kRangeCell + 1 : 0;
+        const int czHi = std::min(n - 1, z / kRangeCell);
+        for (int cy = 0; cy < n; ++cy) {
+            for (int cx = 0; cx < n; ++cx) {
+                float mn = std::numeric_limits<float>::max();
+                float mx = std::numeric_limits<float>::lowest();
+                for (int y = kRangeCell * cy; y < kRangeCell * cy + w; ++y) {
+                    mn = std::min(mn, rowMin[static_cast<std::size_t>(y) * n + cx]);
+                    mx = std::max(mx, rowMax[static_cast<std::size_t>(y) * n + cx]);
+                }
+                for (int cz = czLo; cz <= czHi; ++cz) {
+                    const std::size_t i = (static_cast<std::size_t>(cz) * n + cy) * n + cx;
+                    r.cellMin[i] = std::min(r.cellMin[i], mn);
+                    r.cellMax[i] = std::max(r.cellMax[i], mx);
+                }
+            }
+        }
+    }
+}
+}  // namespace
+
 BrickRange extractBrick(const openvdb::FloatGrid& grid,
                         const BrickLayout& layout,
                         const openvdb::Coord& key,
@@ -117,7 +162,9 @@ BrickRange extractBrick(const openvdb::FloatGrid& grid,
     // The voxel policy (filters/voxel_policy.h) maps NaN, infinities and denormals to values
     // every filter can take; the reference renderer's sampler applies the same function.
     const float nan = filters::nanReplacement(grid.background());
-    BrickRange r{std::numeric_limits<float>::max(), std::numeric_limits<float>::lowest()};
+    BrickRange r;
+    r.min = std::numeric_limits<float>::max();
+    r.max = std::numeric_limits<float>::lowest();
     const std::size_t n = layout.voxels();
     for (std::size_t i = 0; i < n; ++i) {
         float v = dst[i];
@@ -129,6 +176,7 @@ BrickRange extractBrick(const openvdb::FloatGrid& grid,
         r.min = std::min(r.min, v);
         r.max = std::max(r.max, v);
     }
+    computeCellRanges(dst, layout, r);
     return r;
 }
 

@@ -401,11 +401,13 @@ io::Image Renderer::render(io::GridSource& source,
     stats.bricksCulledEmpty = latticeVolume(set.keyBounds) - set.keys.size();
     std::vector<std::uint32_t> visible;  // indices into set.keys
     std::vector<PixelRect> rects;
-    for (std::uint32_t i = 0; i < set.keys.size(); ++i) {
-        const openvdb::CoordBBox owned = set.ownedCells(set.keys[i]);
-        const PixelRect r = projectBox(
+    auto rectOf = [&](const openvdb::CoordBBox& cells) {
+        return projectBox(
             camera, xform,
-            openvdb::BBoxd(owned.min().asVec3d(), (owned.max() + openvdb::Coord(1)).asVec3d()));
+            openvdb::BBoxd(cells.min().asVec3d(), (cells.max() + openvdb::Coord(1)).asVec3d()));
+    };
+    for (std::uint32_t i = 0; i < set.keys.size(); ++i) {
+        const PixelRect r = rectOf(set.ownedCells(set.keys[i]));
         if (r.empty())
             continue;
         visible.push_back(i);
@@ -517,13 +519,28 @@ io::Image Renderer::render(io::GridSource& source,
     // can reconstruct from a brick's taps is its value range, widened by the filter's
     // overshoot (cubic interpolation leaves the data range).
     const double overshoot = filters::overshootBound(config.value);
-    auto transparent = [&](const brick::BrickRange& r) {
-        const double span = static_cast<double>(r.max) - r.min;
-        // Only dvr skips them: mip and iso read every sample's value.
-        return s.cullTransparent && plan.mode.mode == RenderMode::Dvr && !r.nonFinite &&
-               std::isfinite(span) &&
-               tf.maxSigma(r.min - overshoot * span, r.max + overshoot * span) <= 0.0;
+    // Only dvr skips them: mip and iso read every sample's value.
+    const bool cullsTransparent = s.cullTransparent && plan.mode.mode == RenderMode::Dvr;
+    auto transparentValues = [&](double mn, double mx) {
+        const double span = mx - mn;
+        return std::isfinite(span) &&
+               tf.maxSigma(mn - overshoot * span, mx + overshoot * span) <= 0.0;
     };
+    auto transparent = [&](const brick::BrickRange& r) {
+        return cullsTransparent && !r.nonFinite && transparentValues(r.min, r.max);
+    };
+    // In a brick that is not transparent, the samples of its transparent 8^3 cells have zero
+    // extinction and add nothing (mc_composite): only the bounding box of its other cells is
+    // sampled, which takes fewer planes, tiles and loads where a brick is partly empty. Empty
+    // when every cell is transparent.
+    auto cellsToSample = [&](const openvdb::Coord& key) {
+        const brick::BrickRange& r = st.ranges.at(key);
+        if (!cullsTransparent || r.nonFinite)
+            return set.ownedCells(key);
+        return brick::ownedCellsWhere(
+            set, key, r, [&](float mn, float mx) { return !transparentValues(mn, mx); });
+    };
+    std::vector<openvdb::CoordBBox> sampledBox(visible.size());  // of the kept bricks
     // Tiles whose rays have all stopped (read back after each layer): nothing behind them is
     // extracted, uploaded or launched. A stopped ray takes no further samples, so the image
     // is the same.
@@ -660,7 +677,10 @@ io::Image Renderer::render(io::GridSource& source,
             // first so that the uploads of this batch cannot evict them.
             std::vector<std::uint32_t> kept;
             for (std::uint32_t b : batch) {
-                if (transparent(st.ranges.at(visibleSet.keys[b]))) {
+                const bool wholeTransparent = transparent(st.ranges.at(visibleSet.keys[b]));
+                if (!wholeTransparent)
+                    sampledBox[b] = cellsToSample(visibleSet.keys[b]);
+                if (wholeTransparent || sampledBox[b].empty()) {
                     ++stats.bricksCulledTransparent;
                 } else if (occluded(b)) {
                     ++stats.bricksCulledOccluded;
@@ -688,7 +708,7 @@ io::Image Renderer::render(io::GridSource& source,
                 }
                 const auto descIndex = static_cast<mc_u32>(descs.size());
                 const openvdb::Coord coreMin = layout.coreOrigin(key) - geometry.origin;
-                const openvdb::CoordBBox owned = set.ownedCells(key);
+                const openvdb::CoordBBox& owned = sampledBox[b];
                 const openvdb::Coord ownMin = owned.min() - geometry.origin;
                 const openvdb::Coord ownMax = owned.max() + openvdb::Coord(1) - geometry.origin;
                 descs.push_back(McBrick{{coreMin.x(), coreMin.y(), coreMin.z(), 0},
@@ -698,7 +718,12 @@ io::Image Renderer::render(io::GridSource& source,
                                         0,
                                         0,
                                         0});
-                forLiveTiles(rects[b], [&](int tx, int ty) {
+                PixelRect rect = rectOf(owned);  // within rects[b]: `owned` is a sub-box
+                rect.x0 = std::max(rect.x0, rects[b].x0);
+                rect.y0 = std::max(rect.y0, rects[b].y0);
+                rect.x1 = std::min(rect.x1, rects[b].x1);
+                rect.y1 = std::min(rect.y1, rects[b].y1);
+                forLiveTiles(rect, [&](int tx, int ty) {
                     const int axis = geometry.axisAt(tx, ty);
                     ++stats.tiles;
                     if (path == device::Path::Direct) {

@@ -141,10 +141,81 @@ TEST(Bricks, AnchoredLatticeStartsOnALeafBoundaryJustBeforeTheSampledRegion) {
     for (const openvdb::Coord& k : set.keys) {
         const openvdb::CoordBBox owned = set.ownedCells(k);
         for (int a = 0; a < 3; ++a) {
-            if (k[a] == set.keyBounds.min()[a])
+            if (k[a] == set.keyBounds.min()[a]) {
                 EXPECT_GE(owned.dim()[a], std::min(32 - 7, region.dim()[a])) << "brick " << k;
+            }
         }
     }
+}
+
+// Each 8^3 cell's range is over the voxels its samples' taps read: the cell grown by the halo
+// (checked against a scan of the block, for halos of several filters and a brick of one cell).
+TEST(Bricks, CellRangesSpanTheTapsOfEachCell) {
+    const openvdb::FloatGrid::Ptr g = mixedGrid();
+    for (const BrickLayout layout : {BrickLayout{8, 0, 1}, BrickLayout{16, 1, 2},
+                                     BrickLayout{24, 2, 3}, BrickLayout{32, 5, 6}}) {
+        const auto set = vdbmarch::brick::coverActiveTopology(*g, layout);
+        ASSERT_FALSE(set.keys.empty());
+        const int n = layout.size / vdbmarch::brick::kRangeCell, dim = layout.dim();
+        const int w = vdbmarch::brick::kRangeCell + layout.lo + layout.hi;
+        std::vector<float> data(layout.voxels());
+        const std::size_t stride = std::max<std::size_t>(1, set.keys.size() / 40);
+        for (std::size_t b = 0; b < set.keys.size(); b += stride) {
+            const auto range = vdbmarch::brick::extractBrick(*g, layout, set.keys[b], data.data());
+            ASSERT_EQ(range.cellMin.size(), static_cast<std::size_t>(n * n * n));
+            ASSERT_EQ(range.cellMax.size(), range.cellMin.size());
+            for (int cz = 0, i = 0; cz < n; ++cz) {
+                for (int cy = 0; cy < n; ++cy) {
+                    for (int cx = 0; cx < n; ++cx, ++i) {
+                        float lo = 1e30f, hi = -1e30f;
+                        for (int z = 8 * cz; z < 8 * cz + w; ++z) {
+                            for (int y = 8 * cy; y < 8 * cy + w; ++y) {
+                                for (int x = 8 * cx; x < 8 * cx + w; ++x) {
+                                    const float v =
+                                        data[(static_cast<std::size_t>(z) * dim + y) * dim + x];
+                                    lo = std::min(lo, v);
+                                    hi = std::max(hi, v);
+                                }
+                            }
+                        }
+                        ASSERT_EQ(range.cellMin[i], lo)
+                            << "brick " << set.keys[b] << " cell " << cx << "," << cy << "," << cz;
+                        ASSERT_EQ(range.cellMax[i], hi)
+                            << "brick " << set.keys[b] << " cell " << cx << "," << cy << "," << cz;
+                    }
+                }
+            }
+        }
+    }
+}
+
+// The cells a brick samples are the bounding box of the accepted cells, within what it owns.
+TEST(Bricks, OwnedCellsWhereBoundsTheAcceptedCells) {
+    vdbmarch::io::initialize();
+    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
+    // Active over [-3, 40] along each axis: with lo = 1, hi = 2, the region is [-5, 41].
+    g->tree().fill(openvdb::CoordBBox(openvdb::Coord(-3), openvdb::Coord(40)), 1.0f, true);
+    const BrickLayout layout = vdbmarch::brick::anchoredLayout(*g, 32, 1, 2);
+    const auto set = vdbmarch::brick::coverActiveTopology(*g, layout);
+    const openvdb::Coord key(0, 0, 0);
+    ASSERT_TRUE(std::binary_search(set.keys.begin(), set.keys.end(), key));
+    const openvdb::Coord core = layout.coreOrigin(key);  // -8: owns [-5, 23] along each axis
+    vdbmarch::brick::BrickRange r;
+    r.cellMin.assign(64, 0.0f);
+    r.cellMax.assign(64, 0.0f);
+    auto cell = [](int x, int y, int z) { return (z * 4 + y) * 4 + x; };
+    r.cellMax[cell(1, 2, 0)] = 1.0f;
+    r.cellMax[cell(2, 3, 1)] = 1.0f;
+    r.cellMax[cell(0, 0, 0)] = 2.0f;  // rejected below
+    const auto accept = [](float, float mx) { return mx == 1.0f; };
+    const openvdb::CoordBBox box = vdbmarch::brick::ownedCellsWhere(set, key, r, accept);
+    EXPECT_EQ(box.min(), core + openvdb::Coord(8, 16, 3));  // z from the owned -5
+    EXPECT_EQ(box.max(), core + openvdb::Coord(23, 31, 15));
+    // Nothing accepted: nothing sampled. No cell ranges: everything owned.
+    EXPECT_TRUE(
+        vdbmarch::brick::ownedCellsWhere(set, key, r, [](float, float) { return false; }).empty());
+    EXPECT_EQ(vdbmarch::brick::ownedCellsWhere(set, key, vdbmarch::brick::BrickRange{}, accept),
+              set.ownedCells(key));
 }
 
 TEST(Bricks, EmptyGridHasNoBricks) {

@@ -1,5 +1,6 @@
 // The device path against the C++ reference renderer, bricked against unbricked renders, and an
 // analytic slab.
+#include "device/raycaster.h"
 #include "io/vdb_reader.h"
 #include "render/renderer.h"
 #include "samples/synthetic.h"
@@ -213,6 +214,60 @@ TEST(DeviceRender, TransparentBricksAreSkippedWithoutChangingTheImage) {
         EXPECT_LT(culled.bricksRendered, all.bricksRendered) << f.name;
         const test::ImageDiff d = test::compareImages(a, b);
         EXPECT_EQ(d.maxAbs, 0.0) << f.name << ": " << test::describe(d);
+    }
+}
+
+// Within a brick that is not transparent, the cells whose taps read only transparent values
+// are left out (brick::ownedCellsWhere): fewer samples, and the same image bit for bit, since
+// a sample of zero extinction adds nothing.
+TEST(DeviceRender, TransparentCellsOfABrickAreSkippedWithoutChangingTheImage) {
+    MC_REQUIRE_OPENCL();
+    io::initialize();
+    // A 48^3 box of 0.2 (transparent) holding a smaller, varying one of 0.7 to 0.9 near a corner.
+    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
+    g->tree().fill(openvdb::CoordBBox(openvdb::Coord(-24), openvdb::Coord(23)), 0.2f, true);
+    auto acc = g->getAccessor();
+    for (int z = 5; z < 17; ++z)
+        for (int y = -20; y < -9; ++y)
+            for (int x = 2; x < 14; ++x)
+                acc.setValue(openvdb::Coord(x, y, z),
+                             static_cast<float>(0.8 + 0.1 * std::sin(0.5 * x - 0.3 * y + 0.2 * z)));
+    test::TempDir dir;
+    const std::string tfPath = dir.file("tf.txt");
+    {
+        std::ofstream tf(tfPath);
+        tf << "# transparent below 0.5\n0 1 1 1 0\n0.5 1 1 1 0\n0.6 1 0.5 0.2 0.5\n1 1 1 1 1\n";
+    }
+    for (const auto& f : filters::allFilters()) {
+        for (const bool ortho : {false, true}) {
+            for (const device::Path path : {device::Path::Direct, device::Path::March}) {
+                const std::string what =
+                    std::string(f.name) + (ortho ? " ortho " : " persp ") + device::pathName(path);
+                render::RenderSettings s = smallSettings();
+                s.filter = f.kind;
+                s.transfer = tfPath;
+                s.path = path;
+                s.camera.orthographic = ortho;
+                s.camera.frame = 70.0;
+                s.camera.translate = openvdb::Vec3d(60, 45, 80);
+                s.camera.lookat = openvdb::Vec3d(0, 0, 0);
+                s.brickSize = 32;
+                render::RenderStats culled, all, small;
+                const io::Image a = renderDevice(*g, s, &culled);
+                s.brickSize = 8;  // a brick is a cell: the same samples as culling bricks
+                const io::Image c = renderDevice(*g, s, &small);
+                s.brickSize = 32;
+                s.cullTransparent = false;
+                const io::Image b = renderDevice(*g, s, &all);
+                EXPECT_GT(culled.samples, 0u) << what;
+                EXPECT_LT(culled.samples, all.samples) << what;
+                EXPECT_LE(small.samples, culled.samples) << what;
+                const test::ImageDiff d = test::compareImages(a, b);
+                EXPECT_EQ(d.maxAbs, 0.0) << what << ": " << test::describe(d);
+                const test::ImageDiff e = test::compareImages(c, b);
+                EXPECT_EQ(e.maxAbs, 0.0) << what << " B=8: " << test::describe(e);
+            }
+        }
     }
 }
 
