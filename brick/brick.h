@@ -17,10 +17,16 @@
 
 namespace vdbmarch::brick {
 
+/// The brick edge a render uses unless told otherwise. Against 32, bricks of 64 mean fewer
+/// work-groups, each marching more planes with one ring, and less halo; on the CPU device they
+/// made the whole process faster in 20 of 24 frames and at most 2 % slower in the others
+/// (docs/BENCHMARKS.md, "Bricks of 64 by default").
+inline constexpr int kDefaultBrickSize = 64;
+
 struct BrickLayout {
-    int size = 32;  ///< core edge B in voxels (a multiple of 8)
-    int lo = 0;     ///< halo before the core (filter taps before the sample's cell)
-    int hi = 1;     ///< halo after the core (filter taps after the cell's base voxel)
+    int size = kDefaultBrickSize;  ///< core edge B in voxels (a multiple of 8)
+    int lo = 0;                    ///< halo before the core (filter taps before the sample's cell)
+    int hi = 1;  ///< halo after the core (filter taps after the cell's base voxel)
     openvdb::Coord origin{0, 0, 0};  ///< lattice origin O: key 0's core starts here
 
     /// Edge of the dense block, halo included.

@@ -1,4 +1,5 @@
 // vdbmarch bench: options -> tools::BenchOptions -> tools::runBench -> table, CSV, JSON, figure.
+#include "brick/brick.h"
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
 #include "cli/options.h"
@@ -43,7 +44,8 @@ int runBench(int argc, char** argv) {
         ("steps", po::value(&stepList)->default_value("2,1,0.5,0.25"),
             "steps to try, voxels")
         ("repeats", po::value(&repeats)->default_value(3), "timed renders per configuration")
-        ("brick", po::value(&brick)->default_value(32), "brick core edge in voxels")
+        ("brick", po::value(&brick)->default_value(brick::kDefaultBrickSize),
+            "brick core edge in voxels")
         ("tile", po::value(&tile)->default_value(8), "work-group tile edge in pixels")
         ("reference", po::value(&reference)->default_value("auto"),
             "analytic (marschner-lobb only), grid (the C++ reference renderer), or auto "

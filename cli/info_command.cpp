@@ -28,7 +28,7 @@ int runInfo(int argc, char** argv) {
     opts.add_options()
         ("help,h", "print this help and exit")
         ("devices", "list the OpenCL platforms and devices")
-        ("brick", po::value(&brickSize)->default_value(32),
+        ("brick", po::value(&brickSize)->default_value(brick::kDefaultBrickSize),
             "brick core edge in voxels for the brick memory estimate (a multiple of 8, 8 to "
             "512)")
         ("filter", po::value(&filter)->default_value("trilinear"),

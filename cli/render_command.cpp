@@ -1,4 +1,5 @@
 // vdbmarch render: options -> render::RenderSettings -> render::renderFrame -> io::writeImage.
+#include "brick/brick.h"
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
 #include "cli/options.h"
@@ -139,7 +140,7 @@ int runRender(int argc, char** argv) {
             "near clipping depth along the view axis, world units")
         ("far", po::value(&farDepth)->default_value(3.4e38, "3.4e38"),
             "far clipping depth along the view axis, world units")
-        ("brick", po::value(&brick)->default_value(32),
+        ("brick", po::value(&brick)->default_value(brick::kDefaultBrickSize),
             "brick core edge in voxels (a multiple of 8, 8 to 512)")
         ("tile", po::value(&tile)->default_value(8),
             "work-group tile edge in pixels (1, 2, 4, 8 or 16)")

@@ -2,6 +2,7 @@
 // and launches a kernel per layer. The entry point the CLI and the tools call.
 #pragma once
 
+#include "brick/brick.h"
 #include "device/context.h"
 #include "device/program.h"
 #include "device/raycaster.h"
@@ -40,7 +41,7 @@ struct RenderSettings {
     std::optional<std::pair<double, double>> tfRange;
     double densityScale = 0.1;  ///< sigma per voxel per unit of value (presets)
     double step = 1.0;          ///< plane spacing in voxels
-    int brickSize = 32;
+    int brickSize = brick::kDefaultBrickSize;
     int tile = 8;          ///< work-group tile edge in pixels (divides MC_AXIS_BLOCK)
     double cutoff = 1e-3;  ///< transmittance below which a ray stops
     /// Skip bricks whose values classify as transparent (off only to compare images).

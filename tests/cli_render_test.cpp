@@ -379,7 +379,7 @@ TEST(CliRenderHelp, ListsEveryOptionWithItsDefault) {
         {"--frame", "0"},
         {"--near", "0.001"},
         {"--far", ""},
-        {"--brick", "32"},
+        {"--brick", "64"},
         {"--tile", "8"},
         {"--path", "auto"},
         {"--ambient", ""},

@@ -71,6 +71,7 @@ TEST(LevelSet, SphereHasTheAnalyticSilhouetteDepthAndNormals) {
         for (filters::FilterKind kind :
              {filters::FilterKind::Trilinear, filters::FilterKind::CatmullRom}) {
             render::RenderSettings s;
+            s.brickSize = test::kSeveralBricks;
             s.shader = render::SurfaceShader::Normal;
             s.filter = kind;
             s.camera.width = 64;
@@ -177,6 +178,7 @@ TEST(LevelSet, IsovalueOverridesTheZeroCrossing) {
     const double radius = 10.0;
     const openvdb::FloatGrid::Ptr grid = samples::makeLevelSetSphere(radius);
     render::RenderSettings s;
+    s.brickSize = test::kSeveralBricks;
     s.isovalue = -1.0;
     s.camera.width = 16;
     s.camera.height = 16;

@@ -31,6 +31,7 @@ io::Image renderDevice(const openvdb::FloatGrid& grid,
 
 render::RenderSettings smallSettings() {
     render::RenderSettings s;
+    s.brickSize = test::kSeveralBricks;
     s.camera.width = 77;  // not a multiple of the tile or the axis block
     s.camera.height = 53;
     s.densityScale = 0.2;
@@ -316,6 +317,7 @@ TEST(DeviceRender, ManyTinyStepsKeepTheTransmittance) {
     slab->tree().fill(openvdb::CoordBBox(openvdb::Coord(-8, -8, 0), openvdb::Coord(7, 7, L - 1)),
                       1.0f, true);
     render::RenderSettings s;
+    s.brickSize = test::kSeveralBricks;
     s.camera.width = s.camera.height = 4;
     s.camera.orthographic = true;
     s.camera.translate = openvdb::Vec3d(0.25, 0.25, 200.0);

@@ -44,6 +44,7 @@ const Variant kVariants[] = {
 
 render::RenderSettings baseSettings() {
     render::RenderSettings s;  // default camera: frames the volume
+    s.brickSize = test::kSeveralBricks;
     s.camera.width = kWidth;
     s.camera.height = kHeight;
     // No early ray termination: with a cutoff, float and double optical depths can cross the
@@ -249,6 +250,7 @@ TEST(RenderIntegration, RotatedNonUniformTransformSilhouetteIsTheProjectedEllips
     const openvdb::Vec3d eye(9.0, -6.0, 300.0);  // off the ellipsoid's centre on purpose
 
     render::RenderSettings s;
+    s.brickSize = test::kSeveralBricks;
     s.camera.width = W;
     s.camera.height = H;
     s.camera.orthographic = true;

@@ -25,6 +25,7 @@ io::Image renderWith(const openvdb::FloatGrid& grid,
 // Catmull-Rom, a 48x48 orthographic view `frame` world units across.
 render::RenderSettings cubicOrthographic(double frame) {
     render::RenderSettings s;
+    s.brickSize = test::kSeveralBricks;
     s.filter = filters::FilterKind::CatmullRom;
     s.camera.width = s.camera.height = 48;
     s.camera.orthographic = true;

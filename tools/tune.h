@@ -13,6 +13,7 @@
 // failed configuration leaves nothing behind on the device.
 #pragma once
 
+#include "brick/brick.h"
 #include "device/context.h"
 #include "device/program.h"
 #include "device/raycaster.h"
@@ -29,7 +30,7 @@
 namespace vdbmarch::tools {
 
 struct TuneConfig {
-    int brickSize = 32;
+    int brickSize = brick::kDefaultBrickSize;
     int tile = 8;
     double step = 1.0;
     /// Empty: left to the renderer's `auto` (no --paths, no base path), what a default render

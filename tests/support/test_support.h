@@ -13,6 +13,10 @@
 
 namespace vdbmarch::test {
 
+/// The brick size of tests that do not choose one: the test grids (tens of voxels to 128 a
+/// side) span several bricks of 32, where the default of 64 would often make one.
+inline constexpr int kSeveralBricks = 32;
+
 /// The first OpenCL device (or the one named by $MC_TEST_DEVICE), shared by all tests of a
 /// process; nullptr when there is none.
 device::Context* openclContext();
