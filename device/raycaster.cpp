@@ -62,7 +62,7 @@ MarchCopies defaultMarchCopies(const DeviceInfo& info) {
 
 int marchRaysPerItem(MarchCopies copies, bool planeSums) {
     if (!planeSums)
-        return 1;
+        return copies == MarchCopies::Rows ? 64 : 1;
     return copies == MarchCopies::Rows ? 64 : 4;
 }
 

@@ -35,10 +35,12 @@ MarchCopies defaultMarchCopies(const DeviceInfo& info);
 const char* marchCopiesName(MarchCopies copies);
 
 /// Rays a work-item of the march kernel marches (MC_MARCH_RAYS), which sizes its work-groups.
-/// With plane sums (`planeSums`, FilterConfig::planeSums) and copies by rows (a CPU device):
-/// 64, a whole 8x8 tile, so that the work-item's loops over its rays vectorise across rays
-/// (a CPU compiler vectorises only innermost loops); elsewhere with plane sums 4, so that the
-/// group's per-plane work is paid once per four rays; otherwise 1.
+/// With copies by rows (a CPU device): 64, a whole 8x8 tile. With plane sums (`planeSums`,
+/// FilterConfig::planeSums) the work-item's loops over its rays then vectorise across rays (a
+/// CPU compiler vectorises only innermost loops); without, the filters that gather their taps
+/// a ray at a time still pay the group's per-plane work (window set-up, barriers) once a tile
+/// instead of once a ray. On a GPU (copies by elements): 4 with plane sums, so that the
+/// per-plane work is paid once per four rays, and 1 without.
 int marchRaysPerItem(MarchCopies copies, bool planeSums);
 
 const char* pathName(Path path);

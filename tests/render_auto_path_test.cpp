@@ -54,7 +54,8 @@ TEST(AutoPath, PlaneSumsCostOneMoreSliceAndMarchSeveralRaysAnItem) {
     const auto shaded = filters::configureFilters(FilterKind::CatmullRom, Shading::Phong, false, 2);
     EXPECT_FALSE(shaded.planeSums());
     EXPECT_EQ(shaded.marchSlices(), shaded.taps());
-    EXPECT_EQ(device::marchRaysPerItem(device::MarchCopies::Rows, shaded.planeSums()), 1);
+    EXPECT_EQ(device::marchRaysPerItem(device::MarchCopies::Rows, shaded.planeSums()), 64);
+    EXPECT_EQ(device::marchRaysPerItem(device::MarchCopies::Elements, shaded.planeSums()), 1);
 }
 
 }  // namespace
