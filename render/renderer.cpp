@@ -318,7 +318,11 @@ struct Renderer::State {
     // What the resident bricks and cached ranges belong to.
     std::uint64_t sourceId = 0;
     brick::BrickLayout layout{0, 0, 0};
-    std::map<openvdb::Coord, brick::BrickRange> ranges;      // of every brick extracted
+    // The value range of every brick extracted, without its cell ranges: those are kept only
+    // for the bricks in the pool (`slotCells`, by slot), so that what is remembered of a
+    // volume far larger than the pool stays a few bytes a brick.
+    std::map<openvdb::Coord, brick::BrickRange> ranges;
+    std::vector<brick::BrickRange> slotCells;
     std::optional<std::pair<double, double>> streamedRange;  // of a delayed-loading source
 };
 
@@ -484,13 +488,16 @@ io::Image Renderer::render(io::GridSource& source,
     // Resident bricks belong to one source and one layout; anything else starts empty.
     if (st.sourceId != source.identity() || !sameLayout(st.layout, layout)) {
         st.slots = brick::SlotCache(0);
+        st.slotCells.clear();
         st.ranges.clear();
         st.sourceId = source.identity();
         st.layout = layout;
     }
     device::Raycaster& raycaster = st.raycaster;
-    if (raycaster.ensurePool(poolSlots, layout.voxels()) || st.slots.capacity() != poolSlots)
+    if (raycaster.ensurePool(poolSlots, layout.voxels()) || st.slots.capacity() != poolSlots) {
         st.slots = brick::SlotCache(poolSlots);
+        st.slotCells.assign(poolSlots, brick::BrickRange{});
+    }
     raycaster.setControlBudget(workReserve);
 
     const double buildBefore = mPrograms.buildSeconds();
@@ -533,12 +540,14 @@ io::Image Renderer::render(io::GridSource& source,
     // extinction and add nothing (mc_composite): only the bounding box of its other cells is
     // sampled, which takes fewer planes, tiles and loads where a brick is partly empty. Empty
     // when every cell is transparent.
-    auto cellsToSample = [&](const openvdb::Coord& key) {
+    // `cells`: the brick's cell ranges (from this batch's extraction or its pool slot); without
+    // them, everything it owns is sampled.
+    auto cellsToSample = [&](const openvdb::Coord& key, const brick::BrickRange* cells) {
         const brick::BrickRange& r = st.ranges.at(key);
-        if (!cullsTransparent || r.nonFinite)
+        if (!cullsTransparent || r.nonFinite || cells == nullptr)
             return set.ownedCells(key);
         return brick::ownedCellsWhere(
-            set, key, r, [&](float mn, float mx) { return !transparentValues(mn, mx); });
+            set, key, *cells, [&](float mn, float mx) { return !transparentValues(mn, mx); });
     };
     std::vector<openvdb::CoordBBox> sampledBox(visible.size());  // of the kept bricks
     // Tiles whose rays have all stopped (read back after each layer): nothing behind them is
@@ -647,16 +656,21 @@ io::Image Renderer::render(io::GridSource& source,
             }
             auto staging = std::make_shared<std::vector<float>>(toExtract.size() * layout.voxels());
             std::map<std::uint32_t, std::size_t> stagingOffset;
+            std::map<std::uint32_t, brick::BrickRange> freshCells;  // cell ranges extracted now
             if (!toExtract.empty()) {
                 std::vector<std::uint32_t> keysIdx;
                 for (std::size_t i = 0; i < toExtract.size(); ++i) {
                     keysIdx.push_back(visible[toExtract[i]]);
                     stagingOffset[toExtract[i]] = i * layout.voxels();
                 }
-                const std::vector<brick::BrickRange> ranges =
+                std::vector<brick::BrickRange> ranges =
                     brick::extractBricks(source.grid(), set, keysIdx, staging->data());
-                for (std::size_t i = 0; i < toExtract.size(); ++i)
-                    st.ranges[visibleSet.keys[toExtract[i]]] = ranges[i];
+                for (std::size_t i = 0; i < toExtract.size(); ++i) {
+                    brick::BrickRange& r = ranges[i];
+                    st.ranges[visibleSet.keys[toExtract[i]]] =
+                        brick::BrickRange{r.min, r.max, r.nonFinite, {}, {}};
+                    freshCells[toExtract[i]] = std::move(r);
+                }
                 stats.bricksExtracted += toExtract.size();
                 loadedEstimate += toExtract.size() * leafPerBrick;
                 const std::uint64_t held =
@@ -677,9 +691,16 @@ io::Image Renderer::render(io::GridSource& source,
             // first so that the uploads of this batch cannot evict them.
             std::vector<std::uint32_t> kept;
             for (std::uint32_t b : batch) {
-                const bool wholeTransparent = transparent(st.ranges.at(visibleSet.keys[b]));
-                if (!wholeTransparent)
-                    sampledBox[b] = cellsToSample(visibleSet.keys[b]);
+                const openvdb::Coord& key = visibleSet.keys[b];
+                const bool wholeTransparent = transparent(st.ranges.at(key));
+                if (!wholeTransparent) {
+                    const brick::BrickRange* cells = nullptr;
+                    if (const auto fresh = freshCells.find(b); fresh != freshCells.end())
+                        cells = &fresh->second;
+                    else if (const auto slot = st.slots.find(key))
+                        cells = &st.slotCells[*slot];
+                    sampledBox[b] = cellsToSample(key, cells);
+                }
                 if (wholeTransparent || sampledBox[b].empty()) {
                     ++stats.bricksCulledTransparent;
                 } else if (occluded(b)) {
@@ -704,6 +725,9 @@ io::Image Renderer::render(io::GridSource& source,
                     ++stats.bricksReused;
                 } else {
                     raycaster.uploadBrick(lookup->slot, staging, stagingOffset.at(b));
+                    const auto fresh = freshCells.find(b);
+                    st.slotCells[lookup->slot] =
+                        fresh != freshCells.end() ? std::move(fresh->second) : brick::BrickRange{};
                     ++stats.bricksUploaded;
                 }
                 const auto descIndex = static_cast<mc_u32>(descs.size());

@@ -12,6 +12,7 @@
 #include <openvdb/openvdb.h>
 
 #include <filesystem>
+#include <fstream>
 
 using namespace vdbmarch;
 
@@ -121,6 +122,7 @@ TEST(OutOfCore, ASecondFrameOfTheSameViewUploadsNothing) {
     EXPECT_EQ(second.bytesUploaded, 0u);
     EXPECT_EQ(second.bricksExtracted, 0u) << "ranges of resident bricks are remembered";
     EXPECT_EQ(second.bricksReused, first.bricksRendered);
+    EXPECT_EQ(second.samples, first.samples);
     expectSame(img2, img1, "second frame");
 
     // A rotated view uploads only what it lacks: some bricks come from the pool.
@@ -168,6 +170,40 @@ TEST(OutOfCore, AnOpaqueWallHidesTheBricksBehindIt) {
         EXPECT_EQ(all.bricksCulledOccluded, 0u);
         expectSame(a, b, what);
     }
+}
+
+// The cells' ranges of a brick stay with its pool slot: a brick reused from the pool still
+// leaves out its transparent cells (brick::ownedCellsWhere).
+TEST(OutOfCore, ResidentBricksStillLeaveOutTheirTransparentCells) {
+    MC_REQUIRE_OPENCL();
+    io::initialize();
+    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(0.0f);
+    grid->tree().fill(openvdb::CoordBBox(openvdb::Coord(-24), openvdb::Coord(23)), 0.2f, true);
+    grid->tree().fill(openvdb::CoordBBox(openvdb::Coord(2, -20, 5), openvdb::Coord(13, -9, 16)),
+                      0.8f, true);
+    io::GridSource source(grid);
+    render::Renderer renderer(context(), programs());
+    render::RenderSettings s = smallSettings();
+    s.brickSize = 32;
+    test::TempDir dir;
+    s.transfer = dir.file("tf.txt");
+    {
+        std::ofstream tf(s.transfer);
+        tf << "# transparent below 0.5\n0 1 1 1 0\n0.5 1 1 1 0\n0.6 1 0.5 0.2 0.5\n1 1 1 1 1\n";
+    }
+    s.camera.translate = openvdb::Vec3d(60, 45, 80);
+    s.camera.lookat = openvdb::Vec3d(0, 0, 0);
+    render::RenderStats first, second, all;
+    const io::Image a = renderer.render(source, s, first);
+    const io::Image b = renderer.render(source, s, second);
+    EXPECT_EQ(second.bricksUploaded, 0u);
+    EXPECT_EQ(second.bricksReused, first.bricksRendered);
+    EXPECT_EQ(second.samples, first.samples);
+    s.cullTransparent = false;
+    const io::Image c = renderOnce(*grid, s, all);
+    EXPECT_LT(first.samples, all.samples) << "a rendered brick has transparent cells";
+    expectSame(b, a, "second frame");
+    expectSame(a, c, "unculled");
 }
 
 TEST(OutOfCore, AFileLargerThanTheHostBudgetRenders) {
