@@ -106,16 +106,17 @@ BrickSet coverActiveTopology(const openvdb::FloatGrid& grid, const BrickLayout& 
 }
 
 namespace {
-// The ranges of the 8^3 cells of a block's core over their taps (BrickRange::cellMin, cellMax):
-// cell c along an axis reads block voxels [8c, 8c + 8 + lo + hi). Separable, a plane of the
+// The ranges of the 8^3 cells of a block's core over their taps (CellRanges): cell c along an
+// axis reads block voxels [8c, 8c + 8 + lo + hi). Separable, a plane of the
 // block at a time (min and max over x windows of each row, then over y windows), folded into
 // the cells whose z window holds the plane, so the scratch is one plane's worth.
-void computeCellRanges(const float* block, const BrickLayout& layout, BrickRange& r) {
+CellRanges computeCellRanges(const float* block, const BrickLayout& layout) {
     const int n = layout.size / kRangeCell, dim = layout.dim();
     const int w = kRangeCell + layout.lo + layout.hi;
     const std::size_t cells = static_cast<std::size_t>(n) * n * n;
-    r.cellMin.assign(cells, std::numeric_limits<float>::max());
-    r.cellMax.assign(cells, std::numeric_limits<float>::lowest());
+    CellRanges r;
+    r.min.assign(cells, std::numeric_limits<float>::max());
+    r.max.assign(cells, std::numeric_limits<float>::lowest());
     std::vector<float> rowMin(static_cast<std::size_t>(dim) * n), rowMax(rowMin.size());
     for (int z = 0; z < dim; ++z) {
         const float* plane = block + static_cast<std::size_t>(z) * dim * dim;
@@ -141,12 +142,13 @@ void computeCellRanges(const float* block, const BrickLayout& layout, BrickRange
                 }
                 for (int cz = czLo; cz <= czHi; ++cz) {
                     const std::size_t i = (static_cast<std::size_t>(cz) * n + cy) * n + cx;
-                    r.cellMin[i] = std::min(r.cellMin[i], mn);
-                    r.cellMax[i] = std::max(r.cellMax[i], mx);
+                    r.min[i] = std::min(r.min[i], mn);
+                    r.max[i] = std::max(r.max[i], mx);
                 }
             }
         }
     }
+    return r;
 }
 }  // namespace
 
@@ -176,7 +178,7 @@ BrickRange extractBrick(const openvdb::FloatGrid& grid,
         r.min = std::min(r.min, v);
         r.max = std::max(r.max, v);
     }
-    computeCellRanges(dst, layout, r);
+    r.cells = computeCellRanges(dst, layout);
     return r;
 }
 

@@ -95,6 +95,13 @@ BrickSet coverActiveTopology(const openvdb::FloatGrid& grid, const BrickLayout& 
 /// Edge of the cells a brick's core is divided into for its cell ranges (BrickRange): a leaf.
 inline constexpr int kRangeCell = 8;
 
+/// The range of each 8^3 cell of a brick's core (x fastest, B / 8 a side) over the voxels its
+/// samples' taps read: the cell grown by the halo. A brick whose transfer function makes some
+/// cells transparent need not sample them (ownedCellsWhere).
+struct CellRanges {
+    std::vector<float> min, max;
+};
+
 /// Value range of one extracted brick (core and halo), after the voxel policy.
 struct BrickRange {
     float min = 0.0f;
@@ -102,10 +109,7 @@ struct BrickRange {
     /// The grid had a NaN or infinite voxel here (replaced by the voxel policy; min/max hold
     /// the replacements).
     bool nonFinite = false;
-    /// The range of each 8^3 cell of the core (x fastest, B / 8 a side) over the voxels its
-    /// samples' taps read: the cell grown by the halo. A brick whose transfer function makes
-    /// some cells transparent need not sample them (ownedCellsWhere).
-    std::vector<float> cellMin, cellMax;
+    CellRanges cells;
 };
 
 /// Copies the dense block of brick `key` into dst (layout.voxels() floats, x fastest, then y,
@@ -118,24 +122,24 @@ BrickRange extractBrick(const openvdb::FloatGrid& grid,
                         float* dst);
 
 /// The cells brick `key` owns (BrickSet::ownedCells) within the bounding box of its 8^3 cells
-/// whose range (BrickRange::cellMin, cellMax) `mayContribute(min, max)` accepts: the samples of
-/// the others read only values that `mayContribute` rejects. Empty when it accepts none; all
-/// the owned cells when `range` has no cell ranges.
+/// whose range (CellRanges) `mayContribute(min, max)` accepts: the samples of the others read
+/// only values that `mayContribute` rejects. Empty when it accepts none; all the owned cells
+/// when `cells` is empty.
 template <typename Accept>
 openvdb::CoordBBox ownedCellsWhere(const BrickSet& set,
                                    const openvdb::Coord& key,
-                                   const BrickRange& range,
+                                   const CellRanges& cells,
                                    Accept&& mayContribute) {
     const openvdb::CoordBBox owned = set.ownedCells(key);
     const int n = set.layout.size / kRangeCell;
-    if (range.cellMin.size() != static_cast<std::size_t>(n) * n * n || owned.empty())
+    if (cells.min.size() != static_cast<std::size_t>(n) * n * n || owned.empty())
         return owned;
     const openvdb::Coord core = set.layout.coreOrigin(key);
     openvdb::CoordBBox keep;  // empty
     for (int cz = 0, i = 0; cz < n; ++cz) {
         for (int cy = 0; cy < n; ++cy) {
             for (int cx = 0; cx < n; ++cx, ++i) {
-                if (mayContribute(range.cellMin[i], range.cellMax[i])) {
+                if (mayContribute(cells.min[i], cells.max[i])) {
                     const openvdb::Coord c =
                         core + openvdb::Coord(cx * kRangeCell, cy * kRangeCell, cz * kRangeCell);
                     keep.expand(openvdb::CoordBBox(c, c + openvdb::Coord(kRangeCell - 1)));

@@ -22,6 +22,7 @@
 #include <sstream>
 #include <sys/resource.h>
 #include <tuple>
+#include <utility>
 
 namespace vdbmarch::render {
 
@@ -318,11 +319,11 @@ struct Renderer::State {
     // What the resident bricks and cached ranges belong to.
     std::uint64_t sourceId = 0;
     brick::BrickLayout layout{0, 0, 0};
-    // The value range of every brick extracted, without its cell ranges: those are kept only
-    // for the bricks in the pool (`slotCells`, by slot), so that what is remembered of a
-    // volume far larger than the pool stays a few bytes a brick.
+    // The value range of every brick extracted, with its cell ranges moved out: those are kept
+    // only for the bricks in the pool (`slotCells`, by slot), so that what is remembered of a
+    // volume far larger than the pool stays small a brick.
     std::map<openvdb::Coord, brick::BrickRange> ranges;
-    std::vector<brick::BrickRange> slotCells;
+    std::vector<brick::CellRanges> slotCells;
     std::optional<std::pair<double, double>> streamedRange;  // of a delayed-loading source
 };
 
@@ -496,7 +497,7 @@ io::Image Renderer::render(io::GridSource& source,
     device::Raycaster& raycaster = st.raycaster;
     if (raycaster.ensurePool(poolSlots, layout.voxels()) || st.slots.capacity() != poolSlots) {
         st.slots = brick::SlotCache(poolSlots);
-        st.slotCells.assign(poolSlots, brick::BrickRange{});
+        st.slotCells.assign(poolSlots, brick::CellRanges{});
     }
     raycaster.setControlBudget(workReserve);
 
@@ -539,15 +540,13 @@ io::Image Renderer::render(io::GridSource& source,
     // In a brick that is not transparent, the samples of its transparent 8^3 cells have zero
     // extinction and add nothing (mc_composite): only the bounding box of its other cells is
     // sampled, which takes fewer planes, tiles and loads where a brick is partly empty. Empty
-    // when every cell is transparent.
-    // `cells`: the brick's cell ranges (from this batch's extraction or its pool slot); without
-    // them, everything it owns is sampled.
-    auto cellsToSample = [&](const openvdb::Coord& key, const brick::BrickRange* cells) {
-        const brick::BrickRange& r = st.ranges.at(key);
-        if (!cullsTransparent || r.nonFinite || cells == nullptr)
+    // when every cell is transparent; everything it owns without cell ranges.
+    auto cellsToSample = [&](const openvdb::Coord& key, const brick::BrickRange& range,
+                             const brick::CellRanges& cells) {
+        if (!cullsTransparent || range.nonFinite)
             return set.ownedCells(key);
         return brick::ownedCellsWhere(
-            set, key, *cells, [&](float mn, float mx) { return !transparentValues(mn, mx); });
+            set, key, cells, [&](float mn, float mx) { return !transparentValues(mn, mx); });
     };
     std::vector<openvdb::CoordBBox> sampledBox(visible.size());  // of the kept bricks
     // Tiles whose rays have all stopped (read back after each layer): nothing behind them is
@@ -656,7 +655,7 @@ io::Image Renderer::render(io::GridSource& source,
             }
             auto staging = std::make_shared<std::vector<float>>(toExtract.size() * layout.voxels());
             std::map<std::uint32_t, std::size_t> stagingOffset;
-            std::map<std::uint32_t, brick::BrickRange> freshCells;  // cell ranges extracted now
+            std::map<std::uint32_t, brick::CellRanges> freshCells;  // cell ranges extracted now
             if (!toExtract.empty()) {
                 std::vector<std::uint32_t> keysIdx;
                 for (std::size_t i = 0; i < toExtract.size(); ++i) {
@@ -666,10 +665,8 @@ io::Image Renderer::render(io::GridSource& source,
                 std::vector<brick::BrickRange> ranges =
                     brick::extractBricks(source.grid(), set, keysIdx, staging->data());
                 for (std::size_t i = 0; i < toExtract.size(); ++i) {
-                    brick::BrickRange& r = ranges[i];
-                    st.ranges[visibleSet.keys[toExtract[i]]] =
-                        brick::BrickRange{r.min, r.max, r.nonFinite, {}, {}};
-                    freshCells[toExtract[i]] = std::move(r);
+                    freshCells[toExtract[i]] = std::exchange(ranges[i].cells, {});
+                    st.ranges[visibleSet.keys[toExtract[i]]] = std::move(ranges[i]);
                 }
                 stats.bricksExtracted += toExtract.size();
                 loadedEstimate += toExtract.size() * leafPerBrick;
@@ -692,14 +689,17 @@ io::Image Renderer::render(io::GridSource& source,
             std::vector<std::uint32_t> kept;
             for (std::uint32_t b : batch) {
                 const openvdb::Coord& key = visibleSet.keys[b];
-                const bool wholeTransparent = transparent(st.ranges.at(key));
+                const brick::BrickRange& range = st.ranges.at(key);
+                const bool wholeTransparent = transparent(range);
                 if (!wholeTransparent) {
-                    const brick::BrickRange* cells = nullptr;
+                    // Its cells' ranges: extracted now, or kept with its pool slot.
+                    static const brick::CellRanges none;
+                    const brick::CellRanges* cells = &none;
                     if (const auto fresh = freshCells.find(b); fresh != freshCells.end())
                         cells = &fresh->second;
                     else if (const auto slot = st.slots.find(key))
                         cells = &st.slotCells[*slot];
-                    sampledBox[b] = cellsToSample(key, cells);
+                    sampledBox[b] = cellsToSample(key, range, *cells);
                 }
                 if (wholeTransparent || sampledBox[b].empty()) {
                     ++stats.bricksCulledTransparent;
@@ -727,7 +727,7 @@ io::Image Renderer::render(io::GridSource& source,
                     raycaster.uploadBrick(lookup->slot, staging, stagingOffset.at(b));
                     const auto fresh = freshCells.find(b);
                     st.slotCells[lookup->slot] =
-                        fresh != freshCells.end() ? std::move(fresh->second) : brick::BrickRange{};
+                        fresh != freshCells.end() ? std::move(fresh->second) : brick::CellRanges{};
                     ++stats.bricksUploaded;
                 }
                 const auto descIndex = static_cast<mc_u32>(descs.size());

@@ -162,8 +162,8 @@ TEST(Bricks, CellRangesSpanTheTapsOfEachCell) {
         const std::size_t stride = std::max<std::size_t>(1, set.keys.size() / 40);
         for (std::size_t b = 0; b < set.keys.size(); b += stride) {
             const auto range = vdbmarch::brick::extractBrick(*g, layout, set.keys[b], data.data());
-            ASSERT_EQ(range.cellMin.size(), static_cast<std::size_t>(n * n * n));
-            ASSERT_EQ(range.cellMax.size(), range.cellMin.size());
+            ASSERT_EQ(range.cells.min.size(), static_cast<std::size_t>(n * n * n));
+            ASSERT_EQ(range.cells.max.size(), range.cells.min.size());
             for (int cz = 0, i = 0; cz < n; ++cz) {
                 for (int cy = 0; cy < n; ++cy) {
                     for (int cx = 0; cx < n; ++cx, ++i) {
@@ -178,9 +178,9 @@ TEST(Bricks, CellRangesSpanTheTapsOfEachCell) {
                                 }
                             }
                         }
-                        ASSERT_EQ(range.cellMin[i], lo)
+                        ASSERT_EQ(range.cells.min[i], lo)
                             << "brick " << set.keys[b] << " cell " << cx << "," << cy << "," << cz;
-                        ASSERT_EQ(range.cellMax[i], hi)
+                        ASSERT_EQ(range.cells.max[i], hi)
                             << "brick " << set.keys[b] << " cell " << cx << "," << cy << "," << cz;
                     }
                 }
@@ -200,13 +200,13 @@ TEST(Bricks, OwnedCellsWhereBoundsTheAcceptedCells) {
     const openvdb::Coord key(0, 0, 0);
     ASSERT_TRUE(std::binary_search(set.keys.begin(), set.keys.end(), key));
     const openvdb::Coord core = layout.coreOrigin(key);  // -8: owns [-5, 23] along each axis
-    vdbmarch::brick::BrickRange r;
-    r.cellMin.assign(64, 0.0f);
-    r.cellMax.assign(64, 0.0f);
+    vdbmarch::brick::CellRanges r;
+    r.min.assign(64, 0.0f);
+    r.max.assign(64, 0.0f);
     auto cell = [](int x, int y, int z) { return (z * 4 + y) * 4 + x; };
-    r.cellMax[cell(1, 2, 0)] = 1.0f;
-    r.cellMax[cell(2, 3, 1)] = 1.0f;
-    r.cellMax[cell(0, 0, 0)] = 2.0f;  // rejected below
+    r.max[cell(1, 2, 0)] = 1.0f;
+    r.max[cell(2, 3, 1)] = 1.0f;
+    r.max[cell(0, 0, 0)] = 2.0f;  // rejected below
     const auto accept = [](float, float mx) { return mx == 1.0f; };
     const openvdb::CoordBBox box = vdbmarch::brick::ownedCellsWhere(set, key, r, accept);
     EXPECT_EQ(box.min(), core + openvdb::Coord(8, 16, 3));  // z from the owned -5
@@ -214,7 +214,7 @@ TEST(Bricks, OwnedCellsWhereBoundsTheAcceptedCells) {
     // Nothing accepted: nothing sampled. No cell ranges: everything owned.
     EXPECT_TRUE(
         vdbmarch::brick::ownedCellsWhere(set, key, r, [](float, float) { return false; }).empty());
-    EXPECT_EQ(vdbmarch::brick::ownedCellsWhere(set, key, vdbmarch::brick::BrickRange{}, accept),
+    EXPECT_EQ(vdbmarch::brick::ownedCellsWhere(set, key, vdbmarch::brick::CellRanges{}, accept),
               set.ownedCells(key));
 }
 
