@@ -8,6 +8,11 @@
  * space, falling inside dense regions. It scales the ambient and diffuse terms of the shading
  * (shading_shared.h), or the emission when shading is off.
  *
+ * The sums are those of a separable filter (separable_shared.h), each tap's value classified
+ * first. The march path classifies each voxel once as it enters the ring and sums each plane's
+ * taps along the sampling axis once for the tile (device/kernels/raycast.cl), in the same order
+ * and with the same fused multiply-adds, so every path gives the same factor.
+ *
  * Shared between the OpenCL program and the C++ reference; see trilinear_shared.h. */
 #define MC_AO_MAX_RADIUS 3
 
@@ -20,6 +25,14 @@ MC_FN void mc_ao_weights(mc_real f, mc_i32 R, mc_real* w) {
     }
 }
 
+/* The occlusion factor exp(-strength tau) from the weighted sum of extinctions, sum w sigma. */
+MC_FN mc_real mc_ao_factor(mc_real weightedSigma, mc_i32 R, mc_real strength) {
+    return mc_exp(-strength * (mc_real)R * weightedSigma);
+}
+
+/* taps: n^3 gathered block, the occlusion's first tap at block index o (separable_shared.h);
+ * axis: the ray's sampling axis, which the sum runs along first, as the separable filters do
+ * (separable_shared.h), so that the march path can form that sum once per plane of a tile. */
 MC_FN mc_real mc_ao_eval(const mc_real* taps,
                          mc_i32 n,
                          mc_i32 o,
@@ -31,25 +44,35 @@ MC_FN mc_real mc_ao_eval(const mc_real* taps,
                          mc_real tfLo,
                          mc_real tfScale,
                          mc_i32 tfSize,
-                         mc_real strength) {
+                         mc_real strength,
+                         mc_i32 axis) {
     mc_real wx[2 * MC_AO_MAX_RADIUS + 2], wy[2 * MC_AO_MAX_RADIUS + 2],
         wz[2 * MC_AO_MAX_RADIUS + 2];
     mc_ao_weights(fx, R, wx);
     mc_ao_weights(fy, R, wy);
     mc_ao_weights(fz, R, wz);
     const mc_i32 m = 2 * R + 2;
-    mc_real tau = MC_REAL(0.0);
-    for (mc_i32 z = 0; z < m; ++z) {
+    /* Strides and weights of the axis summed first (a), then of the lower-numbered other axis
+     * (u), then of the higher (v): the order of mc_separable_eval. */
+    const mc_i32 sa = axis == 0 ? 1 : (axis == 1 ? n : n * n);
+    const mc_i32 su = axis == 0 ? n : 1;
+    const mc_i32 sv = axis == 2 ? n : n * n;
+    const mc_real* wa = axis == 0 ? wx : (axis == 1 ? wy : wz);
+    const mc_real* wu = axis == 0 ? wy : wx;
+    const mc_real* wv = axis == 2 ? wy : wz;
+    const mc_i32 start = (o * n + o) * n + o;
+    mc_real sum = MC_REAL(0.0);
+    for (mc_i32 v = 0; v < m; ++v) {
         mc_real plane = MC_REAL(0.0);
-        for (mc_i32 y = 0; y < m; ++y) {
-            mc_real row = MC_REAL(0.0);
-            for (mc_i32 x = 0; x < m; ++x) {
-                const mc_real v = taps[((z + o) * n + (y + o)) * n + (x + o)];
-                row += wx[x] * mc_tf_sigma(table, tfLo, tfScale, tfSize, v);
+        for (mc_i32 u = 0; u < m; ++u) {
+            mc_real line = MC_REAL(0.0);
+            for (mc_i32 a = 0; a < m; ++a) {
+                const mc_real x = taps[start + a * sa + u * su + v * sv];
+                line = mc_fma(wa[a], mc_tf_sigma(table, tfLo, tfScale, tfSize, x), line);
             }
-            plane += wy[y] * row;
+            plane = mc_fma(wu[u], line, plane);
         }
-        tau += wz[z] * plane;
+        sum = mc_fma(wv[v], plane, sum);
     }
-    return mc_exp(-strength * (mc_real)R * tau);
+    return mc_ao_factor(sum, R, strength);
 }

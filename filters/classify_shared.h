@@ -39,9 +39,12 @@ MC_FN void mc_gradient_select(
 }
 
 /* Everything of mc_classify after the value v: transfer function, ambient occlusion and
- * gradient shading (these two read the taps; without them `taps` is not read). */
+ * gradient shading (these two read the taps; without them `taps` is not read). aoFactor: null,
+ * or the sample's occlusion factor already evaluated (by the march path, from its plane sums),
+ * which then is not evaluated from the taps. */
 MC_FN void mc_classify_value(mc_real v,
                              const mc_real* taps,
+                             const mc_real* aoFactor,
                              mc_i32 n,
                              mc_i32 lo,
                              mc_i32 gradient,
@@ -53,14 +56,16 @@ MC_FN void mc_classify_value(mc_real v,
                              mc_i32 tfSize,
                              const MC_CONST McShading* shading,
                              const mc_real* view,
+                             mc_i32 axis,
                              mc_real* rgbs) {
     mc_tf_lookup(table, tfLo, tfScale, tfSize, v, rgbs);
     if (!(rgbs[3] > MC_REAL(0.0)))
         return; /* transparent: nothing to shade */
     mc_real ao = MC_REAL(1.0);
     if (aoRadius > 0) {
-        ao = mc_ao_eval(taps, n, lo - aoRadius, aoRadius, f[0], f[1], f[2], table, tfLo, tfScale,
-                        tfSize, (mc_real)shading->aoStrength);
+        ao = aoFactor ? *aoFactor
+                      : mc_ao_eval(taps, n, lo - aoRadius, aoRadius, f[0], f[1], f[2], table, tfLo,
+                                   tfScale, tfSize, (mc_real)shading->aoStrength, axis);
     }
     if (gradient != MC_GRADIENT_NONE) {
         mc_real g[3];
@@ -89,6 +94,6 @@ MC_FN void mc_classify(const mc_real* taps,
                        mc_i32 axis,
                        mc_real* rgbs) {
     const mc_real v = mc_value_eval(taps, n, lo, valueFilter, shading, f, axis);
-    mc_classify_value(v, taps, n, lo, gradient, aoRadius, f, table, tfLo, tfScale, tfSize, shading,
-                      view, rgbs);
+    mc_classify_value(v, taps, 0, n, lo, gradient, aoRadius, f, table, tfLo, tfScale, tfSize,
+                      shading, view, axis, rgbs);
 }

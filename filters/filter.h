@@ -58,9 +58,18 @@ struct FilterConfig {
     bool planeSums() const {
         return gradient == MC_GRADIENT_NONE && aoRadius == 0 && value != MC_VALUE_BILATERAL;
     }
+    /// Whether a march group forms plane sums, of the value (planeSums()) or of the ambient
+    /// occlusion's extinctions: each plane's taps summed along the sampling axis once for all
+    /// the rays of a tile.
+    bool marchSums() const { return planeSums() || aoRadius > 0; }
     /// Slices of local memory a march group holds: the ring of taps() slices, plus one of
-    /// plane sums where planeSums().
-    int marchSlices() const { return taps() + (planeSums() ? 1 : 0); }
+    /// plane sums where planeSums(); with ambient occlusion, a second ring (the voxels'
+    /// extinctions) and one of the occlusion's plane sums (device/kernels/raycast.cl).
+    int marchSlices() const {
+        if (aoRadius > 0)
+            return 2 * taps() + 1;
+        return taps() + (planeSums() ? 1 : 0);
+    }
     /// -D options of the OpenCL program.
     std::string programOptions() const;
 };

@@ -1,7 +1,8 @@
 // What `--path auto` picks: the marching cache where local memory is on chip; elsewhere (CPU
-// devices, local memory in RAM) only for a separable value filter alone, whose plane sums and
-// whole-tile work-items vectorise across rays, and one ray per work-item otherwise
-// (docs/BENCHMARKS.md).
+// devices, local memory in RAM) only where the march forms plane sums: for a separable value
+// filter alone, whose plane sums and whole-tile work-items vectorise across rays, and for
+// ambient occlusion, whose plane sums of extinctions replace classifying every tap; one ray per
+// work-item otherwise (docs/BENCHMARKS.md).
 #include "render/renderer.h"
 
 #include <gtest/gtest.h>
@@ -30,7 +31,7 @@ TEST(AutoPath, OnChipLocalMemoryAlwaysMarches) {
     }
 }
 
-TEST(AutoPath, CpuMarchesOnlyForASeparableValueFilterAloneElseDirect) {
+TEST(AutoPath, CpuMarchesOnlyWhereTheMarchFormsPlaneSumsElseDirect) {
     const device::DeviceInfo cpu = deviceWithLocalMemory(false);
     auto pick = [&](FilterKind kind, Shading shading, bool ao) {
         return render::autoPath(cpu, filters::configureFilters(kind, shading, ao, 2));
@@ -38,9 +39,12 @@ TEST(AutoPath, CpuMarchesOnlyForASeparableValueFilterAloneElseDirect) {
     EXPECT_EQ(pick(FilterKind::CatmullRom, Shading::Auto, false), device::Path::March);
     EXPECT_EQ(pick(FilterKind::BSpline, Shading::None, false), device::Path::March);
     EXPECT_EQ(pick(FilterKind::Trilinear, Shading::Auto, false), device::Path::March);
-    // Gradients and occlusion need every tap of a sample: no plane sums.
+    // Occlusion: plane sums of extinctions, whatever else the render computes.
+    EXPECT_EQ(pick(FilterKind::AmbientOcclusion, Shading::Auto, false), device::Path::March);
+    EXPECT_EQ(pick(FilterKind::CatmullRom, Shading::Auto, true), device::Path::March);
+    EXPECT_EQ(pick(FilterKind::Gradient, Shading::Auto, true), device::Path::March);
+    // Gradients and bilateral need every tap of a sample: no plane sums.
     EXPECT_EQ(pick(FilterKind::CatmullRom, Shading::Phong, false), device::Path::Direct);
-    EXPECT_EQ(pick(FilterKind::CatmullRom, Shading::Auto, true), device::Path::Direct);
     EXPECT_EQ(pick(FilterKind::Gradient, Shading::Auto, false), device::Path::Direct);
     EXPECT_EQ(pick(FilterKind::Bilateral, Shading::Auto, false), device::Path::Direct);
 }
@@ -56,6 +60,11 @@ TEST(AutoPath, PlaneSumsCostOneMoreSliceAndMarchSeveralRaysAnItem) {
     EXPECT_EQ(shaded.marchSlices(), shaded.taps());
     EXPECT_EQ(device::marchRaysPerItem(device::MarchCopies::Rows, shaded.planeSums()), 64);
     EXPECT_EQ(device::marchRaysPerItem(device::MarchCopies::Elements, shaded.planeSums()), 1);
+    // Occlusion: a second ring of extinctions and one slice of their plane sums.
+    const auto occluded = filters::configureFilters(FilterKind::Trilinear, Shading::None, true, 2);
+    EXPECT_FALSE(occluded.planeSums());
+    EXPECT_TRUE(occluded.marchSums());
+    EXPECT_EQ(occluded.marchSlices(), 2 * occluded.taps() + 1);
 }
 
 }  // namespace

@@ -108,16 +108,20 @@ MC_FN void mc_gather_global(__global const float* restrict vox,
 }
 
 /* Classification and shading of one sample of value v from its taps
- * (filters/classify_shared.h; without gradient and occlusion the taps are not read). */
+ * (filters/classify_shared.h; without gradient and occlusion the taps are not read). aoFactor:
+ * null, or the occlusion factor evaluated already (the march path's plane sums); axis: the
+ * ray's sampling axis. */
 MC_FN void mc_sample_rgbs(__constant const McFrame* f,
                           __global const float* tf,
                           float v,
                           const float* taps,
+                          const float* aoFactor,
                           const float* frac,
                           const float* view,
+                          int axis,
                           float* rgbs) {
-    mc_classify_value(v, taps, MC_FILTER_N, MC_FILTER_LO, MC_GRADIENT, MC_AO_RADIUS, frac, tf,
-                      f->tfLo, f->tfScale, f->tfSize, &f->shading, view, rgbs);
+    mc_classify_value(v, taps, aoFactor, MC_FILTER_N, MC_FILTER_LO, MC_GRADIENT, MC_AO_RADIUS, frac,
+                      tf, f->tfLo, f->tfScale, f->tfSize, &f->shading, view, axis, rgbs);
 }
 
 /* Conservative range of planes [k0, k1] on which ray (o, d) can be inside the box
@@ -362,11 +366,12 @@ MC_FN void mc_ray_dvr(__constant const McFrame* f,
                       __global const float* tf,
                       float v,
                       const float* taps,
+                      const float* aoFactor,
                       const float* frac,
                       float t,
                       McRay* r) {
     float rgbs[4];
-    mc_sample_rgbs(f, tf, v, taps, frac, r->view, rgbs);
+    mc_sample_rgbs(f, tf, v, taps, aoFactor, frac, r->view, r->axis, rgbs);
     mc_composite(r->acc, &r->aux[0], rgbs, r->len);
     const int depthNow = r->aux[2] == 0.0f && r->acc[3] >= f->depthTau;
     r->aux[1] = depthNow ? t : r->aux[1];
@@ -375,8 +380,9 @@ MC_FN void mc_ray_dvr(__constant const McFrame* f,
 }
 
 /* One sample at plane k (position p, depth t) of value v, with its taps (read only for
- * gradients and occlusion), in the frame's mode. dvr: mc_ray_dvr; mip keeps the largest value (the
- * first of equal ones) with its colour and depth; iso: mc_ray_iso. */
+ * gradients and occlusion; aoFactor as for mc_sample_rgbs), in the frame's mode. dvr:
+ * mc_ray_dvr; mip keeps the largest value (the first of equal ones) with its colour and depth;
+ * iso: mc_ray_iso. */
 MC_FN void mc_ray_shade(__constant const McFrame* f,
                         __global const float* tf,
                         __global const float* restrict vox,
@@ -384,13 +390,14 @@ MC_FN void mc_ray_shade(__constant const McFrame* f,
                         const int* lo,
                         float v,
                         const float* taps,
+                        const float* aoFactor,
                         const float* frac,
                         const float* p,
                         float t,
                         int k,
                         McRay* r) {
     if (f->mode == MC_MODE_DVR) {
-        mc_ray_dvr(f, tf, v, taps, frac, t, r);
+        mc_ray_dvr(f, tf, v, taps, aoFactor, frac, t, r);
     } else if (f->mode == MC_MODE_MIP) {
         if (r->aux[2] == 0.0f || v > r->aux[3] || r->aux[3] != r->aux[3]) {
             mc_mip_colour(tf, f->tfLo, f->tfScale, f->tfSize, f->mipAlphaScale, v, r->acc);
@@ -417,7 +424,7 @@ MC_FN void mc_ray_sample_global(__constant const McFrame* f,
     mc_cell(p, cell, frac);
     mc_gather_global(vox, dim, cell, lo, taps, r->axis);
     const float v = mc_sample_value(f, taps, frac, r->axis);
-    mc_ray_shade(f, tf, vox, dim, lo, v, taps, frac, p, t, k, r);
+    mc_ray_shade(f, tf, vox, dim, lo, v, taps, 0, frac, p, t, k, r);
 }
 
 /* Whether sample k of the ray exists and belongs to this brick; p and t are its position. */
@@ -606,14 +613,90 @@ __kernel void mc_render_lockstep(__global const float* restrict pool,
  * its rays) over the planes that use the slice, grown by the filter support; the host sizes W
  * from the same bound. A sample whose taps still fall outside (only
  * by rounding) reads them from global memory, so the image never depends on the bound. */
+/* Programs with ambient occlusion keep a second ring after the first, of the same slots and
+ * windows: the extinction sigma(v) of each voxel under the transfer function, classified once
+ * as its slice enters. Like the value of a separable filter alone (MC_PLANE_SUMS), the
+ * occlusion's sum then runs along the sampling axis once a plane for the tile, over its
+ * 2R + 2 slices of extinctions, and each sample adds the plane's sums over its (2R + 2)^2
+ * window: the other paths classify and weight every one of its (2R + 2)^3 taps. The order and
+ * the fused multiply-adds are those of mc_ao_eval, so the factor is the same.
+ * (FilterConfig::marchSlices counts the slices.) */
+#if MC_AO_RADIUS > 0
+#define MC_AO_N (2 * MC_AO_RADIUS + 2)
+#endif
+/* Whether the march forms plane sums (of the value, or of the occlusion). */
+#define MC_MARCH_SUMS (MC_PLANE_SUMS || MC_AO_RADIUS > 0)
+/* The taps of a sample that are read as values, block indices [MC_RAW_FIRST, MC_RAW_LAST] on
+ * each axis: those of the value filter and the gradient. Only the occlusion reaches wider, and
+ * it reads the plane sums, so the march copies no more than these from its ring. */
+#define MC_RAW_FIRST (MC_FILTER_LO - MC_SUPPORT_MAX(MC_VALUE_LO, MC_GRAD_LO))
+#define MC_RAW_LAST (MC_FILTER_LO + MC_SUPPORT_MAX(MC_VALUE_HI, MC_GRAD_HI))
+
 /* The march kernel's own __local state (declared in the kernel, as OpenCL requires). */
 typedef struct McMarchShared {
     int origin[MC_FILTER_N][2]; /* window origin (fast, slow) of each slot, block coords */
     int extent[MC_FILTER_N][2]; /* voxels loaded from the origin, <= (wFast, wSlow) */
     int planeRange[2];          /* planes any ray of the tile samples in this brick */
-    int sumsWindow[4];          /* MC_PLANE_SUMS: origin (fast, slow) and extent of the sums */
+    int sumsWindow[4];          /* MC_MARCH_SUMS: origin (fast, slow) and extent of the sums */
     int live[2]; /* plane i may be marched: live[i & 1] (some ray has samples left) */
 } McMarchShared;
+
+/* A plane's sums along the sampling axis, once for the tile: sums[(slow, fast)] over the
+ * window at `org` (fast, slow, block coordinates) of `ext` voxels is the sum over t < count of
+ * wa[t] times voxel (fast, slow) of slice jFirst + t of `src` (a ring of MC_FILTER_N slots of
+ * sliceSize, slot windows at origin), in the order of mc_separable_sum's innermost loop. The
+ * rows (MC_ROW_COPIES) or elements of the window are shared out over the group as the copies
+ * are. */
+MC_FN void mc_plane_sums(__local const float* restrict src,
+                         __local const int (*origin)[2],
+                         int sliceSize,
+                         int wFast,
+                         int jFirst,
+                         const int count,
+                         const float* wa,
+                         const int* org,
+                         const int* ext,
+                         int lid,
+                         int groupSize,
+                         __local float* restrict sums) {
+    int slotBase[MC_FILTER_N]; /* ring address of window voxel (0, 0) of each slice */
+    for (int t = 0; t < count; ++t) {
+        const int slot = (jFirst + t) % MC_FILTER_N;
+        slotBase[t] = slot * sliceSize - origin[slot][0] - origin[slot][1] * wFast;
+    }
+#if MC_ROW_COPIES
+    for (int es = lid; es < ext[1]; es += groupSize) {
+        const int at = (org[1] + es) * wFast + org[0];
+        __local float* row = sums + es * wFast;
+        MC_ALONG_ROW
+        for (int ef = 0; ef < ext[0]; ++ef) {
+            float line = 0.0f;
+            MC_UNROLL
+            for (int t = 0; t < count; ++t)
+                line = mc_fma(wa[t], src[slotBase[t] + at + ef], line);
+            row[ef] = line;
+        }
+    }
+#else
+    const int size = ext[0] * ext[1];
+    const int df = groupSize % ext[0], ds = groupSize / ext[0];
+    int ef = lid % ext[0], es = lid / ext[0];
+    for (int e = lid; e < size; e += groupSize) {
+        const int at = (org[1] + es) * wFast + org[0] + ef;
+        float line = 0.0f;
+        MC_UNROLL
+        for (int t = 0; t < count; ++t)
+            line = mc_fma(wa[t], src[slotBase[t] + at], line);
+        sums[es * wFast + ef] = line;
+        ef += df;
+        es += ds;
+        if (ef >= ext[0]) {
+            ef -= ext[0];
+            ++es;
+        }
+    }
+#endif
+}
 
 MC_FN void mc_render_march_axis(__global const float* restrict pool,
                                 __global const McBrick* restrict bricks,
@@ -630,10 +713,15 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
     __local int(*origin)[2] = shared->origin;
     __local int(*extent)[2] = shared->extent;
     __local int* planeRange = shared->planeRange;
-#if MC_PLANE_SUMS
+#if MC_AO_RADIUS > 0
+    /* The extinctions of the ring's voxels, in the same slots after it. */
+    __local float* sigmaRing = ring + MC_FILTER_N * wFast * wSlow;
+#endif
+#if MC_MARCH_SUMS
     __local int* sumsWindow = shared->sumsWindow;
-    /* The sums of the current plane along the axis, wFast x wSlow after the ring's slices. */
-    __local float* sums = ring + MC_FILTER_N * wFast * wSlow;
+    /* The sums of the current plane along the axis, wFast x wSlow after the ring's slices
+     * (and the extinctions'). */
+    __local float* sums = ring + (MC_PLANE_SUMS ? 1 : 2) * MC_FILTER_N * wFast * wSlow;
 #endif
     const McWork w = work[get_group_id(0)];
     const int lid = (int)get_local_id(0);
@@ -757,7 +845,7 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                     extent[slot][q] = clamp(last - org + 1, 0, wSize[q]);
                 }
             }
-#if MC_PLANE_SUMS
+#if MC_MARCH_SUMS
             /* The window of the plane's sums: the corner rays' footprint on this plane grown
              * by the support, within the window of every slice it sums over. Empty where the
              * plane's taps leave the block (no ray of the brick samples it). */
@@ -802,6 +890,14 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                 MC_ALONG_ROW
                 for (int ef = 0; ef < ext0; ++ef)
                     row[ef] = src[ef * sf];
+#if MC_AO_RADIUS > 0
+                __local float* sigmaRow = sigmaRing + slot * sliceSize + es * wFast;
+                MC_ALONG_ROW
+                for (int ef = 0; ef < ext0; ++ef) {
+                    sigmaRow[ef] =
+                        mc_tf_sigma(tf, frame->tfLo, frame->tfScale, frame->tfSize, row[ef]);
+                }
+#endif
                 reads += (uint)ext0;
             }
 #else
@@ -812,8 +908,12 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                 const int df = groupSize % ext0, ds = groupSize / ext0;
                 int ef = lid % ext0, es = lid / ext0;
                 for (int e = lid; e < loadSize; e += groupSize) {
-                    dst[es * wFast + ef] =
-                        vox[base + ef * stride[fastAxis] + es * stride[slowAxis]];
+                    const float v = vox[base + ef * stride[fastAxis] + es * stride[slowAxis]];
+                    dst[es * wFast + ef] = v;
+#if MC_AO_RADIUS > 0
+                    sigmaRing[slot * sliceSize + es * wFast + ef] =
+                        mc_tf_sigma(tf, frame->tfLo, frame->tfScale, frame->tfSize, v);
+#endif
                     ef += df;
                     es += ds;
                     if (ef >= ext0) {
@@ -831,51 +931,25 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
         }
         barrier(CLK_LOCAL_MEM_FENCE); /* the entering slices are in */
 
-#if MC_PLANE_SUMS
+#if MC_MARCH_SUMS
         /* The plane's sums along the axis, once for the tile: every sample on the plane shares
-         * the axis weights (its coordinate along the axis is the plane), and its value is the
-         * 2D sum of these over the other two axes, in the order of mc_separable_sum. */
+         * the axis weights (its coordinate along the axis is the plane), and its value (or
+         * occlusion) is the 2D sum of these over the other two axes, in the order of
+         * mc_separable_sum. */
         const int sumsOrg[2] = {sumsWindow[0], sumsWindow[1]};
         const int sumsExt[2] = {sumsWindow[2], sumsWindow[3]};
         if (sumsExt[0] * sumsExt[1] > 0) {
+#if MC_PLANE_SUMS
             float wa[MC_FILTER_N];
             mc_plane_weights(s - floor(s), wa);
-            int slotBase[MC_FILTER_N]; /* ring address of window voxel (0, 0) of each slice */
-            for (int t = 0; t < MC_FILTER_N; ++t) {
-                const int slot = (j0 + t) % MC_FILTER_N;
-                slotBase[t] = slot * sliceSize - origin[slot][0] - origin[slot][1] * wFast;
-            }
-#if MC_ROW_COPIES
-            for (int es = lid; es < sumsExt[1]; es += groupSize) {
-                const int at = (sumsOrg[1] + es) * wFast + sumsOrg[0];
-                __local float* row = sums + es * wFast;
-                MC_ALONG_ROW
-                for (int ef = 0; ef < sumsExt[0]; ++ef) {
-                    float line = 0.0f;
-                    MC_UNROLL
-                    for (int t = 0; t < MC_FILTER_N; ++t)
-                        line = mc_fma(wa[t], ring[slotBase[t] + at + ef], line);
-                    row[ef] = line;
-                }
-            }
+            mc_plane_sums(ring, origin, sliceSize, wFast, j0, MC_FILTER_N, wa, sumsOrg, sumsExt,
+                          lid, groupSize, sums);
 #else
-            const int sumsSize = sumsExt[0] * sumsExt[1];
-            const int df = groupSize % sumsExt[0], ds = groupSize / sumsExt[0];
-            int ef = lid % sumsExt[0], es = lid / sumsExt[0];
-            for (int e = lid; e < sumsSize; e += groupSize) {
-                const int at = (sumsOrg[1] + es) * wFast + sumsOrg[0] + ef;
-                float line = 0.0f;
-                MC_UNROLL
-                for (int t = 0; t < MC_FILTER_N; ++t)
-                    line = mc_fma(wa[t], ring[slotBase[t] + at], line);
-                sums[es * wFast + ef] = line;
-                ef += df;
-                es += ds;
-                if (ef >= sumsExt[0]) {
-                    ef -= sumsExt[0];
-                    ++es;
-                }
-            }
+            /* The occlusion's slices of extinctions: from LO - R of the taps' slices. */
+            float wa[MC_AO_N];
+            mc_ao_weights(s - floor(s), MC_AO_RADIUS, wa);
+            mc_plane_sums(sigmaRing, origin, sliceSize, wFast, j0 + MC_FILTER_LO - MC_AO_RADIUS,
+                          MC_AO_N, wa, sumsOrg, sumsExt, lid, groupSize, sums);
 #endif
         }
         barrier(CLK_LOCAL_MEM_FENCE); /* the plane's sums are in */
@@ -937,7 +1011,7 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
             MC_ACROSS_RAYS
             for (int q = 0; q < MC_MARCH_RAYS; ++q) {
                 if (source[q] == 1)
-                    mc_ray_dvr(frame, tf, value[q], &value[q], &value[q], depth[q], &rays[q]);
+                    mc_ray_dvr(frame, tf, value[q], &value[q], 0, &value[q], depth[q], &rays[q]);
             }
         }
         for (int q = 0; q < MC_MARCH_RAYS; ++q) {
@@ -954,7 +1028,7 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                 reads += MC_TAPS;
                 v = mc_sample_value(frame, taps, frac, axis);
             }
-            mc_ray_shade(frame, tf, vox, dim, b.coreMin, v, &v, &v, p, t, k, r);
+            mc_ray_shade(frame, tf, vox, dim, b.coreMin, v, &v, 0, &v, p, t, k, r);
         }
         int anyLive = 0;
         MC_ACROSS_RAYS
@@ -992,21 +1066,46 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                     table[fastAxis][t] = first[fastAxis] + t;
                     table[slowAxis][t] = (first[slowAxis] + t) * wFast;
                 }
+#if MC_AO_RADIUS > 0
+                /* The occlusion's first tap relative to the window of the plane's sums. */
+                const int aoFast = first[fastAxis] + MC_FILTER_LO - MC_AO_RADIUS - sumsOrg[0];
+                const int aoSlow = first[slowAxis] + MC_FILTER_LO - MC_AO_RADIUS - sumsOrg[1];
+                inWindow &= aoFast >= 0 && aoFast + MC_AO_N <= sumsExt[0] && aoSlow >= 0 &&
+                            aoSlow + MC_AO_N <= sumsExt[1];
+#endif
+                /* The occlusion factor, where the plane's sums give it (null: from the taps). */
+                float aoFactor = 1.0f;
+                const float* ao = 0;
                 if (inWindow) {
-                    for (int z = 0; z < MC_FILTER_N; ++z) {
-                        for (int y = 0; y < MC_FILTER_N; ++y) {
-                            for (int x = 0; x < MC_FILTER_N; ++x) {
+                    for (int z = MC_RAW_FIRST; z <= MC_RAW_LAST; ++z) {
+                        for (int y = MC_RAW_FIRST; y <= MC_RAW_LAST; ++y) {
+                            for (int x = MC_RAW_FIRST; x <= MC_RAW_LAST; ++x) {
                                 taps[(z * MC_FILTER_N + y) * MC_FILTER_N + x] =
                                     ring[table[0][x] + table[1][y] + table[2][z]];
                             }
                         }
                     }
+#if MC_AO_RADIUS > 0
+                    float wu[MC_AO_N], wv[MC_AO_N];
+                    mc_ao_weights(frac[fastAxis], MC_AO_RADIUS, wu);
+                    mc_ao_weights(frac[slowAxis], MC_AO_RADIUS, wv);
+                    __local const float* row = sums + aoSlow * wFast + aoFast;
+                    float sum = 0.0f;
+                    for (int iv = 0; iv < MC_AO_N; ++iv) {
+                        float plane = 0.0f;
+                        for (int iu = 0; iu < MC_AO_N; ++iu)
+                            plane = mc_fma(wu[iu], row[iv * wFast + iu], plane);
+                        sum = mc_fma(wv[iv], plane, sum);
+                    }
+                    aoFactor = mc_ao_factor(sum, MC_AO_RADIUS, frame->shading.aoStrength);
+                    ao = &aoFactor;
+#endif
                 } else {
                     mc_gather_global(vox, dim, cell, b.coreMin, taps, axis);
                     reads += MC_TAPS;
                 }
                 const float v = mc_sample_value(frame, taps, frac, axis);
-                mc_ray_shade(frame, tf, vox, dim, b.coreMin, v, taps, frac, p, t, k, r);
+                mc_ray_shade(frame, tf, vox, dim, b.coreMin, v, taps, ao, frac, p, t, k, r);
                 ++taken[q];
             }
             if (r->active && (step > 0 ? k < r->k1 : k > r->k0))
@@ -1074,7 +1173,7 @@ __kernel void mc_probe_classify(__global const float* restrict vox,
     const float eye[3] = {view.x, view.y, view.z};
     /* No ray, so the sums run in the reference's default order (axis 0). */
     const float v = mc_sample_value(frame, taps, frac, 0);
-    mc_sample_rgbs(frame, tf, v, taps, frac, eye, rgbs);
+    mc_sample_rgbs(frame, tf, v, taps, 0, frac, eye, 0, rgbs);
     out[i] = (float4)(rgbs[0], rgbs[1], rgbs[2], rgbs[3]);
 }
 
