@@ -12,30 +12,57 @@
 #define MC_BILATERAL_LO 1
 #define MC_BILATERAL_HI 2
 
-MC_FN mc_real mc_bilateral_eval(
-    const mc_real* taps, mc_i32 n, mc_i32 o, mc_real fx, mc_real fy, mc_real fz, mc_real rangeK) {
+/* B(c) of the voxel at block index (cx, cy, cz) of an n^3 block of taps (its 3^3
+ * neighbourhood inside the block). A function of that voxel alone: every sample whose cell has
+ * it as a corner shares it, which is what lets the march path filter each voxel once, as its
+ * neighbourhood enters the ring, instead of 8 times a sample (device/kernels/raycast.cl). The
+ * numerator is an explicit fused multiply-add, so that differently shaped code gives the same
+ * value (separable_shared.h). */
+MC_FN mc_real
+mc_bilateral_voxel(const mc_real* taps, mc_i32 n, mc_i32 cx, mc_i32 cy, mc_i32 cz, mc_real rangeK) {
     /* exp(-|n|^2 / 2) for |n|^2 = 0, 1, 2, 3 */
     const mc_real ws[4] = {MC_REAL(1.0), MC_REAL(0.60653065971263342), MC_REAL(0.36787944117144233),
                            MC_REAL(0.22313016014842982)};
-    mc_real corner[8];
-    for (mc_i32 c = 0; c < 8; ++c) {
-        const mc_i32 cx = 1 + (c & 1), cy = 1 + ((c >> 1) & 1), cz = 1 + (c >> 2);
-        const mc_real vc = taps[((cz + o) * n + (cy + o)) * n + (cx + o)];
-        mc_real num = MC_REAL(0.0), den = MC_REAL(0.0);
-        for (mc_i32 z = -1; z <= 1; ++z) {
-            for (mc_i32 y = -1; y <= 1; ++y) {
-                for (mc_i32 x = -1; x <= 1; ++x) {
-                    const mc_real v = taps[((cz + z + o) * n + (cy + y + o)) * n + (cx + x + o)];
-                    const mc_real dv = v - vc;
-                    const mc_real w = ws[x * x + y * y + z * z] * mc_exp(-(dv * rangeK) * dv);
-                    num += w * v;
-                    den += w;
-                }
+    const mc_real vc = taps[(cz * n + cy) * n + cx];
+    mc_real num = MC_REAL(0.0), den = MC_REAL(0.0);
+    for (mc_i32 z = -1; z <= 1; ++z) {
+        for (mc_i32 y = -1; y <= 1; ++y) {
+            for (mc_i32 x = -1; x <= 1; ++x) {
+                const mc_real v = taps[((cz + z) * n + (cy + y)) * n + (cx + x)];
+                const mc_real dv = v - vc;
+                const mc_real w = ws[x * x + y * y + z * z] * mc_exp(-(dv * rangeK) * dv);
+                num = mc_fma(w, v, num);
+                den += w;
             }
         }
-        corner[c] = num / den; /* den >= 1: the centre's weight is 1 */
     }
-    const mc_real gx = MC_REAL(1.0) - fx, gy = MC_REAL(1.0) - fy, gz = MC_REAL(1.0) - fz;
-    return gz * (gy * (gx * corner[0] + fx * corner[1]) + fy * (gx * corner[2] + fx * corner[3])) +
-           fz * (gy * (gx * corner[4] + fx * corner[5]) + fy * (gx * corner[6] + fx * corner[7]));
+    return num / den; /* den >= 1: the centre's weight is 1 */
+}
+
+/* The value from the filtered corners, corner[(z * 2 + y) * 2 + x]: their trilinear
+ * interpolation, summed along `axis` first like the separable filters (separable_shared.h). */
+MC_FN mc_real
+mc_bilateral_interpolate(const mc_real* corner, mc_real fx, mc_real fy, mc_real fz, mc_i32 axis) {
+    mc_real wx[2], wy[2], wz[2];
+    mc_trilinear_weights(fx, wx);
+    mc_trilinear_weights(fy, wy);
+    mc_trilinear_weights(fz, wz);
+    return mc_separable_eval(corner, 2, 0, 2, wx, wy, wz, axis);
+}
+
+/* taps: n^3 gathered block, the filter's first tap at block index o (separable_shared.h). */
+MC_FN mc_real mc_bilateral_eval(const mc_real* taps,
+                                mc_i32 n,
+                                mc_i32 o,
+                                mc_real fx,
+                                mc_real fy,
+                                mc_real fz,
+                                mc_real rangeK,
+                                mc_i32 axis) {
+    mc_real corner[8];
+    for (mc_i32 c = 0; c < 8; ++c) {
+        corner[c] = mc_bilateral_voxel(taps, n, o + 1 + (c & 1), o + 1 + ((c >> 1) & 1),
+                                       o + 1 + (c >> 2), rangeK);
+    }
+    return mc_bilateral_interpolate(corner, fx, fy, fz, axis);
 }

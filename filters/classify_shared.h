@@ -23,7 +23,7 @@ MC_FN mc_real mc_value_eval(const mc_real* taps,
         return mc_bspline_eval(taps, n, lo - MC_BSPLINE_LO, f[0], f[1], f[2], axis);
     if (valueFilter == MC_VALUE_BILATERAL) {
         return mc_bilateral_eval(taps, n, lo - MC_BILATERAL_LO, f[0], f[1], f[2],
-                                 (mc_real)shading->bilateralRangeK);
+                                 (mc_real)shading->bilateralRangeK, axis);
     }
     return mc_trilinear_eval(taps, n, lo - MC_TRILINEAR_LO, f[0], f[1], f[2], axis);
 }

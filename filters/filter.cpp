@@ -247,7 +247,7 @@ double sampleValue(int value,
             return f64::mc_bspline_eval(taps, n, 0, cell.f[0], cell.f[1], cell.f[2], 0);
         case MC_VALUE_BILATERAL:
             return f64::mc_bilateral_eval(taps, n, 0, cell.f[0], cell.f[1], cell.f[2],
-                                          bilateralRangeK);
+                                          bilateralRangeK, 0);
         default:
             return f64::mc_trilinear_eval(taps, n, 0, cell.f[0], cell.f[1], cell.f[2], 0);
     }

@@ -58,17 +58,20 @@ struct FilterConfig {
     bool planeSums() const {
         return gradient == MC_GRADIENT_NONE && aoRadius == 0 && value != MC_VALUE_BILATERAL;
     }
-    /// Whether a march group forms plane sums, of the value (planeSums()) or of the ambient
-    /// occlusion's extinctions: each plane's taps summed along the sampling axis once for all
-    /// the rays of a tile.
-    bool marchSums() const { return planeSums() || aoRadius > 0; }
+    /// Whether a march group computes part of every sample once for all the rays of its tile:
+    /// plane sums of the value (planeSums()) or of the ambient occlusion's extinctions (each
+    /// plane's taps summed along the sampling axis once), or the bilateral value of each voxel
+    /// (filtered once as it enters the ring).
+    bool marchSharesWork() const {
+        return planeSums() || aoRadius > 0 || value == MC_VALUE_BILATERAL;
+    }
     /// Slices of local memory a march group holds: the ring of taps() slices, plus one of
     /// plane sums where planeSums(); with ambient occlusion, a second ring (the voxels'
-    /// extinctions) and one of the occlusion's plane sums (device/kernels/raycast.cl).
+    /// extinctions) and one of the occlusion's plane sums; with the bilateral value, a ring of
+    /// bilaterally filtered slices (device/kernels/raycast.cl).
     int marchSlices() const {
-        if (aoRadius > 0)
-            return 2 * taps() + 1;
-        return taps() + (planeSums() ? 1 : 0);
+        return taps() + (planeSums() ? 1 : 0) + (aoRadius > 0 ? taps() + 1 : 0) +
+               (value == MC_VALUE_BILATERAL ? taps() : 0);
     }
     /// -D options of the OpenCL program.
     std::string programOptions() const;

@@ -112,15 +112,15 @@ McShading makeShading(const RenderSettings& s,
 
 device::Path autoPath(const device::DeviceInfo& info, const filters::FilterConfig& config) {
     // On-chip local memory is what the explicit cache is for. Where local memory is ordinary
-    // RAM (CPU devices) the cache pays where the group forms plane sums (FilterConfig::
-    // marchSums): a separable value filter alone (trilinear, Catmull-Rom, B-spline), whose
-    // work-items then march a whole tile in loops that vectorise across its rays
-    // (device::marchRaysPerItem), and ambient occlusion, whose ring classifies each voxel once
-    // and sums its extinctions once a plane instead of classifying every tap of every sample.
-    // For the other configurations (gradients, bilateral) one ray per work-item is the fastest
-    // there: PoCL does not vectorise the lock-step loops over work-items, so their barriers
-    // cost without paying (docs/BENCHMARKS.md).
-    if (info.localMemoryOnChip || config.marchSums())
+    // RAM (CPU devices) the cache pays where the group computes part of every sample once for
+    // the tile (FilterConfig::marchSharesWork): a separable value filter alone (trilinear,
+    // Catmull-Rom, B-spline), whose plane sums and whole-tile work-items vectorise across rays
+    // (device::marchRaysPerItem); ambient occlusion, whose ring classifies each voxel once and
+    // sums its extinctions once a plane instead of classifying every tap of every sample; and
+    // the bilateral value, filtered once a voxel instead of 8 times a sample. For the gradients
+    // alone one ray per work-item is the fastest there: PoCL does not vectorise the lock-step
+    // loops over work-items, so their barriers cost without paying (docs/BENCHMARKS.md).
+    if (info.localMemoryOnChip || config.marchSharesWork())
         return device::Path::March;
     return device::Path::Direct;
 }

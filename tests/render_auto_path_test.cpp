@@ -1,7 +1,8 @@
 // What `--path auto` picks: the marching cache where local memory is on chip; elsewhere (CPU
-// devices, local memory in RAM) only where the march forms plane sums: for a separable value
-// filter alone, whose plane sums and whole-tile work-items vectorise across rays, and for
-// ambient occlusion, whose plane sums of extinctions replace classifying every tap; one ray per
+// devices, local memory in RAM) only where the march computes part of every sample once for
+// the tile: for a separable value filter alone, whose plane sums and whole-tile work-items
+// vectorise across rays; for ambient occlusion, whose plane sums of extinctions replace
+// classifying every tap; and for the bilateral value, filtered once a voxel. One ray per
 // work-item otherwise (docs/BENCHMARKS.md).
 #include "render/renderer.h"
 
@@ -31,7 +32,7 @@ TEST(AutoPath, OnChipLocalMemoryAlwaysMarches) {
     }
 }
 
-TEST(AutoPath, CpuMarchesOnlyWhereTheMarchFormsPlaneSumsElseDirect) {
+TEST(AutoPath, CpuMarchesOnlyWhereTheMarchSharesWorkBetweenRaysElseDirect) {
     const device::DeviceInfo cpu = deviceWithLocalMemory(false);
     auto pick = [&](FilterKind kind, Shading shading, bool ao) {
         return render::autoPath(cpu, filters::configureFilters(kind, shading, ao, 2));
@@ -43,10 +44,13 @@ TEST(AutoPath, CpuMarchesOnlyWhereTheMarchFormsPlaneSumsElseDirect) {
     EXPECT_EQ(pick(FilterKind::AmbientOcclusion, Shading::Auto, false), device::Path::March);
     EXPECT_EQ(pick(FilterKind::CatmullRom, Shading::Auto, true), device::Path::March);
     EXPECT_EQ(pick(FilterKind::Gradient, Shading::Auto, true), device::Path::March);
-    // Gradients and bilateral need every tap of a sample: no plane sums.
+    // Bilateral: each voxel filtered once, with or without shading.
+    EXPECT_EQ(pick(FilterKind::Bilateral, Shading::Auto, false), device::Path::March);
+    EXPECT_EQ(pick(FilterKind::Bilateral, Shading::Phong, false), device::Path::March);
+    // Gradients alone read every tap of every sample: nothing shared.
     EXPECT_EQ(pick(FilterKind::CatmullRom, Shading::Phong, false), device::Path::Direct);
     EXPECT_EQ(pick(FilterKind::Gradient, Shading::Auto, false), device::Path::Direct);
-    EXPECT_EQ(pick(FilterKind::Bilateral, Shading::Auto, false), device::Path::Direct);
+    EXPECT_EQ(pick(FilterKind::FilteredGradient, Shading::Auto, false), device::Path::Direct);
 }
 
 TEST(AutoPath, PlaneSumsCostOneMoreSliceAndMarchSeveralRaysAnItem) {
@@ -63,8 +67,14 @@ TEST(AutoPath, PlaneSumsCostOneMoreSliceAndMarchSeveralRaysAnItem) {
     // Occlusion: a second ring of extinctions and one slice of their plane sums.
     const auto occluded = filters::configureFilters(FilterKind::Trilinear, Shading::None, true, 2);
     EXPECT_FALSE(occluded.planeSums());
-    EXPECT_TRUE(occluded.marchSums());
+    EXPECT_TRUE(occluded.marchSharesWork());
     EXPECT_EQ(occluded.marchSlices(), 2 * occluded.taps() + 1);
+    // Bilateral: a ring of filtered slices beside the ring of taps.
+    const auto bilateral =
+        filters::configureFilters(FilterKind::Bilateral, Shading::Auto, false, 2);
+    EXPECT_FALSE(bilateral.planeSums());
+    EXPECT_TRUE(bilateral.marchSharesWork());
+    EXPECT_EQ(bilateral.marchSlices(), 2 * bilateral.taps());
 }
 
 }  // namespace

@@ -78,12 +78,14 @@ TEST(KernelPaths, AgreeBitForBitFromRandomViews) {
                 expectIdentical(lockstep, direct, what + " lockstep");
                 expectIdentical(march, direct, what + " march");
                 // The copy layout this device does not use by default gives the same ring and
-                // image (a CPU device checks the GPU's layout here and vice versa). Two filters
+                // image (a CPU device checks the GPU's layout here and vice versa). Three filters
                 // (each layout is another program build): Catmull-Rom, whose march both copies
-                // slices and forms plane sums of the values, and ambient occlusion, whose copies
-                // also classify the voxels and whose plane sums are of their extinctions.
+                // slices and forms plane sums of the values; ambient occlusion, whose copies
+                // also classify the voxels and whose plane sums are of their extinctions; and
+                // bilateral, whose march filters slices of the ring.
                 if (f.kind == filters::FilterKind::CatmullRom ||
-                    f.kind == filters::FilterKind::AmbientOcclusion) {
+                    f.kind == filters::FilterKind::AmbientOcclusion ||
+                    f.kind == filters::FilterKind::Bilateral) {
                     render::RenderSettings other = s;
                     other.marchCopies = sm.marchCopies == "rows" ? device::MarchCopies::Elements
                                                                  : device::MarchCopies::Rows;

@@ -626,11 +626,25 @@ __kernel void mc_render_lockstep(__global const float* restrict pool,
 #endif
 /* Whether the march forms plane sums (of the value, or of the occlusion). */
 #define MC_MARCH_SUMS (MC_PLANE_SUMS || MC_AO_RADIUS > 0)
+/* Bilateral programs keep a ring of filtered slices too, in slots of their own after the other
+ * slices: the bilateral value B of each voxel (mc_bilateral_voxel), a function of its 3^3
+ * neighbourhood alone, computed once when the three slices around it are in the ring. A sample
+ * interpolates the 8 B of its cell's corners from there, where the other paths filter all 8
+ * corners of every sample (8 x 27 exponentials). Same function, same order: the same value. */
+#define MC_BILATERAL_RING (MC_VALUE_FILTER == MC_VALUE_BILATERAL)
 /* The taps of a sample that are read as values, block indices [MC_RAW_FIRST, MC_RAW_LAST] on
  * each axis: those of the value filter and the gradient. Only the occlusion reaches wider, and
- * it reads the plane sums, so the march copies no more than these from its ring. */
-#define MC_RAW_FIRST (MC_FILTER_LO - MC_SUPPORT_MAX(MC_VALUE_LO, MC_GRAD_LO))
-#define MC_RAW_LAST (MC_FILTER_LO + MC_SUPPORT_MAX(MC_VALUE_HI, MC_GRAD_HI))
+ * it reads the plane sums, and the bilateral value comes from its filtered slices, so the march
+ * copies no more than these from its ring. */
+#if MC_BILATERAL_RING
+#define MC_RAW_NEED_LO MC_GRAD_LO
+#define MC_RAW_NEED_HI MC_GRAD_HI
+#else
+#define MC_RAW_NEED_LO MC_SUPPORT_MAX(MC_VALUE_LO, MC_GRAD_LO)
+#define MC_RAW_NEED_HI MC_SUPPORT_MAX(MC_VALUE_HI, MC_GRAD_HI)
+#endif
+#define MC_RAW_FIRST (MC_FILTER_LO - MC_RAW_NEED_LO)
+#define MC_RAW_LAST (MC_FILTER_LO + MC_RAW_NEED_HI)
 
 /* The march kernel's own __local state (declared in the kernel, as OpenCL requires). */
 typedef struct McMarchShared {
@@ -639,6 +653,9 @@ typedef struct McMarchShared {
     int planeRange[2];          /* planes any ray of the tile samples in this brick */
     int sumsWindow[4];          /* MC_MARCH_SUMS: origin (fast, slow) and extent of the sums */
     int live[2]; /* plane i may be marched: live[i & 1] (some ray has samples left) */
+#if MC_BILATERAL_RING
+    int filteredWindow[MC_FILTER_N][4]; /* origin (fast, slow) and extent of each filtered slot */
+#endif
 } McMarchShared;
 
 /* A plane's sums along the sampling axis, once for the tile: sums[(slow, fast)] over the
@@ -698,6 +715,39 @@ MC_FN void mc_plane_sums(__local const float* restrict src,
 #endif
 }
 
+#if MC_BILATERAL_RING
+/* B of voxel (fast, slow) of slice j (block coordinates), from its 3^3 neighbourhood in the
+ * ring, gathered in the order of the taps of the other paths (x fastest). */
+MC_FN float mc_bilateral_from_ring(__local const float* restrict ring,
+                                   __local const int (*origin)[2],
+                                   int sliceSize,
+                                   int wFast,
+                                   int j,
+                                   int f,
+                                   int sl,
+                                   int axis,
+                                   int fastAxis,
+                                   int slowAxis,
+                                   float rangeK) {
+    float taps[27];
+    for (int z = 0; z < 3; ++z) {
+        for (int y = 0; y < 3; ++y) {
+            for (int x = 0; x < 3; ++x) {
+                int d[3];
+                d[0] = x - 1;
+                d[1] = y - 1;
+                d[2] = z - 1;
+                const int slot = (j + d[axis]) % MC_FILTER_N;
+                taps[(z * 3 + y) * 3 + x] =
+                    ring[slot * sliceSize + (sl + d[slowAxis] - origin[slot][1]) * wFast +
+                         (f + d[fastAxis] - origin[slot][0])];
+            }
+        }
+    }
+    return mc_bilateral_voxel(taps, 3, 1, 1, 1, rangeK);
+}
+#endif
+
 MC_FN void mc_render_march_axis(__global const float* restrict pool,
                                 __global const McBrick* restrict bricks,
                                 __global const McWork* restrict work,
@@ -716,6 +766,12 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
 #if MC_AO_RADIUS > 0
     /* The extinctions of the ring's voxels, in the same slots after it. */
     __local float* sigmaRing = ring + MC_FILTER_N * wFast * wSlow;
+#endif
+#if MC_BILATERAL_RING
+    /* The filtered slices, after the ring (and the occlusion's slices). */
+    __local float* filtered =
+        ring + (MC_FILTER_N + (MC_AO_RADIUS > 0 ? MC_FILTER_N + 1 : 0)) * wFast * wSlow;
+    __local int(*filteredWindow)[4] = shared->filteredWindow;
 #endif
 #if MC_MARCH_SUMS
     __local int* sumsWindow = shared->sumsWindow;
@@ -801,6 +857,10 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
     const int count = kB >= kA ? kB - kA + 1 : 0;
     /* Slices (block index along the axis) held by the ring: [ringLo, ringHi]. */
     int ringLo = 1 << 30, ringHi = -(1 << 30);
+#if MC_BILATERAL_RING
+    /* Filtered slices held: [filteredLo, filteredHi]. */
+    int filteredLo = 1 << 30, filteredHi = -(1 << 30);
+#endif
     uint reads = 0;
     /* The group leaves when none of its rays has samples left (stopped rays, or all past their
      * planes): no more loads or sums for it. The flag of plane i is set by the samples of plane
@@ -845,6 +905,25 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                     extent[slot][q] = clamp(last - org + 1, 0, wSize[q]);
                 }
             }
+#if MC_BILATERAL_RING
+            /* The filtered slices the plane's cell corners use, j0 + LO and the next (whose
+             * three slices of neighbours the ring holds now): each one's window is where the
+             * neighbourhood is in all three slices' windows. */
+            for (int j = j0 + MC_FILTER_LO; j <= j0 + MC_FILTER_LO + 1; ++j) {
+                if (j < 1 || j > dim - 2 || (j >= filteredLo && j <= filteredHi))
+                    continue;
+                for (int q = 0; q < 2; ++q) {
+                    int first = 0, last = dim - 1;
+                    for (int d = -1; d <= 1; ++d) {
+                        const int slot = (j + d) % MC_FILTER_N;
+                        first = max(first, origin[slot][q] + 1);
+                        last = min(last, origin[slot][q] + extent[slot][q] - 2);
+                    }
+                    filteredWindow[j % MC_FILTER_N][q] = first;
+                    filteredWindow[j % MC_FILTER_N][2 + q] = max(last - first + 1, 0);
+                }
+            }
+#endif
 #if MC_MARCH_SUMS
             /* The window of the plane's sums: the corner rays' footprint on this plane grown
              * by the support, within the window of every slice it sums over. Empty where the
@@ -952,7 +1031,40 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                           MC_AO_N, wa, sumsOrg, sumsExt, lid, groupSize, sums);
 #endif
         }
-        barrier(CLK_LOCAL_MEM_FENCE); /* the plane's sums are in */
+#endif
+#if MC_BILATERAL_RING
+        /* The filtered slices that enter, their rows (or elements) shared out over the group as
+         * the copies are. */
+        for (int j = j0 + MC_FILTER_LO; j <= j0 + MC_FILTER_LO + 1; ++j) {
+            if (j < 1 || j > dim - 2 || (j >= filteredLo && j <= filteredHi))
+                continue;
+            const int slot = j % MC_FILTER_N;
+            const int fo = filteredWindow[slot][0], so = filteredWindow[slot][1];
+            const int fe = filteredWindow[slot][2], se = filteredWindow[slot][3];
+            __local float* dst = filtered + slot * sliceSize;
+            const float rangeK = frame->shading.bilateralRangeK;
+#if MC_ROW_COPIES
+            for (int es = lid; es < se; es += groupSize) {
+                for (int ef = 0; ef < fe; ++ef) {
+                    dst[es * wFast + ef] =
+                        mc_bilateral_from_ring(ring, origin, sliceSize, wFast, j, fo + ef, so + es,
+                                               axis, fastAxis, slowAxis, rangeK);
+                }
+            }
+#else
+            for (int e = lid; e < fe * se; e += groupSize) {
+                const int ef = e % fe, es = e / fe;
+                dst[es * wFast + ef] =
+                    mc_bilateral_from_ring(ring, origin, sliceSize, wFast, j, fo + ef, so + es,
+                                           axis, fastAxis, slowAxis, rangeK);
+            }
+#endif
+        }
+        filteredLo = j0 + MC_FILTER_LO;
+        filteredHi = j0 + MC_FILTER_LO + 1;
+#endif
+#if MC_MARCH_SUMS || MC_BILATERAL_RING
+        barrier(CLK_LOCAL_MEM_FENCE); /* the plane's sums and filtered slices are in */
 #endif
 
 #if MC_PLANE_SUMS
@@ -1073,6 +1185,18 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                 inWindow &= aoFast >= 0 && aoFast + MC_AO_N <= sumsExt[0] && aoSlow >= 0 &&
                             aoSlow + MC_AO_N <= sumsExt[1];
 #endif
+#if MC_BILATERAL_RING
+                /* The cell's corners in the filtered slices: base cj along the axis, (cf, cs). */
+                const int cj = first[axis] + MC_FILTER_LO;
+                const int cf = first[fastAxis] + MC_FILTER_LO, cs = first[slowAxis] + MC_FILTER_LO;
+                inWindow &= cj >= 1 && cj + 1 <= dim - 2;
+                for (int dj = 0; dj < 2 && inWindow; ++dj) {
+                    __local const int* win = filteredWindow[(cj + dj) % MC_FILTER_N];
+                    inWindow &= cf >= win[0] && cf + 2 <= win[0] + win[2] && cs >= win[1] &&
+                                cs + 2 <= win[1] + win[3];
+                }
+                float corner[8];
+#endif
                 /* The occlusion factor, where the plane's sums give it (null: from the taps). */
                 float aoFactor = 1.0f;
                 const float* ao = 0;
@@ -1100,11 +1224,30 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                     aoFactor = mc_ao_factor(sum, MC_AO_RADIUS, frame->shading.aoStrength);
                     ao = &aoFactor;
 #endif
+#if MC_BILATERAL_RING
+                    for (int c = 0; c < 8; ++c) {
+                        int d[3];
+                        d[0] = c & 1;
+                        d[1] = (c >> 1) & 1;
+                        d[2] = c >> 2;
+                        const int slot = (cj + d[axis]) % MC_FILTER_N;
+                        __local const int* win = filteredWindow[slot];
+                        corner[c] =
+                            filtered[slot * sliceSize + (cs + d[slowAxis] - win[1]) * wFast +
+                                     (cf + d[fastAxis] - win[0])];
+                    }
+#endif
                 } else {
                     mc_gather_global(vox, dim, cell, b.coreMin, taps, axis);
                     reads += MC_TAPS;
                 }
+#if MC_BILATERAL_RING
+                const float v =
+                    inWindow ? mc_bilateral_interpolate(corner, frac[0], frac[1], frac[2], axis)
+                             : mc_sample_value(frame, taps, frac, axis);
+#else
                 const float v = mc_sample_value(frame, taps, frac, axis);
+#endif
                 mc_ray_shade(frame, tf, vox, dim, b.coreMin, v, taps, ao, frac, p, t, k, r);
                 ++taken[q];
             }
