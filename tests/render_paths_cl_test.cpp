@@ -108,6 +108,57 @@ TEST(KernelPaths, AgreeBitForBitFromRandomViews) {
     }
 }
 
+TEST(KernelPaths, CombinedComponentsAgreeBitForBit) {
+    MC_REQUIRE_OPENCL();
+    // The march's local memory holds up to four parts at once: the ring of taps, the ring of
+    // extinctions and the occlusion's plane sums, and the bilateral's filtered slices. Renders
+    // that use them together (with the gradient's taps from the ring) give the direct image,
+    // in both copy layouts, perspective and orthographic, for each occlusion radius.
+    const openvdb::FloatGrid::Ptr grid = samples::makeNoiseCloud(40, 3);
+    struct Combination {
+        filters::FilterKind filter;
+        filters::Shading shading;
+        int aoRadius;
+    };
+    const Combination combinations[] = {
+        {filters::FilterKind::Bilateral, filters::Shading::Phong, 1},
+        {filters::FilterKind::Bilateral, filters::Shading::None, 3},
+        {filters::FilterKind::FilteredGradient, filters::Shading::Auto, 2},
+    };
+    for (const Combination& c : combinations) {
+        for (bool ortho : {false, true}) {
+            render::RenderSettings s;
+            s.filter = c.filter;
+            s.shading = c.shading;
+            s.ao = true;
+            s.aoRadius = c.aoRadius;
+            s.brickSize = 16;
+            s.camera.width = 43;
+            s.camera.height = 37;
+            s.camera.orthographic = ortho;
+            s.camera.translate = openvdb::Vec3d(55, 35, 80);
+            s.camera.lookat = openvdb::Vec3d(20, 20, 20);
+            s.camera.frame = 40.0;
+            s.densityScale = 0.3;
+            const std::string what = std::string(filters::filterInfo(c.filter).name) +
+                                     " R=" + std::to_string(c.aoRadius) +
+                                     (ortho ? " ortho" : " persp");
+            render::RenderStats sd, sm, so;
+            const io::Image direct = renderWith(*grid, s, device::Path::Direct, sd);
+            const io::Image march = renderWith(*grid, s, device::Path::March, sm);
+            expectIdentical(march, direct, what + " march");
+            render::RenderSettings other = s;
+            other.marchCopies = sm.marchCopies == "rows" ? device::MarchCopies::Elements
+                                                         : device::MarchCopies::Rows;
+            const io::Image marchOther = renderWith(*grid, other, device::Path::March, so);
+            expectIdentical(marchOther, direct, what + " march, " + so.marchCopies + " copies");
+            EXPECT_EQ(sm.samples, sd.samples) << what;
+            EXPECT_GT(sd.samples, 0u) << what;
+            EXPECT_LT(sm.globalVoxelReads, sd.globalVoxelReads) << what;
+        }
+    }
+}
+
 TEST(KernelPaths, MarchCutsGlobalReadsForCubicFilters) {
     MC_REQUIRE_OPENCL();
     // About one voxel per pixel, head-on: the cache should serve most taps.
