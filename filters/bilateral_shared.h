@@ -39,18 +39,9 @@ mc_bilateral_voxel(const mc_real* taps, mc_i32 n, mc_i32 cx, mc_i32 cy, mc_i32 c
     return num / den; /* den >= 1: the centre's weight is 1 */
 }
 
-/* The value from the filtered corners, corner[(z * 2 + y) * 2 + x]: their trilinear
- * interpolation, summed along `axis` first like the separable filters (separable_shared.h). */
-MC_FN mc_real
-mc_bilateral_interpolate(const mc_real* corner, mc_real fx, mc_real fy, mc_real fz, mc_i32 axis) {
-    mc_real wx[2], wy[2], wz[2];
-    mc_trilinear_weights(fx, wx);
-    mc_trilinear_weights(fy, wy);
-    mc_trilinear_weights(fz, wz);
-    return mc_separable_eval(corner, 2, 0, 2, wx, wy, wz, axis);
-}
-
-/* taps: n^3 gathered block, the filter's first tap at block index o (separable_shared.h). */
+/* taps: n^3 gathered block, the filter's first tap at block index o (separable_shared.h). The
+ * value is the trilinear interpolation of the filtered corners, corner[(z * 2 + y) * 2 + x]
+ * (mc_trilinear_eval over that 2^3 block, summed along `axis` first). */
 MC_FN mc_real mc_bilateral_eval(const mc_real* taps,
                                 mc_i32 n,
                                 mc_i32 o,
@@ -64,5 +55,5 @@ MC_FN mc_real mc_bilateral_eval(const mc_real* taps,
         corner[c] = mc_bilateral_voxel(taps, n, o + 1 + (c & 1), o + 1 + ((c >> 1) & 1),
                                        o + 1 + (c >> 2), rangeK);
     }
-    return mc_bilateral_interpolate(corner, fx, fy, fz, axis);
+    return mc_trilinear_eval(corner, 2, 0, fx, fy, fz, axis);
 }

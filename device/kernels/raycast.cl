@@ -632,6 +632,13 @@ __kernel void mc_render_lockstep(__global const float* restrict pool,
  * interpolates the 8 B of its cell's corners from there, where the other paths filter all 8
  * corners of every sample (8 x 27 exponentials). Same function, same order: the same value. */
 #define MC_BILATERAL_RING (MC_VALUE_FILTER == MC_VALUE_BILATERAL)
+/* The march's __local slices, each wFast x wSlow, in order (FilterConfig::marchSlices counts
+ * the same): the ring of taps, MC_FILTER_N; with occlusion its extinctions, MC_FILTER_N; the
+ * plane sums (of the value or the occlusion), 1; the filtered slices, MC_FILTER_N. Each macro is
+ * the first slice of its part. */
+#define MC_SLICES_SIGMA MC_FILTER_N
+#define MC_SLICES_SUMS (MC_FILTER_N + (MC_AO_RADIUS > 0 ? MC_FILTER_N : 0))
+#define MC_SLICES_FILTERED (MC_SLICES_SUMS + (MC_MARCH_SUMS ? 1 : 0))
 /* The taps of a sample that are read as values, block indices [MC_RAW_FIRST, MC_RAW_LAST] on
  * each axis: those of the value filter and the gradient. Only the occlusion reaches wider, and
  * it reads the plane sums, and the bilateral value comes from its filtered slices, so the march
@@ -765,19 +772,16 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
     __local int* planeRange = shared->planeRange;
 #if MC_AO_RADIUS > 0
     /* The extinctions of the ring's voxels, in the same slots after it. */
-    __local float* sigmaRing = ring + MC_FILTER_N * wFast * wSlow;
+    __local float* sigmaRing = ring + MC_SLICES_SIGMA * wFast * wSlow;
 #endif
 #if MC_BILATERAL_RING
-    /* The filtered slices, after the ring (and the occlusion's slices). */
-    __local float* filtered =
-        ring + (MC_FILTER_N + (MC_AO_RADIUS > 0 ? MC_FILTER_N + 1 : 0)) * wFast * wSlow;
+    __local float* filtered = ring + MC_SLICES_FILTERED * wFast * wSlow;
     __local int(*filteredWindow)[4] = shared->filteredWindow;
 #endif
 #if MC_MARCH_SUMS
     __local int* sumsWindow = shared->sumsWindow;
-    /* The sums of the current plane along the axis, wFast x wSlow after the ring's slices
-     * (and the extinctions'). */
-    __local float* sums = ring + (MC_PLANE_SUMS ? 1 : 2) * MC_FILTER_N * wFast * wSlow;
+    /* The sums of the current plane along the axis, wFast x wSlow. */
+    __local float* sums = ring + MC_SLICES_SUMS * wFast * wSlow;
 #endif
     const McWork w = work[get_group_id(0)];
     const int lid = (int)get_local_id(0);
@@ -1243,7 +1247,7 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                 }
 #if MC_BILATERAL_RING
                 const float v =
-                    inWindow ? mc_bilateral_interpolate(corner, frac[0], frac[1], frac[2], axis)
+                    inWindow ? mc_trilinear_eval(corner, 2, 0, frac[0], frac[1], frac[2], axis)
                              : mc_sample_value(frame, taps, frac, axis);
 #else
                 const float v = mc_sample_value(frame, taps, frac, axis);
