@@ -125,11 +125,12 @@ MC_FN float mc_sample_position(MC_CONST const McFrame* f,
                                float* p) {
     const float s = f->c0 + (float)k * f->dz;
     const float t = (s - o[axis]) * invDa;
+    /* A select, not a store to p[axis]: a store at an index known only at run time would keep
+     * p in memory, which the lanes of a loop vectorised across rays would then share. */
     MC_UNROLL
     for (mc_i32 a = 0; a < 3; ++a) {
-        p[a] = o[a] + t * d[a];
+        p[a] = a == axis ? s : o[a] + t * d[a];
     }
-    p[axis] = s;
     return t;
 }
 

@@ -52,14 +52,12 @@ MC_FN mc_real mc_ao_eval(const mc_real* taps,
     mc_ao_weights(fy, R, wy);
     mc_ao_weights(fz, R, wz);
     const mc_i32 m = 2 * R + 2;
-    /* Strides and weights of the axis summed first (a), then of the lower-numbered other axis
-     * (u), then of the higher (v): the order of mc_separable_eval. */
-    const mc_i32 sa = axis == 0 ? 1 : (axis == 1 ? n : n * n);
-    const mc_i32 su = axis == 0 ? n : 1;
-    const mc_i32 sv = axis == 2 ? n : n * n;
-    const mc_real* wa = axis == 0 ? wx : (axis == 1 ? wy : wz);
-    const mc_real* wu = axis == 0 ? wy : wx;
-    const mc_real* wv = axis == 2 ? wy : wz;
+    /* The order of mc_separable_eval. */
+    mc_i32 stride[3];
+    const mc_real* w[3];
+    mc_separable_order(n, axis, wx, wy, wz, stride, w);
+    const mc_i32 sa = stride[0], su = stride[1], sv = stride[2];
+    const mc_real *wa = w[0], *wu = w[1], *wv = w[2];
     const mc_i32 start = (o * n + o) * n + o;
     mc_real sum = MC_REAL(0.0);
     for (mc_i32 v = 0; v < m; ++v) {

@@ -28,23 +28,35 @@ MC_FN mc_real mc_value_eval(const mc_real* taps,
     return mc_trilinear_eval(taps, n, lo - MC_TRILINEAR_LO, f[0], f[1], f[2], axis);
 }
 
-/* The index-space gradient of a sample (gradient != MC_GRADIENT_NONE); writes g[3]. */
-MC_FN void mc_gradient_select(
-    const mc_real* taps, mc_i32 n, mc_i32 lo, mc_i32 gradient, const mc_real* f, mc_real* g) {
-    if (gradient == MC_GRADIENT_FILTERED) {
-        mc_filtered_gradient_eval(taps, n, lo - MC_FILTERED_GRADIENT_LO, f[0], f[1], f[2], g);
-    } else {
-        mc_gradient_eval(taps, n, lo - MC_GRADIENT_LO, f[0], f[1], f[2], g);
-    }
+/* The index-space gradient of a sample (gradient != MC_GRADIENT_NONE), summed along the ray's
+ * sampling axis first as the value is; writes g[3]. */
+MC_FN void mc_gradient_select(const mc_real* taps,
+                              mc_i32 n,
+                              mc_i32 lo,
+                              mc_i32 gradient,
+                              const mc_real* f,
+                              mc_i32 axis,
+                              mc_real* g) {
+    const mc_i32 gradientLo =
+        gradient == MC_GRADIENT_FILTERED ? MC_FILTERED_GRADIENT_LO : MC_GRADIENT_LO;
+    mc_gradient_eval(gradient, taps, n, lo - gradientLo, f, axis, g);
 }
 
+/* The parts of a sample that the march path evaluates from its plane sums, once for the rays of
+ * a tile, and hands in (device/kernels/raycast.cl): the occlusion factor and the gradient, each
+ * where the render has it. */
+typedef struct McFromSums {
+    mc_real ao;
+    mc_real g[3];
+} McFromSums;
+
 /* Everything of mc_classify after the value v: transfer function, ambient occlusion and
- * gradient shading (these two read the taps; without them `taps` is not read). aoFactor: null,
- * or the sample's occlusion factor already evaluated (by the march path, from its plane sums),
- * which then is not evaluated from the taps. */
+ * gradient shading (these two read the taps; without them `taps` is not read). fromSums: null,
+ * or the sample's occlusion factor and gradient already evaluated, which then are not evaluated
+ * from the taps. */
 MC_FN void mc_classify_value(mc_real v,
                              const mc_real* taps,
-                             const mc_real* aoFactor,
+                             const McFromSums* fromSums,
                              mc_i32 n,
                              mc_i32 lo,
                              mc_i32 gradient,
@@ -63,13 +75,19 @@ MC_FN void mc_classify_value(mc_real v,
         return; /* transparent: nothing to shade */
     mc_real ao = MC_REAL(1.0);
     if (aoRadius > 0) {
-        ao = aoFactor ? *aoFactor
+        ao = fromSums ? fromSums->ao
                       : mc_ao_eval(taps, n, lo - aoRadius, aoRadius, f[0], f[1], f[2], table, tfLo,
                                    tfScale, tfSize, (mc_real)shading->aoStrength, axis);
     }
     if (gradient != MC_GRADIENT_NONE) {
         mc_real g[3];
-        mc_gradient_select(taps, n, lo, gradient, f, g);
+        if (fromSums) {
+            g[0] = fromSums->g[0];
+            g[1] = fromSums->g[1];
+            g[2] = fromSums->g[2];
+        } else {
+            mc_gradient_select(taps, n, lo, gradient, f, axis, g);
+        }
         mc_shade(shading, g, view, ao, rgbs);
     } else if (aoRadius > 0) {
         rgbs[0] *= ao;

@@ -176,12 +176,13 @@ double valueFromTaps(const FilterConfig& c,
     return f64::mc_value_eval(taps, c.taps(), c.lo, c.value, &shading, f, axis);
 }
 
-void gradientFromTaps(const FilterConfig& c, const double* taps, const double* f, double* g) {
+void gradientFromTaps(
+    const FilterConfig& c, const double* taps, const double* f, double* g, int axis) {
     if (c.gradient == MC_GRADIENT_NONE) {
         g[0] = g[1] = g[2] = 0.0;
         return;
     }
-    f64::mc_gradient_select(taps, c.taps(), c.lo, c.gradient, f, g);
+    f64::mc_gradient_select(taps, c.taps(), c.lo, c.gradient, f, axis, g);
 }
 
 bool isoInside(double v, double iso, double insideSign) {
@@ -260,18 +261,13 @@ void sampleGradient(int gradient,
                     double (*fetch)(void*, int, int, int),
                     void* user,
                     double* g) {
-    const bool filtered = gradient == MC_GRADIENT_FILTERED;
-    const int lo = filtered ? MC_FILTERED_GRADIENT_LO : MC_GRADIENT_LO;
-    const int n = lo + (filtered ? MC_FILTERED_GRADIENT_HI : MC_GRADIENT_HI) + 1;
+    const int lo = gradient == MC_GRADIENT_FILTERED ? MC_FILTERED_GRADIENT_LO : MC_GRADIENT_LO;
+    const int n = f64::mc_gradient_taps(gradient);
     const Cell cell = cellOf(x, y, z);
     double taps[kMaxTaps];
     gatherTaps<double>([&](int i, int j, int k) { return fetch(user, i, j, k); }, cell.b[0],
                        cell.b[1], cell.b[2], lo, n, taps);
-    if (filtered) {
-        f64::mc_filtered_gradient_eval(taps, n, 0, cell.f[0], cell.f[1], cell.f[2], g);
-    } else {
-        f64::mc_gradient_eval(taps, n, 0, cell.f[0], cell.f[1], cell.f[2], g);
-    }
+    f64::mc_gradient_eval(gradient, taps, n, 0, cell.f, 0, g);
 }
 
 double sampleOcclusion(int radius,

@@ -65,13 +65,15 @@ struct FilterConfig {
     bool marchSharesWork() const {
         return planeSums() || aoRadius > 0 || value == MC_VALUE_BILATERAL;
     }
-    /// Slices of local memory a march group holds: the ring of taps() slices, plus one of
-    /// plane sums where planeSums(); with ambient occlusion, a second ring (the voxels'
-    /// extinctions) and one of the occlusion's plane sums; with the bilateral value, a ring of
-    /// bilaterally filtered slices (device/kernels/raycast.cl).
+    /// Slices of local memory a march group holds: the ring of taps() slices; one of plane
+    /// sums of a separable value; with ambient occlusion, a second ring (the voxels'
+    /// extinctions) and one of the occlusion's plane sums; with a gradient, two of its plane
+    /// sums; with the bilateral value, a ring of bilaterally filtered slices
+    /// (device/kernels/raycast.cl).
     int marchSlices() const {
-        return taps() + (planeSums() ? 1 : 0) + (aoRadius > 0 ? taps() + 1 : 0) +
-               (value == MC_VALUE_BILATERAL ? taps() : 0);
+        const bool bilateral = value == MC_VALUE_BILATERAL;
+        return taps() + (bilateral ? taps() : 1) + (aoRadius > 0 ? taps() + 1 : 0) +
+               (gradient != MC_GRADIENT_NONE ? 2 : 0);
     }
     /// -D options of the OpenCL program.
     std::string programOptions() const;
@@ -134,8 +136,9 @@ double valueFromTaps(const FilterConfig& config,
                      const McShading& shading,
                      int axis = 0);
 /// mc_gradient_select in double: the index-space gradient of `config`'s gradient filter
-/// (zero without one).
-void gradientFromTaps(const FilterConfig& config, const double* taps, const double* f, double* g);
+/// (zero without one), summed along `axis` first.
+void gradientFromTaps(
+    const FilterConfig& config, const double* taps, const double* f, double* g, int axis = 0);
 
 /// filters/surface_shared.h in double: inside test, crossing weight, surface shading, MIP
 /// colour.

@@ -17,7 +17,9 @@
 #define MC_FILTERED_GRADIENT_LO 2
 #define MC_FILTERED_GRADIENT_HI 3
 
-/* Folds the corner interpolation into m weights; k has odd length kn, centred. */
+/* Folds the corner interpolation into m weights; k has odd length kn, centred. The blend is an
+ * explicit fused multiply-add, so that every path that folds (per sample, or once a plane in the
+ * march) gets the same weights. */
 MC_FN void mc_gradient_fold(
     mc_real f, const mc_real* k, mc_i32 kn, mc_i32 c, mc_i32 m, mc_real* w) {
     const mc_i32 mid = kn / 2;
@@ -25,47 +27,53 @@ MC_FN void mc_gradient_fold(
         const mc_i32 a = t - c + mid, b = t - c - 1 + mid;
         const mc_real ka = (a >= 0 && a < kn) ? k[a] : MC_REAL(0.0);
         const mc_real kb = (b >= 0 && b < kn) ? k[b] : MC_REAL(0.0);
-        w[t] = (MC_REAL(1.0) - f) * ka + f * kb;
+        w[t] = mc_fma(f, kb, (MC_REAL(1.0) - f) * ka);
     }
 }
 
-/* Gradient from an m-tap-per-axis filter with derivative kernel d and smoothing kernel s (both
- * of length kn), the cell at filter tap c; writes g[3]. */
-MC_FN void mc_gradient_separable(const mc_real* taps,
-                                 mc_i32 n,
-                                 mc_i32 o,
-                                 mc_i32 m,
-                                 mc_i32 c,
-                                 const mc_real* d,
-                                 const mc_real* s,
-                                 mc_i32 kn,
-                                 mc_real fx,
-                                 mc_real fy,
-                                 mc_real fz,
-                                 mc_real* g) {
+/* Taps per axis of a gradient filter (MC_GRADIENT_CENTRAL or MC_GRADIENT_FILTERED). */
+MC_FN mc_i32 mc_gradient_taps(mc_i32 gradient) {
+    return gradient == MC_GRADIENT_FILTERED ? MC_FILTERED_GRADIENT_LO + MC_FILTERED_GRADIENT_HI + 1
+                                            : MC_GRADIENT_LO + MC_GRADIENT_HI + 1;
+}
+
+/* The 1D weights of a gradient filter along one axis at offset f in the cell: dw, the
+ * derivative's (for the gradient component along that axis), and sw, the smoothing's (for the
+ * two other components); mc_gradient_taps(gradient) of each, at most 6. */
+MC_FN void mc_gradient_weights(mc_i32 gradient, mc_real f, mc_real* dw, mc_real* sw) {
+    if (gradient == MC_GRADIENT_FILTERED) {
+        const mc_real d[5] = {MC_REAL(-0.125), MC_REAL(-0.25), MC_REAL(0.0), MC_REAL(0.25),
+                              MC_REAL(0.125)};
+        const mc_real s[5] = {MC_REAL(0.0), MC_REAL(0.25), MC_REAL(0.5), MC_REAL(0.25),
+                              MC_REAL(0.0)};
+        mc_gradient_fold(f, d, 5, MC_FILTERED_GRADIENT_LO, 6, dw);
+        mc_gradient_fold(f, s, 5, MC_FILTERED_GRADIENT_LO, 6, sw);
+    } else {
+        const mc_real d[3] = {MC_REAL(-0.5), MC_REAL(0.0), MC_REAL(0.5)};
+        const mc_real s[3] = {MC_REAL(0.0), MC_REAL(1.0), MC_REAL(0.0)};
+        mc_gradient_fold(f, d, 3, MC_GRADIENT_LO, 4, dw);
+        mc_gradient_fold(f, s, 3, MC_GRADIENT_LO, 4, sw);
+    }
+}
+
+/* The index-space gradient g[3] of a sample from gathered taps (separable_shared.h; the
+ * filter's first tap at block index o). Each component is a separable sum, along the ray's
+ * sampling axis first: component a weights axis a with dw and the others with sw. Per plane of
+ * a march tile the sums along the axis are then two, one with each weight set
+ * (device/kernels/raycast.cl). */
+MC_FN void mc_gradient_eval(mc_i32 gradient,
+                            const mc_real* taps,
+                            mc_i32 n,
+                            mc_i32 o,
+                            const mc_real* f,
+                            mc_i32 axis,
+                            mc_real* g) {
     mc_real dx[6], dy[6], dz[6], sx[6], sy[6], sz[6];
-    mc_gradient_fold(fx, d, kn, c, m, dx);
-    mc_gradient_fold(fy, d, kn, c, m, dy);
-    mc_gradient_fold(fz, d, kn, c, m, dz);
-    mc_gradient_fold(fx, s, kn, c, m, sx);
-    mc_gradient_fold(fy, s, kn, c, m, sy);
-    mc_gradient_fold(fz, s, kn, c, m, sz);
-    g[0] = mc_separable_eval(taps, n, o, m, dx, sy, sz, 0);
-    g[1] = mc_separable_eval(taps, n, o, m, sx, dy, sz, 0);
-    g[2] = mc_separable_eval(taps, n, o, m, sx, sy, dz, 0);
-}
-
-MC_FN void mc_gradient_eval(
-    const mc_real* taps, mc_i32 n, mc_i32 o, mc_real fx, mc_real fy, mc_real fz, mc_real* g) {
-    const mc_real d[3] = {MC_REAL(-0.5), MC_REAL(0.0), MC_REAL(0.5)};
-    const mc_real s[3] = {MC_REAL(0.0), MC_REAL(1.0), MC_REAL(0.0)};
-    mc_gradient_separable(taps, n, o, 4, MC_GRADIENT_LO, d, s, 3, fx, fy, fz, g);
-}
-
-MC_FN void mc_filtered_gradient_eval(
-    const mc_real* taps, mc_i32 n, mc_i32 o, mc_real fx, mc_real fy, mc_real fz, mc_real* g) {
-    const mc_real d[5] = {MC_REAL(-0.125), MC_REAL(-0.25), MC_REAL(0.0), MC_REAL(0.25),
-                          MC_REAL(0.125)};
-    const mc_real s[5] = {MC_REAL(0.0), MC_REAL(0.25), MC_REAL(0.5), MC_REAL(0.25), MC_REAL(0.0)};
-    mc_gradient_separable(taps, n, o, 6, MC_FILTERED_GRADIENT_LO, d, s, 5, fx, fy, fz, g);
+    const mc_i32 m = mc_gradient_taps(gradient);
+    mc_gradient_weights(gradient, f[0], dx, sx);
+    mc_gradient_weights(gradient, f[1], dy, sy);
+    mc_gradient_weights(gradient, f[2], dz, sz);
+    g[0] = mc_separable_eval(taps, n, o, m, dx, sy, sz, axis);
+    g[1] = mc_separable_eval(taps, n, o, m, sx, dy, sz, axis);
+    g[2] = mc_separable_eval(taps, n, o, m, sx, sy, dz, axis);
 }

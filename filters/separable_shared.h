@@ -43,6 +43,25 @@ MC_FN mc_real mc_separable_sum(const mc_real* taps,
     return sum;
 }
 
+/* The order of the sums for sampling axis `axis` in an n^3 block: the strides of the axis summed
+ * first, then of the lower-numbered other axis, then of the higher (stride[3]), and the weights of
+ * each (w[3], from those of x, y and z). Arithmetic rather than a branch per axis, so that a
+ * program whose axis is known only at run time holds one copy of each unrolled sum, not three. */
+MC_FN void mc_separable_order(mc_i32 n,
+                              mc_i32 axis,
+                              const mc_real* wx,
+                              const mc_real* wy,
+                              const mc_real* wz,
+                              mc_i32* stride,
+                              const mc_real** w) {
+    stride[0] = axis == 0 ? 1 : (axis == 1 ? n : n * n);
+    stride[1] = axis == 0 ? n : 1;
+    stride[2] = axis == 2 ? n : n * n;
+    w[0] = axis == 0 ? wx : (axis == 1 ? wy : wz);
+    w[1] = axis == 0 ? wy : wx;
+    w[2] = axis == 2 ? wy : wz;
+}
+
 MC_FN mc_real mc_separable_eval(const mc_real* taps,
                                 mc_i32 n,
                                 mc_i32 o,
@@ -51,10 +70,9 @@ MC_FN mc_real mc_separable_eval(const mc_real* taps,
                                 const mc_real* wy,
                                 const mc_real* wz,
                                 mc_i32 axis) {
-    const mc_i32 start = (o * n + o) * n + o;
-    if (axis == 1)
-        return mc_separable_sum(taps, start, m, n, 1, n * n, wy, wx, wz);
-    if (axis == 2)
-        return mc_separable_sum(taps, start, m, n * n, 1, n, wz, wx, wy);
-    return mc_separable_sum(taps, start, m, 1, n, n * n, wx, wy, wz);
+    mc_i32 stride[3];
+    const mc_real* w[3];
+    mc_separable_order(n, axis, wx, wy, wz, stride, w);
+    return mc_separable_sum(taps, (o * n + o) * n + o, m, stride[0], stride[1], stride[2], w[0],
+                            w[1], w[2]);
 }

@@ -130,7 +130,7 @@ io::Image renderReference(const openvdb::FloatGrid& grid,
                         if (mode.mode == RenderMode::Iso) {
                             double gk[3];
                             const double v = filters::valueFromTaps(config, taps, f, shading, axis);
-                            filters::gradientFromTaps(config, taps, f, gk);
+                            filters::gradientFromTaps(config, taps, f, gk, axis);
                             if (!filters::isoInside(v, mode.isovalue, mode.insideSign)) {
                                 havePrev = true;
                                 prevK = k;
@@ -150,7 +150,7 @@ io::Image renderReference(const openvdb::FloatGrid& grid,
                                 for (int a = 0; a < 3; ++a)
                                     fp[a] = pp[a] - std::floor(pp[a]);
                                 prevV = filters::valueFromTaps(config, bg, fp, shading, axis);
-                                filters::gradientFromTaps(config, bg, fp, prevG);
+                                filters::gradientFromTaps(config, bg, fp, prevG, axis);
                             }
                             const double w = filters::isoWeight(prevV, v, mode.isovalue);
                             double ph[3], gh[3], base[4], rgb[3];

@@ -61,14 +61,15 @@ TEST(AutoPath, PlaneSumsCostOneMoreSliceAndMarchSeveralRaysAnItem) {
     EXPECT_EQ(device::marchRaysPerItem(device::MarchCopies::Elements, cubic.planeSums()), 4);
     const auto shaded = filters::configureFilters(FilterKind::CatmullRom, Shading::Phong, false, 2);
     EXPECT_FALSE(shaded.planeSums());
-    EXPECT_EQ(shaded.marchSlices(), shaded.taps());
+    // The value's plane sums and two slices of the gradient's.
+    EXPECT_EQ(shaded.marchSlices(), shaded.taps() + 3);
     EXPECT_EQ(device::marchRaysPerItem(device::MarchCopies::Rows, shaded.planeSums()), 64);
     EXPECT_EQ(device::marchRaysPerItem(device::MarchCopies::Elements, shaded.planeSums()), 1);
     // Occlusion: a second ring of extinctions and one slice of their plane sums.
     const auto occluded = filters::configureFilters(FilterKind::Trilinear, Shading::None, true, 2);
     EXPECT_FALSE(occluded.planeSums());
     EXPECT_TRUE(occluded.marchSharesWork());
-    EXPECT_EQ(occluded.marchSlices(), 2 * occluded.taps() + 1);
+    EXPECT_EQ(occluded.marchSlices(), 2 * occluded.taps() + 2);
     // Bilateral: a ring of filtered slices beside the ring of taps.
     const auto bilateral =
         filters::configureFilters(FilterKind::Bilateral, Shading::Auto, false, 2);

@@ -54,7 +54,7 @@
 #define MC_ACROSS_RAYS
 #endif
 
-/* The 1D weights of the separable value filter (MC_PLANE_SUMS programs). */
+/* The 1D weights of the separable value filter (the march's plane sums of the value). */
 #if MC_VALUE_FILTER == MC_VALUE_CATMULL_ROM
 #define mc_plane_weights mc_catmull_rom_weights
 #elif MC_VALUE_FILTER == MC_VALUE_BSPLINE
@@ -108,19 +108,19 @@ MC_FN void mc_gather_global(__global const float* restrict vox,
 }
 
 /* Classification and shading of one sample of value v from its taps
- * (filters/classify_shared.h; without gradient and occlusion the taps are not read). aoFactor:
- * null, or the occlusion factor evaluated already (the march path's plane sums); axis: the
- * ray's sampling axis. */
+ * (filters/classify_shared.h; without gradient and occlusion the taps are not read). fromSums:
+ * null, or the occlusion factor and gradient evaluated already (the march path's plane sums);
+ * axis: the ray's sampling axis. */
 MC_FN void mc_sample_rgbs(__constant const McFrame* f,
                           __global const float* tf,
                           float v,
                           const float* taps,
-                          const float* aoFactor,
+                          const McFromSums* fromSums,
                           const float* frac,
                           const float* view,
                           int axis,
                           float* rgbs) {
-    mc_classify_value(v, taps, aoFactor, MC_FILTER_N, MC_FILTER_LO, MC_GRADIENT, MC_AO_RADIUS, frac,
+    mc_classify_value(v, taps, fromSums, MC_FILTER_N, MC_FILTER_LO, MC_GRADIENT, MC_AO_RADIUS, frac,
                       tf, f->tfLo, f->tfScale, f->tfSize, &f->shading, view, axis, rgbs);
 }
 
@@ -247,9 +247,9 @@ MC_FN float mc_sample_value(__constant const McFrame* f,
                             int axis) {
     return mc_value_eval(taps, MC_FILTER_N, MC_FILTER_LO, MC_VALUE_FILTER, &f->shading, frac, axis);
 }
-MC_FN void mc_sample_gradient(const float* taps, const float* frac, float* g) {
+MC_FN void mc_sample_gradient(const float* taps, const float* frac, int axis, float* g) {
 #if MC_GRADIENT != MC_GRADIENT_NONE
-    mc_gradient_select(taps, MC_FILTER_N, MC_FILTER_LO, MC_GRADIENT, frac, g);
+    mc_gradient_select(taps, MC_FILTER_N, MC_FILTER_LO, MC_GRADIENT, frac, axis, g);
 #else
     g[0] = g[1] = g[2] = 0.0f;
 #endif
@@ -268,7 +268,7 @@ MC_FN void mc_iso_previous_gradient(__constant const McFrame* f,
     mc_cell(p, cell, frac);
     mc_gather_global(vox, dim, cell, lo, taps, r->axis);
     r->reads += MC_TAPS;
-    mc_sample_gradient(taps, frac, g);
+    mc_sample_gradient(taps, frac, r->axis, g);
 }
 
 /* One sample of iso mode at plane k (position p, depth t). Outside the surface it becomes the
@@ -281,7 +281,8 @@ MC_FN void mc_iso_previous_gradient(__constant const McFrame* f,
  * an earlier brick, when the ray left that brick (mc_iso_leave keeps it in acc). When the
  * previous plane's sample was not taken at all (it lies in no brick, so all its taps are the
  * background) it is evaluated from background taps, exactly as a brick holding it would have.
- * So the hit does not depend on the bricks. */
+ * So the hit does not depend on the bricks. fromSums: as for mc_sample_rgbs (its gradient, which
+ * is the one of the taps). */
 MC_FN void mc_ray_iso(__constant const McFrame* f,
                       __global const float* tf,
                       __global const float* restrict vox,
@@ -289,6 +290,7 @@ MC_FN void mc_ray_iso(__constant const McFrame* f,
                       const int* lo,
                       float v,
                       const float* taps,
+                      const McFromSums* fromSums,
                       const float* frac,
                       const float* p,
                       float t,
@@ -302,7 +304,13 @@ MC_FN void mc_ray_iso(__constant const McFrame* f,
         return;
     }
     float g[3];
-    mc_sample_gradient(taps, frac, g);
+    if (fromSums) {
+        g[0] = fromSums->g[0];
+        g[1] = fromSums->g[1];
+        g[2] = fromSums->g[2];
+    } else {
+        mc_sample_gradient(taps, frac, r->axis, g);
+    }
     const int kPrev = k - r->step;
     float pPrev[3], gPrev[3], vPrev;
     const float tPrev = mc_sample_position(f, r->o, r->d, r->invDa, r->axis, kPrev, pPrev);
@@ -321,7 +329,7 @@ MC_FN void mc_ray_iso(__constant const McFrame* f,
         for (int i = 0; i < MC_TAPS; ++i)
             bg[i] = f->background;
         vPrev = mc_sample_value(f, bg, fracPrev, r->axis);
-        mc_sample_gradient(bg, fracPrev, gPrev);
+        mc_sample_gradient(bg, fracPrev, r->axis, gPrev);
     }
     const float w = mc_iso_weight(vPrev, v, f->isovalue);
     float pHit[3], gHit[3], base[4], rgb[3];
@@ -366,12 +374,12 @@ MC_FN void mc_ray_dvr(__constant const McFrame* f,
                       __global const float* tf,
                       float v,
                       const float* taps,
-                      const float* aoFactor,
+                      const McFromSums* fromSums,
                       const float* frac,
                       float t,
                       McRay* r) {
     float rgbs[4];
-    mc_sample_rgbs(f, tf, v, taps, aoFactor, frac, r->view, r->axis, rgbs);
+    mc_sample_rgbs(f, tf, v, taps, fromSums, frac, r->view, r->axis, rgbs);
     mc_composite(r->acc, &r->aux[0], rgbs, r->len);
     const int depthNow = r->aux[2] == 0.0f && r->acc[3] >= f->depthTau;
     r->aux[1] = depthNow ? t : r->aux[1];
@@ -380,7 +388,7 @@ MC_FN void mc_ray_dvr(__constant const McFrame* f,
 }
 
 /* One sample at plane k (position p, depth t) of value v, with its taps (read only for
- * gradients and occlusion; aoFactor as for mc_sample_rgbs), in the frame's mode. dvr:
+ * gradients and occlusion; fromSums as for mc_sample_rgbs), in the frame's mode. dvr:
  * mc_ray_dvr; mip keeps the largest value (the first of equal ones) with its colour and depth;
  * iso: mc_ray_iso. */
 MC_FN void mc_ray_shade(__constant const McFrame* f,
@@ -390,14 +398,14 @@ MC_FN void mc_ray_shade(__constant const McFrame* f,
                         const int* lo,
                         float v,
                         const float* taps,
-                        const float* aoFactor,
+                        const McFromSums* fromSums,
                         const float* frac,
                         const float* p,
                         float t,
                         int k,
                         McRay* r) {
     if (f->mode == MC_MODE_DVR) {
-        mc_ray_dvr(f, tf, v, taps, aoFactor, frac, t, r);
+        mc_ray_dvr(f, tf, v, taps, fromSums, frac, t, r);
     } else if (f->mode == MC_MODE_MIP) {
         if (r->aux[2] == 0.0f || v > r->aux[3] || r->aux[3] != r->aux[3]) {
             mc_mip_colour(tf, f->tfLo, f->tfScale, f->tfSize, f->mipAlphaScale, v, r->acc);
@@ -406,7 +414,7 @@ MC_FN void mc_ray_shade(__constant const McFrame* f,
             r->aux[3] = v;
         }
     } else {
-        mc_ray_iso(f, tf, vox, dim, lo, v, taps, frac, p, t, k, r);
+        mc_ray_iso(f, tf, vox, dim, lo, v, taps, fromSums, frac, p, t, k, r);
     }
 }
 
@@ -624,8 +632,19 @@ __kernel void mc_render_lockstep(__global const float* restrict pool,
 #if MC_AO_RADIUS > 0
 #define MC_AO_N (2 * MC_AO_RADIUS + 2)
 #endif
-/* Whether the march forms plane sums (of the value, or of the occlusion). */
-#define MC_MARCH_SUMS (MC_PLANE_SUMS || MC_AO_RADIUS > 0)
+/* Programs with a gradient keep two more slices of plane sums: a gradient is separable
+ * (filters/gradient_shared.h), its component along the sampling axis weighted along the axis by
+ * the derivative's weights and the two others by the smoothing's. So the plane's taps are summed
+ * along the axis once with each set for the tile, and a sample's gradient is three 2D sums over
+ * its m x m window of those (3 m^2 multiply-adds, where the other paths spend 3 (m^3 + m^2 + m)
+ * on its m^3 taps). Same sums, same order, same fused multiply-adds: the same gradient. */
+#define MC_GRAD_SUMS (MC_GRADIENT != MC_GRADIENT_NONE)
+#define MC_GRAD_N (MC_GRAD_LO + MC_GRAD_HI + 1)
+/* A separable value filter has plane sums of its own, whatever else the render computes. */
+#define MC_VALUE_SUMS (MC_VALUE_FILTER != MC_VALUE_BILATERAL)
+#define MC_VALUE_N (MC_VALUE_LO + MC_VALUE_HI + 1)
+/* Whether the march forms plane sums (of the value, of the occlusion or of the gradient). */
+#define MC_MARCH_SUMS (MC_VALUE_SUMS || MC_AO_RADIUS > 0 || MC_GRAD_SUMS)
 /* Bilateral programs keep a ring of filtered slices too, in slots of their own after the other
  * slices: the bilateral value B of each voxel (mc_bilateral_voxel), a function of its 3^3
  * neighbourhood alone, computed once when the three slices around it are in the ring. A sample
@@ -634,24 +653,15 @@ __kernel void mc_render_lockstep(__global const float* restrict pool,
 #define MC_BILATERAL_RING (MC_VALUE_FILTER == MC_VALUE_BILATERAL)
 /* The march's __local slices, each wFast x wSlow, in order (FilterConfig::marchSlices counts
  * the same): the ring of taps, MC_FILTER_N; with occlusion its extinctions, MC_FILTER_N; the
- * plane sums (of the value or the occlusion), 1; the filtered slices, MC_FILTER_N. Each macro is
- * the first slice of its part. */
+ * plane sums of a separable value, 1; of the occlusion, 1; of the gradient, 2 (derivative's
+ * weights, then smoothing's); with the bilateral value the filtered slices, MC_FILTER_N. Each
+ * macro is the first slice of its part. A sample reads no tap from the ring itself: every part
+ * of it comes from the sums or the filtered slices. */
 #define MC_SLICES_SIGMA MC_FILTER_N
 #define MC_SLICES_SUMS (MC_FILTER_N + (MC_AO_RADIUS > 0 ? MC_FILTER_N : 0))
-#define MC_SLICES_FILTERED (MC_SLICES_SUMS + (MC_MARCH_SUMS ? 1 : 0))
-/* The taps of a sample that are read as values, block indices [MC_RAW_FIRST, MC_RAW_LAST] on
- * each axis: those of the value filter and the gradient. Only the occlusion reaches wider, and
- * it reads the plane sums, and the bilateral value comes from its filtered slices, so the march
- * copies no more than these from its ring. */
-#if MC_BILATERAL_RING
-#define MC_RAW_NEED_LO MC_GRAD_LO
-#define MC_RAW_NEED_HI MC_GRAD_HI
-#else
-#define MC_RAW_NEED_LO MC_SUPPORT_MAX(MC_VALUE_LO, MC_GRAD_LO)
-#define MC_RAW_NEED_HI MC_SUPPORT_MAX(MC_VALUE_HI, MC_GRAD_HI)
-#endif
-#define MC_RAW_FIRST (MC_FILTER_LO - MC_RAW_NEED_LO)
-#define MC_RAW_LAST (MC_FILTER_LO + MC_RAW_NEED_HI)
+#define MC_SLICES_AO_SUMS (MC_SLICES_SUMS + (MC_VALUE_SUMS ? 1 : 0))
+#define MC_SLICES_GRAD (MC_SLICES_AO_SUMS + (MC_AO_RADIUS > 0 ? 1 : 0))
+#define MC_SLICES_FILTERED (MC_SLICES_GRAD + (MC_GRAD_SUMS ? 2 : 0))
 
 /* The march kernel's own __local state (declared in the kernel, as OpenCL requires). */
 typedef struct McMarchShared {
@@ -722,6 +732,23 @@ MC_FN void mc_plane_sums(__local const float* restrict src,
 #endif
 }
 
+/* A sample's sum over its m x m window of a plane's sums (`row`: the window's first, rows wFast
+ * apart), weights wu along the fast axis and wv along the slow: the outer two loops of
+ * mc_separable_sum, in their order. */
+MC_FN float mc_window_sum(
+    __local const float* row, int wFast, const int m, const float* wu, const float* wv) {
+    float sum = 0.0f;
+    MC_UNROLL
+    for (int iv = 0; iv < m; ++iv) {
+        float plane = 0.0f;
+        MC_UNROLL
+        for (int iu = 0; iu < m; ++iu)
+            plane = mc_fma(wu[iu], row[iv * wFast + iu], plane);
+        sum = mc_fma(wv[iv], plane, sum);
+    }
+    return sum;
+}
+
 #if MC_BILATERAL_RING
 /* B of voxel (fast, slow) of slice j (block coordinates), from its 3^3 neighbourhood in the
  * ring, gathered in the order of the taps of the other paths (x fastest). */
@@ -780,8 +807,17 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
 #endif
 #if MC_MARCH_SUMS
     __local int* sumsWindow = shared->sumsWindow;
-    /* The sums of the current plane along the axis, wFast x wSlow. */
+    /* The sums of the current plane along the axis, wFast x wSlow: of the value; of the
+     * occlusion; of the gradient (with the derivative's weights, and after it the smoothing's). */
+#if MC_VALUE_SUMS
     __local float* sums = ring + MC_SLICES_SUMS * wFast * wSlow;
+#endif
+#if MC_AO_RADIUS > 0
+    __local float* aoSums = ring + MC_SLICES_AO_SUMS * wFast * wSlow;
+#endif
+#if MC_GRAD_SUMS
+    __local float* gradSums = ring + MC_SLICES_GRAD * wFast * wSlow;
+#endif
 #endif
     const McWork w = work[get_group_id(0)];
     const int lid = (int)get_local_id(0);
@@ -1016,23 +1052,34 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
 
 #if MC_MARCH_SUMS
         /* The plane's sums along the axis, once for the tile: every sample on the plane shares
-         * the axis weights (its coordinate along the axis is the plane), and its value (or
-         * occlusion) is the 2D sum of these over the other two axes, in the order of
-         * mc_separable_sum. */
+         * the axis weights (its coordinate along the axis is the plane), and its value,
+         * occlusion and gradient are 2D sums of these over the other two axes, in the order of
+         * mc_separable_sum. Each component's slices start where its taps do among the plane's
+         * MC_FILTER_N (at LO minus its own lo). */
         const int sumsOrg[2] = {sumsWindow[0], sumsWindow[1]};
         const int sumsExt[2] = {sumsWindow[2], sumsWindow[3]};
         if (sumsExt[0] * sumsExt[1] > 0) {
-#if MC_PLANE_SUMS
-            float wa[MC_FILTER_N];
+#if MC_VALUE_SUMS
+            float wa[MC_VALUE_N];
             mc_plane_weights(s - floor(s), wa);
-            mc_plane_sums(ring, origin, sliceSize, wFast, j0, MC_FILTER_N, wa, sumsOrg, sumsExt,
-                          lid, groupSize, sums);
-#else
-            /* The occlusion's slices of extinctions: from LO - R of the taps' slices. */
-            float wa[MC_AO_N];
-            mc_ao_weights(s - floor(s), MC_AO_RADIUS, wa);
+            mc_plane_sums(ring, origin, sliceSize, wFast, j0 + MC_FILTER_LO - MC_VALUE_LO,
+                          MC_VALUE_N, wa, sumsOrg, sumsExt, lid, groupSize, sums);
+#endif
+#if MC_AO_RADIUS > 0
+            /* Of the extinctions. */
+            float wo[MC_AO_N];
+            mc_ao_weights(s - floor(s), MC_AO_RADIUS, wo);
             mc_plane_sums(sigmaRing, origin, sliceSize, wFast, j0 + MC_FILTER_LO - MC_AO_RADIUS,
-                          MC_AO_N, wa, sumsOrg, sumsExt, lid, groupSize, sums);
+                          MC_AO_N, wo, sumsOrg, sumsExt, lid, groupSize, aoSums);
+#endif
+#if MC_GRAD_SUMS
+            float wd[MC_GRAD_N], ws[MC_GRAD_N];
+            mc_gradient_weights(MC_GRADIENT, s - floor(s), wd, ws);
+            const int gradFirst = j0 + MC_FILTER_LO - MC_GRAD_LO;
+            mc_plane_sums(ring, origin, sliceSize, wFast, gradFirst, MC_GRAD_N, wd, sumsOrg,
+                          sumsExt, lid, groupSize, gradSums);
+            mc_plane_sums(ring, origin, sliceSize, wFast, gradFirst, MC_GRAD_N, ws, sumsOrg,
+                          sumsExt, lid, groupSize, gradSums + sliceSize);
 #endif
         }
 #endif
@@ -1071,19 +1118,22 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
         barrier(CLK_LOCAL_MEM_FENCE); /* the plane's sums and filtered slices are in */
 #endif
 
-#if MC_PLANE_SUMS
         /* The plane's samples in passes over the work-item's rays, the first two straight-line
-         * code that a CPU compiler vectorises across rays (MC_ACROSS_RAYS): the value of each
-         * sample this brick owns, from the plane's sums; its dvr shading; then, one ray at a
-         * time, the other modes and the samples whose taps the window misses (only by
-         * rounding), from global memory. The samples and their order along each ray are those
-         * of the other paths: a ray has at most one sample on a plane. */
+         * code that a CPU compiler vectorises across rays (MC_ACROSS_RAYS): each sample this
+         * brick owns, from the plane's sums (its value, occlusion and gradient) or the filtered
+         * slices (the bilateral value); its dvr shading; then, one ray at a time, the other modes
+         * and the samples whose taps the windows miss (only by rounding), from global memory. The
+         * samples and their order along each ray are those of the other paths: a ray has at most
+         * one sample on a plane. */
         float value[MC_MARCH_RAYS], depth[MC_MARCH_RAYS];
+        McFromSums given[MC_MARCH_RAYS];
         int source[MC_MARCH_RAYS]; /* 0 no sample here, 1 the sums, 2 global memory */
+#if MC_MARCH_SUMS
         /* The sums' window relative to O, as scalars: uniform across the loop. */
         const int winFast = b.coreMin[fastAxis] + sumsOrg[0];
         const int winSlow = b.coreMin[slowAxis] + sumsOrg[1];
         const int extFast = sumsExt[0], extSlow = sumsExt[1];
+#endif
         MC_ACROSS_RAYS
         for (int q = 0; q < MC_MARCH_RAYS; ++q) {
             McRay* r = &rays[q];
@@ -1097,37 +1147,113 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
             for (int a = 0; a < 3; ++a)
                 at[a] = owned ? p[a] : lo[a];
             mc_cell(at, cell, frac);
-            /* First tap relative to the sums' window along the fast and slow axes. */
-            const int uf = (int)cell[fastAxis] - winFast, us = (int)cell[slowAxis] - winSlow;
-            const int inWindow = (uf >= 0) & (uf + MC_FILTER_N <= extFast) & (us >= 0) &
-                                 (us + MC_FILTER_N <= extSlow);
+            /* Along the sampling, fast and slow axes, as selects (the axis of a program without
+             * MC_PLANE_SUMS is known only at run time). */
+            const float fracFast = axis == 0 ? frac[1] : frac[0];
+            const float fracSlow = axis == 2 ? frac[1] : frac[2];
+            const int cellFast = (int)(axis == 0 ? cell[1] : cell[0]);
+            const int cellSlow = (int)(axis == 2 ? cell[1] : cell[2]);
+            int inWindow = 1;
+#if MC_MARCH_SUMS
+            /* First tap (block coordinate cell - coreMin) relative to the sums' window along
+             * the fast and slow axes. */
+            const int uf = cellFast - winFast, us = cellSlow - winSlow;
+            inWindow = (uf >= 0) & (uf + MC_FILTER_N <= extFast) & (us >= 0) &
+                       (us + MC_FILTER_N <= extSlow);
             /* A ray outside reads the window's first taps (the window is at least N x N), so
-             * that every lane's loads stay in bounds; its value is not used. */
-            __local const float* row = sums + (inWindow ? us * wFast + uf : 0);
-            float wu[MC_FILTER_N], wv[MC_FILTER_N];
-            mc_plane_weights(frac[fastAxis], wu);
-            mc_plane_weights(frac[slowAxis], wv);
-            float v = 0.0f;
+             * that every lane's loads stay in bounds; what it reads is not used. */
+            const int row0 = inWindow ? us * wFast + uf : 0;
+#endif
+#if MC_VALUE_SUMS
+            float wu[MC_VALUE_N], wv[MC_VALUE_N];
+            mc_plane_weights(fracFast, wu);
+            mc_plane_weights(fracSlow, wv);
+            const int vo = MC_FILTER_LO - MC_VALUE_LO;
+            value[q] = mc_window_sum(sums + row0 + vo * wFast + vo, wFast, MC_VALUE_N, wu, wv);
+#else
+            /* The bilateral value: the cell's corners in the filtered slices (block coordinates
+             * cj along the axis, cf and cs across), interpolated in the order of
+             * mc_trilinear_eval (separable_shared.h). Scalars, not an array of corners: a
+             * private array that stays in memory would be shared by the lanes of the
+             * vectorised loop. */
+            const float fracAxis = axis == 0 ? frac[0] : (axis == 1 ? frac[1] : frac[2]);
+            const int cellAxis = (int)(axis == 0 ? cell[0] : (axis == 1 ? cell[1] : cell[2]));
+            const int cj = cellAxis - blockLo[axis];
+            const int cf = cellFast - blockLo[fastAxis], cs = cellSlow - blockLo[slowAxis];
+            inWindow &= (cj >= 1) & (cj + 1 <= dim - 2);
+            /* Slices cj and cj + 1: their slots, and the corners' first address in each. */
+            const int slot0 = (inWindow ? cj : 0) % MC_FILTER_N;
+            const int slot1 = (inWindow ? cj + 1 : 1) % MC_FILTER_N;
+            __local const int* win0 = filteredWindow[slot0];
+            __local const int* win1 = filteredWindow[slot1];
+            inWindow &= (cf >= win0[0]) & (cf + 2 <= win0[0] + win0[2]) & (cs >= win0[1]) &
+                        (cs + 2 <= win0[1] + win0[3]) & (cf >= win1[0]) &
+                        (cf + 2 <= win1[0] + win1[2]) & (cs >= win1[1]) &
+                        (cs + 2 <= win1[1] + win1[3]);
+            const int base0 =
+                slot0 * sliceSize + (inWindow ? (cs - win0[1]) * wFast + (cf - win0[0]) : 0);
+            const int base1 =
+                slot1 * sliceSize + (inWindow ? (cs - win1[1]) * wFast + (cf - win1[0]) : 0);
+            float wa[2], wu[2], wv[2];
+            mc_trilinear_weights(fracAxis, wa);
+            mc_trilinear_weights(fracFast, wu);
+            mc_trilinear_weights(fracSlow, wv);
+            float sum = 0.0f;
             MC_UNROLL
-            for (int iv = 0; iv < MC_FILTER_N; ++iv) {
+            for (int iv = 0; iv < 2; ++iv) {
                 float plane = 0.0f;
                 MC_UNROLL
-                for (int iu = 0; iu < MC_FILTER_N; ++iu)
-                    plane = mc_fma(wu[iu], row[iv * wFast + iu], plane);
-                v = mc_fma(wv[iv], plane, v);
+                for (int iu = 0; iu < 2; ++iu) {
+                    const int e = iv * wFast + iu;
+                    const float line = mc_fma(wa[1], filtered[base1 + e],
+                                              mc_fma(wa[0], filtered[base0 + e], 0.0f));
+                    plane = mc_fma(wu[iu], line, plane);
+                }
+                sum = mc_fma(wv[iv], plane, sum);
             }
-            value[q] = v;
+            value[q] = sum;
+#endif
+#if MC_AO_RADIUS > 0
+            float au[MC_AO_N], av[MC_AO_N];
+            mc_ao_weights(fracFast, MC_AO_RADIUS, au);
+            mc_ao_weights(fracSlow, MC_AO_RADIUS, av);
+            const int ao = MC_FILTER_LO - MC_AO_RADIUS;
+            given[q].ao =
+                mc_ao_factor(mc_window_sum(aoSums + row0 + ao * wFast + ao, wFast, MC_AO_N, au, av),
+                             MC_AO_RADIUS, frame->shading.aoStrength);
+#else
+            given[q].ao = 1.0f;
+#endif
+#if MC_GRAD_SUMS
+            /* Component a: the derivative's weights along axis a, the smoothing's along the
+             * others (mc_gradient_eval). */
+            float du[MC_GRAD_N], su[MC_GRAD_N], dv[MC_GRAD_N], sv[MC_GRAD_N];
+            mc_gradient_weights(MC_GRADIENT, fracFast, du, su);
+            mc_gradient_weights(MC_GRADIENT, fracSlow, dv, sv);
+            const int go = MC_FILTER_LO - MC_GRAD_LO;
+            __local const float* dRow = gradSums + row0 + go * wFast + go;
+            __local const float* sRow = dRow + sliceSize;
+            const float gAxis = mc_window_sum(dRow, wFast, MC_GRAD_N, su, sv);
+            const float gFast = mc_window_sum(sRow, wFast, MC_GRAD_N, du, sv);
+            const float gSlow = mc_window_sum(sRow, wFast, MC_GRAD_N, su, dv);
+            given[q].g[0] = axis == 0 ? gAxis : gFast;
+            given[q].g[1] = axis == 1 ? gAxis : (axis == 0 ? gFast : gSlow);
+            given[q].g[2] = axis == 2 ? gAxis : gSlow;
+#else
+            given[q].g[0] = given[q].g[1] = given[q].g[2] = 0.0f;
+#endif
             depth[q] = t;
             source[q] = owned ? (inWindow ? 1 : 2) : 0;
             taken[q] += owned;
         }
         const int dvr = frame->mode == MC_MODE_DVR;
         if (dvr) {
-            /* Neither gradient nor occlusion: the taps are not read (value stands in). */
+            /* The taps are not read (value stands in): the sums gave the rest. */
             MC_ACROSS_RAYS
             for (int q = 0; q < MC_MARCH_RAYS; ++q) {
                 if (source[q] == 1)
-                    mc_ray_dvr(frame, tf, value[q], &value[q], 0, &value[q], depth[q], &rays[q]);
+                    mc_ray_dvr(frame, tf, value[q], &value[q], &given[q], &value[q], depth[q],
+                               &rays[q]);
             }
         }
         for (int q = 0; q < MC_MARCH_RAYS; ++q) {
@@ -1136,15 +1262,17 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
             McRay* r = &rays[q];
             float p[3], cell[3], frac[3];
             const float t = mc_sample_position(frame, r->o, r->d, r->invDa, axis, k, p);
-            float v = value[q];
             if (source[q] == 2) {
                 float taps[MC_TAPS];
                 mc_cell(p, cell, frac);
                 mc_gather_global(vox, dim, cell, b.coreMin, taps, axis);
                 reads += MC_TAPS;
-                v = mc_sample_value(frame, taps, frac, axis);
+                const float v = mc_sample_value(frame, taps, frac, axis);
+                mc_ray_shade(frame, tf, vox, dim, b.coreMin, v, taps, 0, frac, p, t, k, r);
+            } else {
+                mc_ray_shade(frame, tf, vox, dim, b.coreMin, value[q], &value[q], &given[q],
+                             &value[q], p, t, k, r);
             }
-            mc_ray_shade(frame, tf, vox, dim, b.coreMin, v, &v, 0, &v, p, t, k, r);
         }
         int anyLive = 0;
         MC_ACROSS_RAYS
@@ -1154,111 +1282,6 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
         }
         if (anyLive)
             shared->live[(i + 1) & 1] = 1; /* some ray has planes left */
-#else
-        for (int q = 0; q < MC_MARCH_RAYS; ++q) {
-            McRay* r = &rays[q];
-            float p[3], t;
-            if (r->active && k >= r->k0 && k <= r->k1 &&
-                mc_ray_owns(frame, r, axis, k, lo, hi, p, &t)) {
-                float cell[3], frac[3];
-                mc_cell(p, cell, frac);
-                float taps[MC_TAPS];
-                /* First tap in block coordinates along each axis. */
-                int first[3];
-                for (int a = 0; a < 3; ++a)
-                    first[a] = (int)cell[a] - b.coreMin[a];
-                /* Address of tap t along each axis, so that a tap's address is the sum of three
-                 * table entries (the slot and its window origin fold into the axis table). */
-                int table[3][MC_FILTER_N];
-                int inWindow = 1;
-                for (int t = 0; t < MC_FILTER_N; ++t) {
-                    const int slot = (first[axis] + t) % MC_FILTER_N;
-                    const int of = origin[slot][0], os = origin[slot][1];
-                    inWindow &= first[fastAxis] >= of &&
-                                first[fastAxis] + MC_FILTER_N <= of + extent[slot][0] &&
-                                first[slowAxis] >= os &&
-                                first[slowAxis] + MC_FILTER_N <= os + extent[slot][1];
-                    table[axis][t] = slot * sliceSize - of - os * wFast;
-                    table[fastAxis][t] = first[fastAxis] + t;
-                    table[slowAxis][t] = (first[slowAxis] + t) * wFast;
-                }
-#if MC_AO_RADIUS > 0
-                /* The occlusion's first tap relative to the window of the plane's sums. */
-                const int aoFast = first[fastAxis] + MC_FILTER_LO - MC_AO_RADIUS - sumsOrg[0];
-                const int aoSlow = first[slowAxis] + MC_FILTER_LO - MC_AO_RADIUS - sumsOrg[1];
-                inWindow &= aoFast >= 0 && aoFast + MC_AO_N <= sumsExt[0] && aoSlow >= 0 &&
-                            aoSlow + MC_AO_N <= sumsExt[1];
-#endif
-#if MC_BILATERAL_RING
-                /* The cell's corners in the filtered slices: base cj along the axis, (cf, cs). */
-                const int cj = first[axis] + MC_FILTER_LO;
-                const int cf = first[fastAxis] + MC_FILTER_LO, cs = first[slowAxis] + MC_FILTER_LO;
-                inWindow &= cj >= 1 && cj + 1 <= dim - 2;
-                for (int dj = 0; dj < 2 && inWindow; ++dj) {
-                    __local const int* win = filteredWindow[(cj + dj) % MC_FILTER_N];
-                    inWindow &= cf >= win[0] && cf + 2 <= win[0] + win[2] && cs >= win[1] &&
-                                cs + 2 <= win[1] + win[3];
-                }
-                float corner[8];
-#endif
-                /* The occlusion factor, where the plane's sums give it (null: from the taps). */
-                float aoFactor = 1.0f;
-                const float* ao = 0;
-                if (inWindow) {
-                    for (int z = MC_RAW_FIRST; z <= MC_RAW_LAST; ++z) {
-                        for (int y = MC_RAW_FIRST; y <= MC_RAW_LAST; ++y) {
-                            for (int x = MC_RAW_FIRST; x <= MC_RAW_LAST; ++x) {
-                                taps[(z * MC_FILTER_N + y) * MC_FILTER_N + x] =
-                                    ring[table[0][x] + table[1][y] + table[2][z]];
-                            }
-                        }
-                    }
-#if MC_AO_RADIUS > 0
-                    float wu[MC_AO_N], wv[MC_AO_N];
-                    mc_ao_weights(frac[fastAxis], MC_AO_RADIUS, wu);
-                    mc_ao_weights(frac[slowAxis], MC_AO_RADIUS, wv);
-                    __local const float* row = sums + aoSlow * wFast + aoFast;
-                    float sum = 0.0f;
-                    for (int iv = 0; iv < MC_AO_N; ++iv) {
-                        float plane = 0.0f;
-                        for (int iu = 0; iu < MC_AO_N; ++iu)
-                            plane = mc_fma(wu[iu], row[iv * wFast + iu], plane);
-                        sum = mc_fma(wv[iv], plane, sum);
-                    }
-                    aoFactor = mc_ao_factor(sum, MC_AO_RADIUS, frame->shading.aoStrength);
-                    ao = &aoFactor;
-#endif
-#if MC_BILATERAL_RING
-                    for (int c = 0; c < 8; ++c) {
-                        int d[3];
-                        d[0] = c & 1;
-                        d[1] = (c >> 1) & 1;
-                        d[2] = c >> 2;
-                        const int slot = (cj + d[axis]) % MC_FILTER_N;
-                        __local const int* win = filteredWindow[slot];
-                        corner[c] =
-                            filtered[slot * sliceSize + (cs + d[slowAxis] - win[1]) * wFast +
-                                     (cf + d[fastAxis] - win[0])];
-                    }
-#endif
-                } else {
-                    mc_gather_global(vox, dim, cell, b.coreMin, taps, axis);
-                    reads += MC_TAPS;
-                }
-#if MC_BILATERAL_RING
-                const float v =
-                    inWindow ? mc_trilinear_eval(corner, 2, 0, frac[0], frac[1], frac[2], axis)
-                             : mc_sample_value(frame, taps, frac, axis);
-#else
-                const float v = mc_sample_value(frame, taps, frac, axis);
-#endif
-                mc_ray_shade(frame, tf, vox, dim, b.coreMin, v, taps, ao, frac, p, t, k, r);
-                ++taken[q];
-            }
-            if (r->active && (step > 0 ? k < r->k1 : k > r->k0))
-                shared->live[(i + 1) & 1] = 1; /* this ray has planes left */
-        }
-#endif
         barrier(CLK_LOCAL_MEM_FENCE); /* everyone is done with the slots and has set the flag */
     }
     for (int q = 0; q < MC_MARCH_RAYS; ++q) {
