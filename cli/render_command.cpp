@@ -150,8 +150,8 @@ int runRender(int argc, char** argv) {
         ("path", po::value(&path)->default_value("auto"),
             "kernel path: direct (a work-item per ray), lockstep (tile marches plane by plane), "
             "march (lockstep + marching cache in local memory), auto (the path 'vdbmarch tune "
-            "--store' measured fastest for this device and filter, else march where local "
-            "memory is on chip or for a cubic filter alone, direct otherwise)")
+            "--store' measured fastest for this device and filter, else march; where local "
+            "memory is RAM, tiles whose window is wide for their rays go to direct)")
         ("frames", po::value(&frames)->default_value(1),
             "turntable: render N frames orbiting the volume, written as NAME_0000.EXT, ... "
             "(bricks stay resident between frames)")

@@ -53,17 +53,11 @@ struct FilterConfig {
     int lo = 0, hi = 1;               ///< union of the components' supports
     int taps() const { return lo + hi + 1; }
     /// Whether the value filter is separable and the only component (no gradient, no
-    /// occlusion): then a march group sums each plane's taps along the sampling axis once for
-    /// all its rays (MC_PLANE_SUMS of filters/filter_select_shared.h).
+    /// occlusion): then the march needs nothing but the value's plane sums, and the program is
+    /// built in one copy per sampling axis, with four rays a march work-item on a GPU
+    /// (MC_PLANE_SUMS of filters/filter_select_shared.h, device::marchRaysPerItem).
     bool planeSums() const {
         return gradient == MC_GRADIENT_NONE && aoRadius == 0 && value != MC_VALUE_BILATERAL;
-    }
-    /// Whether a march group computes part of every sample once for all the rays of its tile:
-    /// plane sums of the value (planeSums()) or of the ambient occlusion's extinctions (each
-    /// plane's taps summed along the sampling axis once), or the bilateral value of each voxel
-    /// (filtered once as it enters the ring).
-    bool marchSharesWork() const {
-        return planeSums() || aoRadius > 0 || value == MC_VALUE_BILATERAL;
     }
     /// Slices of local memory a march group holds: the ring of taps() slices; one of plane
     /// sums of a separable value; with ambient occlusion, a second ring (the voxels'

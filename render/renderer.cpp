@@ -110,19 +110,15 @@ McShading makeShading(const RenderSettings& s,
 }
 }  // namespace
 
-device::Path autoPath(const device::DeviceInfo& info, const filters::FilterConfig& config) {
+device::Path autoPath() {
     // On-chip local memory is what the explicit cache is for. Where local memory is ordinary
-    // RAM (CPU devices) the cache pays where the group computes part of every sample once for
-    // the tile (FilterConfig::marchSharesWork): a separable value filter alone (trilinear,
-    // Catmull-Rom, B-spline), whose plane sums and whole-tile work-items vectorise across rays
-    // (device::marchRaysPerItem); ambient occlusion, whose ring classifies each voxel once and
-    // sums its extinctions once a plane instead of classifying every tap of every sample; and
-    // the bilateral value, filtered once a voxel instead of 8 times a sample. For the gradients
-    // alone one ray per work-item is the fastest there: PoCL does not vectorise the lock-step
-    // loops over work-items, so their barriers cost without paying (docs/BENCHMARKS.md).
-    if (info.localMemoryOnChip || config.marchSharesWork())
-        return device::Path::March;
-    return device::Path::Direct;
+    // RAM (CPU devices) the cache pays too, because a march group computes part of every sample
+    // once for its tile, whatever the filters: the plane sums of a separable value, of the
+    // gradient and of the occlusion's extinctions, and the bilateral value of each voxel
+    // (device/kernels/raycast.cl; measured against direct in docs/BENCHMARKS.md). Where local
+    // memory is RAM, tiles whose window is wide next to their rays still go to direct
+    // (kMarchWindowPerRay), and a device that measures otherwise has `vdbmarch tune --store`.
+    return device::Path::March;
 }
 
 FramePlan planFrame(const openvdb::FloatGrid& grid, const RenderSettings& s) {
@@ -390,7 +386,7 @@ io::Image Renderer::render(io::GridSource& source,
     std::optional<device::Path> tuned;
     if (!s.path && !s.tunedPaths.empty())
         tuned = lookupTunedPath(s.tunedPaths, tunedPathKey(mContext.info(), config));
-    const device::Path path = s.path ? *s.path : tuned ? *tuned : autoPath(mContext.info(), config);
+    const device::Path path = s.path ? *s.path : tuned ? *tuned : autoPath();
     stats.path = device::pathName(path);
     const bool byDeviceRule = !s.path && !tuned;
     stats.pathSource = s.path ? "option" : tuned ? "tuned" : "device";

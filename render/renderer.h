@@ -82,8 +82,9 @@ struct RenderSettings {
 /// 2.65 and 89 % at 3.1.
 inline constexpr double kMarchWindowPerRay = 12.0;
 
-/// The path `auto` picks for a device and a filter configuration.
-device::Path autoPath(const device::DeviceInfo& info, const filters::FilterConfig& config);
+/// The path `auto` picks where no measurement is stored for the device and program (the
+/// "device" rule of RenderStats::pathSource): march, for every device and filter configuration.
+device::Path autoPath();
 
 struct RenderStats {
     std::string device;
