@@ -54,10 +54,9 @@ MC_FN mc_real mc_ao_eval(const mc_real* taps,
     const mc_i32 m = 2 * R + 2;
     /* The order of mc_separable_eval. */
     mc_i32 stride[3];
-    const mc_real* w[3];
-    mc_separable_order(n, axis, wx, wy, wz, stride, w);
+    mc_real wa[MC_SEPARABLE_MAX_TAPS], wu[MC_SEPARABLE_MAX_TAPS], wv[MC_SEPARABLE_MAX_TAPS];
+    mc_separable_order(n, axis, m, wx, wy, wz, stride, wa, wu, wv);
     const mc_i32 sa = stride[0], su = stride[1], sv = stride[2];
-    const mc_real *wa = w[0], *wu = w[1], *wv = w[2];
     const mc_i32 start = (o * n + o) * n + o;
     mc_real sum = MC_REAL(0.0);
     for (mc_i32 v = 0; v < m; ++v) {

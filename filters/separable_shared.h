@@ -43,23 +43,34 @@ MC_FN mc_real mc_separable_sum(const mc_real* taps,
     return sum;
 }
 
+/* Most taps per axis of a separable sum (the occlusion's 2R + 2 for R = 3). */
+#define MC_SEPARABLE_MAX_TAPS 8
+
 /* The order of the sums for sampling axis `axis` in an n^3 block: the strides of the axis summed
- * first, then of the lower-numbered other axis, then of the higher (stride[3]), and the weights of
- * each (w[3], from those of x, y and z). Arithmetic rather than a branch per axis, so that a
- * program whose axis is known only at run time holds one copy of each unrolled sum, not three. */
+ * first, then of the lower-numbered other axis, then of the higher (stride[3]), and the m
+ * weights of each, copied from those of x, y and z into wa, wu, wv. Arithmetic and value
+ * selects rather than a branch per axis, so that a program whose axis is known only at run time
+ * holds one copy of each unrolled sum, not three; and copies rather than selected pointers,
+ * which kept the weights of the constant-axis programs in memory. */
 MC_FN void mc_separable_order(mc_i32 n,
                               mc_i32 axis,
+                              mc_i32 m,
                               const mc_real* wx,
                               const mc_real* wy,
                               const mc_real* wz,
                               mc_i32* stride,
-                              const mc_real** w) {
+                              mc_real* wa,
+                              mc_real* wu,
+                              mc_real* wv) {
     stride[0] = axis == 0 ? 1 : (axis == 1 ? n : n * n);
     stride[1] = axis == 0 ? n : 1;
     stride[2] = axis == 2 ? n : n * n;
-    w[0] = axis == 0 ? wx : (axis == 1 ? wy : wz);
-    w[1] = axis == 0 ? wy : wx;
-    w[2] = axis == 2 ? wy : wz;
+    MC_UNROLL
+    for (mc_i32 t = 0; t < m; ++t) {
+        wa[t] = axis == 0 ? wx[t] : (axis == 1 ? wy[t] : wz[t]);
+        wu[t] = axis == 0 ? wy[t] : wx[t];
+        wv[t] = axis == 2 ? wy[t] : wz[t];
+    }
 }
 
 MC_FN mc_real mc_separable_eval(const mc_real* taps,
@@ -71,8 +82,8 @@ MC_FN mc_real mc_separable_eval(const mc_real* taps,
                                 const mc_real* wz,
                                 mc_i32 axis) {
     mc_i32 stride[3];
-    const mc_real* w[3];
-    mc_separable_order(n, axis, wx, wy, wz, stride, w);
-    return mc_separable_sum(taps, (o * n + o) * n + o, m, stride[0], stride[1], stride[2], w[0],
-                            w[1], w[2]);
+    mc_real wa[MC_SEPARABLE_MAX_TAPS], wu[MC_SEPARABLE_MAX_TAPS], wv[MC_SEPARABLE_MAX_TAPS];
+    mc_separable_order(n, axis, m, wx, wy, wz, stride, wa, wu, wv);
+    return mc_separable_sum(taps, (o * n + o) * n + o, m, stride[0], stride[1], stride[2], wa, wu,
+                            wv);
 }
