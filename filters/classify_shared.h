@@ -37,9 +37,7 @@ MC_FN void mc_gradient_select(const mc_real* taps,
                               const mc_real* f,
                               mc_i32 axis,
                               mc_real* g) {
-    const mc_i32 gradientLo =
-        gradient == MC_GRADIENT_FILTERED ? MC_FILTERED_GRADIENT_LO : MC_GRADIENT_LO;
-    mc_gradient_eval(gradient, taps, n, lo - gradientLo, f, axis, g);
+    mc_gradient_eval(gradient, taps, n, lo - mc_gradient_lo(gradient), f, axis, g);
 }
 
 /* The parts of a sample that the march path evaluates from its plane sums, once for the rays of

@@ -261,7 +261,7 @@ void sampleGradient(int gradient,
                     double (*fetch)(void*, int, int, int),
                     void* user,
                     double* g) {
-    const int lo = gradient == MC_GRADIENT_FILTERED ? MC_FILTERED_GRADIENT_LO : MC_GRADIENT_LO;
+    const int lo = f64::mc_gradient_lo(gradient);
     const int n = f64::mc_gradient_taps(gradient);
     const Cell cell = cellOf(x, y, z);
     double taps[kMaxTaps];

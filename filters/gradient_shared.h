@@ -31,10 +31,14 @@ MC_FN void mc_gradient_fold(
     }
 }
 
-/* Taps per axis of a gradient filter (MC_GRADIENT_CENTRAL or MC_GRADIENT_FILTERED). */
+/* Support before the cell, and taps per axis, of a gradient filter (MC_GRADIENT_CENTRAL or
+ * MC_GRADIENT_FILTERED). */
+MC_FN mc_i32 mc_gradient_lo(mc_i32 gradient) {
+    return gradient == MC_GRADIENT_FILTERED ? MC_FILTERED_GRADIENT_LO : MC_GRADIENT_LO;
+}
 MC_FN mc_i32 mc_gradient_taps(mc_i32 gradient) {
-    return gradient == MC_GRADIENT_FILTERED ? MC_FILTERED_GRADIENT_LO + MC_FILTERED_GRADIENT_HI + 1
-                                            : MC_GRADIENT_LO + MC_GRADIENT_HI + 1;
+    return mc_gradient_lo(gradient) + 1 +
+           (gradient == MC_GRADIENT_FILTERED ? MC_FILTERED_GRADIENT_HI : MC_GRADIENT_HI);
 }
 
 /* The 1D weights of a gradient filter along one axis at offset f in the cell: dw, the

@@ -1173,9 +1173,8 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
 #else
             /* The bilateral value: the cell's corners in the filtered slices (block coordinates
              * cj along the axis, cf and cs across), interpolated in the order of
-             * mc_trilinear_eval (separable_shared.h). Scalars, not an array of corners: a
-             * private array that stays in memory would be shared by the lanes of the
-             * vectorised loop. */
+             * mc_trilinear_eval (separable_shared.h): the corners laid out axis fastest, then
+             * the fast axis, then the slow, and summed in that order. */
             const float fracAxis = axis == 0 ? frac[0] : (axis == 1 ? frac[1] : frac[2]);
             const int cellAxis = (int)(axis == 0 ? cell[0] : (axis == 1 ? cell[1] : cell[2]));
             const int cj = cellAxis - blockLo[axis];
@@ -1194,24 +1193,18 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                 slot0 * sliceSize + (inWindow ? (cs - win0[1]) * wFast + (cf - win0[0]) : 0);
             const int base1 =
                 slot1 * sliceSize + (inWindow ? (cs - win1[1]) * wFast + (cf - win1[0]) : 0);
+            float corner[8];
+            MC_UNROLL
+            for (int c = 0; c < 4; ++c) {
+                const int e = (c >> 1) * wFast + (c & 1);
+                corner[2 * c] = filtered[base0 + e];
+                corner[2 * c + 1] = filtered[base1 + e];
+            }
             float wa[2], wu[2], wv[2];
             mc_trilinear_weights(fracAxis, wa);
             mc_trilinear_weights(fracFast, wu);
             mc_trilinear_weights(fracSlow, wv);
-            float sum = 0.0f;
-            MC_UNROLL
-            for (int iv = 0; iv < 2; ++iv) {
-                float plane = 0.0f;
-                MC_UNROLL
-                for (int iu = 0; iu < 2; ++iu) {
-                    const int e = iv * wFast + iu;
-                    const float line = mc_fma(wa[1], filtered[base1 + e],
-                                              mc_fma(wa[0], filtered[base0 + e], 0.0f));
-                    plane = mc_fma(wu[iu], line, plane);
-                }
-                sum = mc_fma(wv[iv], plane, sum);
-            }
-            value[q] = sum;
+            value[q] = mc_separable_sum(corner, 0, 2, 1, 2, 4, wa, wu, wv);
 #endif
 #if MC_AO_RADIUS > 0
             float au[MC_AO_N], av[MC_AO_N];
