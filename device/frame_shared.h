@@ -124,9 +124,10 @@ MC_FN float mc_sample_position(MC_CONST const McFrame* f,
                                mc_i32 k,
                                float* p) {
     const float s = f->c0 + (float)k * f->dz;
-    const float t = (s - o[axis]) * invDa;
-    /* A select, not a store to p[axis]: a store at an index known only at run time would keep
-     * p in memory, which the lanes of a loop vectorised across rays would then share. */
+    /* Selects, not o[axis] and a store to p[axis]: an index known only at run time keeps the
+     * array in memory, which the lanes of a loop vectorised across rays would then share. */
+    const float oAxis = axis == 0 ? o[0] : (axis == 1 ? o[1] : o[2]);
+    const float t = (s - oAxis) * invDa;
     MC_UNROLL
     for (mc_i32 a = 0; a < 3; ++a) {
         p[a] = a == axis ? s : o[a] + t * d[a];

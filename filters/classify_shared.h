@@ -48,12 +48,11 @@ typedef struct McFromSums {
     mc_real g[3];
 } McFromSums;
 
-/* Everything of mc_classify after the value v: transfer function, ambient occlusion and
- * gradient shading (these two read the taps; without them `taps` is not read). fromSums: null,
- * or the sample's occlusion factor and gradient already evaluated, which then are not evaluated
- * from the taps. */
-MC_FN void mc_classify_value(mc_real v,
-                             const mc_real* taps,
+/* Everything of mc_classify after the transfer function, on its r, g, b, sigma in rgbs: ambient
+ * occlusion and gradient shading (these two read the taps; without them `taps` is not read).
+ * fromSums: null, or the sample's occlusion factor and gradient already evaluated, which then
+ * are not evaluated from the taps. */
+MC_FN void mc_classify_shade(const mc_real* taps,
                              const McFromSums* fromSums,
                              mc_i32 n,
                              mc_i32 lo,
@@ -68,7 +67,6 @@ MC_FN void mc_classify_value(mc_real v,
                              const mc_real* view,
                              mc_i32 axis,
                              mc_real* rgbs) {
-    mc_tf_lookup(table, tfLo, tfScale, tfSize, v, rgbs);
     if (!(rgbs[3] > MC_REAL(0.0)))
         return; /* transparent: nothing to shade */
     mc_real ao = MC_REAL(1.0);
@@ -92,6 +90,28 @@ MC_FN void mc_classify_value(mc_real v,
         rgbs[1] *= ao;
         rgbs[2] *= ao;
     }
+}
+
+/* Everything of mc_classify after the value v: the transfer function, then mc_classify_shade. */
+MC_FN void mc_classify_value(mc_real v,
+                             const mc_real* taps,
+                             const McFromSums* fromSums,
+                             mc_i32 n,
+                             mc_i32 lo,
+                             mc_i32 gradient,
+                             mc_i32 aoRadius,
+                             const mc_real* f,
+                             const MC_GLOBAL float* table,
+                             mc_real tfLo,
+                             mc_real tfScale,
+                             mc_i32 tfSize,
+                             const MC_CONST McShading* shading,
+                             const mc_real* view,
+                             mc_i32 axis,
+                             mc_real* rgbs) {
+    mc_tf_lookup(table, tfLo, tfScale, tfSize, v, rgbs);
+    mc_classify_shade(taps, fromSums, n, lo, gradient, aoRadius, f, table, tfLo, tfScale, tfSize,
+                      shading, view, axis, rgbs);
 }
 
 MC_FN void mc_classify(const mc_real* taps,

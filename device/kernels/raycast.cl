@@ -124,6 +124,19 @@ MC_FN void mc_sample_rgbs(__constant const McFrame* f,
                       tf, f->tfLo, f->tfScale, f->tfSize, &f->shading, view, axis, rgbs);
 }
 
+/* mc_sample_rgbs after the transfer function, on its r, g, b, sigma in rgbs. */
+MC_FN void mc_sample_shade(__constant const McFrame* f,
+                           __global const float* tf,
+                           const float* taps,
+                           const McFromSums* fromSums,
+                           const float* frac,
+                           const float* view,
+                           int axis,
+                           float* rgbs) {
+    mc_classify_shade(taps, fromSums, MC_FILTER_N, MC_FILTER_LO, MC_GRADIENT, MC_AO_RADIUS, frac,
+                      tf, f->tfLo, f->tfScale, f->tfSize, &f->shading, view, axis, rgbs);
+}
+
 /* Conservative range of planes [k0, k1] on which ray (o, d) can be inside the box
  * [lo, hi), from a slab test in t clipped to [tnear, tfar]; returns 0 when it misses. The
  * box is grown by a hundredth of a voxel and the range by one plane, so rounding can only make
@@ -366,10 +379,45 @@ MC_FN void mc_iso_leave(__constant const McFrame* f,
     r->acc[2] = g[2];
 }
 
+/* The compositing of mc_dvr_step: the sample's colour and extinction rgbs at depth t, over a
+ * segment of length len. */
+MC_FN void mc_dvr_composite(__constant const McFrame* f,
+                            const float* rgbs,
+                            float t,
+                            float len,
+                            float* acc,
+                            float* aux,
+                            int* active) {
+    mc_composite(acc, &aux[0], rgbs, len);
+    const int depthNow = aux[2] == 0.0f && acc[3] >= f->depthTau;
+    aux[1] = depthNow ? t : aux[1];
+    aux[2] = depthNow ? 1.0f : aux[2];
+    *active = acc[3] > f->tauMax ? 0 : *active;
+}
+
 /* One sample of dvr mode (depth t) of value v, with its taps (read only for gradients and
  * occlusion): classified, shaded and composited; the depth is recorded where the optical depth
  * first reaches depthTau, and the ray stops when it turns opaque. Straight-line code apart
  * from the classification's own tests, so that a loop over rays can be vectorised. */
+MC_FN void mc_dvr_step(__constant const McFrame* f,
+                       __global const float* tf,
+                       float v,
+                       const float* taps,
+                       const McFromSums* fromSums,
+                       const float* frac,
+                       float t,
+                       const float* view,
+                       int axis,
+                       float len,
+                       float* acc,
+                       float* aux,
+                       int* active) {
+    float rgbs[4];
+    mc_sample_rgbs(f, tf, v, taps, fromSums, frac, view, axis, rgbs);
+    mc_dvr_composite(f, rgbs, t, len, acc, aux, active);
+}
+
+/* mc_dvr_step on the fields of ray r. */
 MC_FN void mc_ray_dvr(__constant const McFrame* f,
                       __global const float* tf,
                       float v,
@@ -378,13 +426,8 @@ MC_FN void mc_ray_dvr(__constant const McFrame* f,
                       const float* frac,
                       float t,
                       McRay* r) {
-    float rgbs[4];
-    mc_sample_rgbs(f, tf, v, taps, fromSums, frac, r->view, r->axis, rgbs);
-    mc_composite(r->acc, &r->aux[0], rgbs, r->len);
-    const int depthNow = r->aux[2] == 0.0f && r->acc[3] >= f->depthTau;
-    r->aux[1] = depthNow ? t : r->aux[1];
-    r->aux[2] = depthNow ? 1.0f : r->aux[2];
-    r->active = r->acc[3] > f->tauMax ? 0 : r->active;
+    mc_dvr_step(f, tf, v, taps, fromSums, frac, t, r->view, r->axis, r->len, r->acc, r->aux,
+                &r->active);
 }
 
 /* One sample at plane k (position p, depth t) of value v, with its taps (read only for
@@ -435,7 +478,23 @@ MC_FN void mc_ray_sample_global(__constant const McFrame* f,
     mc_ray_shade(f, tf, vox, dim, lo, v, taps, 0, frac, p, t, k, r);
 }
 
-/* Whether sample k of the ray exists and belongs to this brick; p and t are its position. */
+/* Whether sample k of the ray (o, d) exists and belongs to this brick; p and t are its
+ * position. */
+MC_FN int mc_owns(__constant const McFrame* f,
+                  const float* o,
+                  const float* d,
+                  float invDa,
+                  int axis,
+                  int k,
+                  const float* lo,
+                  const float* hi,
+                  float* p,
+                  float* t) {
+    *t = mc_sample_position(f, o, d, invDa, axis, k, p);
+    return (*t >= f->tnear) & (*t <= f->tfar) & mc_in_box(p, lo, hi);
+}
+
+/* mc_owns of ray r. */
 MC_FN int mc_ray_owns(__constant const McFrame* f,
                       const McRay* r,
                       int axis,
@@ -444,8 +503,7 @@ MC_FN int mc_ray_owns(__constant const McFrame* f,
                       const float* hi,
                       float* p,
                       float* t) {
-    *t = mc_sample_position(f, r->o, r->d, r->invDa, axis, k, p);
-    return (*t >= f->tnear) & (*t <= f->tfar) & mc_in_box(p, lo, hi);
+    return mc_owns(f, r->o, r->d, r->invDa, axis, k, lo, hi, p, t);
 }
 
 MC_FN void mc_ray_end(
@@ -699,17 +757,22 @@ MC_FN void mc_plane_sums(__local const float* restrict src,
         slotBase[t] = slot * sliceSize - origin[slot][0] - origin[slot][1] * wFast;
     }
 #if MC_ROW_COPIES
-    for (int es = lid; es < ext[1]; es += groupSize) {
-        const int at = (org[1] + es) * wFast + org[0];
-        __local float* row = sums + es * wFast;
-        MC_ALONG_ROW
-        for (int ef = 0; ef < ext[0]; ++ef) {
-            float line = 0.0f;
-            MC_UNROLL
-            for (int t = 0; t < count; ++t)
-                line = mc_fma(wa[t], src[slotBase[t] + at + ef], line);
-            row[ef] = line;
-        }
+    /* The window's rows lie wFast apart in every slot and in the sums, so one run from its
+     * first voxel to its last covers them all, a contiguous loop that vectorises whole; a loop a
+     * row (of some ten voxels here) would run mostly in its scalar remainder. The run's columns
+     * past the window stay within the slot, and the sums there are never read. Each work-item
+     * takes one stretch of the run. */
+    const int first = org[1] * wFast + org[0];
+    const int size = (ext[1] - 1) * wFast + ext[0];
+    const int chunk = (size + groupSize - 1) / groupSize;
+    const int eEnd = min(size, (lid + 1) * chunk);
+    MC_ALONG_ROW
+    for (int e = lid * chunk; e < eEnd; ++e) {
+        float line = 0.0f;
+        MC_UNROLL
+        for (int t = 0; t < count; ++t)
+            line = mc_fma(wa[t], src[slotBase[t] + first + e], line);
+        sums[e] = line;
     }
 #else
     const int size = ext[0] * ext[1];
@@ -782,6 +845,55 @@ MC_FN float mc_bilateral_from_ring(__local const float* restrict ring,
 }
 #endif
 
+/* The work-item's rays as the march's loops over rays read and change them, a field an array
+ * over the rays: the position along the ray's path (o, d, invDa), its planes, its segment length
+ * and view, copied once from rays[q]; and the state a sample changes (acc, aux, active), kept
+ * here and not in rays[q] while the group marches. The loops then load and store each field
+ * contiguously (vector loads, and blends for the lanes without a sample), where a field of
+ * rays[q] is 29 words from the next ray's: a load there is one per lane, and a store under a
+ * condition a branch per lane. The calls that take a McRay get a ray's state copied into
+ * rays[q] (mc_march_state_get) and back (mc_march_state_put). */
+typedef struct McMarchRays {
+    float o[3][MC_MARCH_RAYS], d[3][MC_MARCH_RAYS], view[3][MC_MARCH_RAYS];
+    float invDa[MC_MARCH_RAYS], len[MC_MARCH_RAYS];
+    int k0[MC_MARCH_RAYS], k1[MC_MARCH_RAYS];
+    float acc[4][MC_MARCH_RAYS], aux[4][MC_MARCH_RAYS];
+    int active[MC_MARCH_RAYS];
+} McMarchRays;
+
+MC_FN void mc_march_state_put(const McRay* r, int q, McMarchRays* m) {
+    MC_UNROLL
+    for (int c = 0; c < 4; ++c) {
+        m->acc[c][q] = r->acc[c];
+        m->aux[c][q] = r->aux[c];
+    }
+    m->active[q] = r->active;
+}
+
+MC_FN void mc_march_state_get(const McMarchRays* m, int q, McRay* r) {
+    MC_UNROLL
+    for (int c = 0; c < 4; ++c) {
+        r->acc[c] = m->acc[c][q];
+        r->aux[c] = m->aux[c][q];
+    }
+    r->active = m->active[q];
+}
+
+/* Ray q as it begins: its fixed fields and its state. */
+MC_FN void mc_march_ray_put(const McRay* r, int q, McMarchRays* m) {
+    MC_UNROLL
+    for (int c = 0; c < 3; ++c) {
+        m->o[c][q] = r->o[c];
+        m->d[c][q] = r->d[c];
+        m->view[c][q] = r->view[c];
+    }
+    m->invDa[q] = r->invDa;
+    m->len[q] = r->len;
+    m->k0[q] = r->k0;
+    m->k1[q] = r->k1;
+    mc_march_state_put(r, q, m);
+}
+
 MC_FN void mc_render_march_axis(__global const float* restrict pool,
                                 __global const McBrick* restrict bricks,
                                 __global const McWork* restrict work,
@@ -832,6 +944,7 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
     const float lo[3] = {(float)b.ownMin[0], (float)b.ownMin[1], (float)b.ownMin[2]};
     const float hi[3] = {(float)b.ownMax[0], (float)b.ownMax[1], (float)b.ownMax[2]};
     McRay rays[MC_MARCH_RAYS];
+    McMarchRays lanes;
     int taken[MC_MARCH_RAYS];
     for (int q = 0; q < MC_MARCH_RAYS; ++q) {
         const int idx = lid * MC_MARCH_RAYS + q;
@@ -840,6 +953,7 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
         const int px = inTile ? w.tileX + idx % frame->tile : frame->width;
         const int py = inTile ? w.tileY + idx / frame->tile : frame->height;
         mc_ray_begin(frame, accum, px, py, axis, step, lo, hi, &rays[q]);
+        mc_march_ray_put(&rays[q], q, &lanes);
         taken[q] = 0;
     }
 
@@ -1127,7 +1241,8 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
          * one sample on a plane. */
         float value[MC_MARCH_RAYS], depth[MC_MARCH_RAYS];
         McFromSums given[MC_MARCH_RAYS];
-        int source[MC_MARCH_RAYS]; /* 0 no sample here, 1 the sums, 2 global memory */
+        float looked[4][MC_MARCH_RAYS]; /* the transfer function's r, g, b, sigma of value */
+        int source[MC_MARCH_RAYS];      /* 0 no sample here, 1 the sums, 2 global memory */
 #if MC_MARCH_SUMS
         /* The sums' window relative to O, as scalars: uniform across the loop. */
         const int winFast = b.coreMin[fastAxis] + sumsOrg[0];
@@ -1136,10 +1251,11 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
 #endif
         MC_ACROSS_RAYS
         for (int q = 0; q < MC_MARCH_RAYS; ++q) {
-            McRay* r = &rays[q];
+            const float o[3] = {lanes.o[0][q], lanes.o[1][q], lanes.o[2][q]};
+            const float d[3] = {lanes.d[0][q], lanes.d[1][q], lanes.d[2][q]};
             float p[3], t;
-            const int owned = r->active & (k >= r->k0) & (k <= r->k1) &
-                              mc_ray_owns(frame, r, axis, k, lo, hi, p, &t);
+            const int owned = lanes.active[q] & (k >= lanes.k0[q]) & (k <= lanes.k1[q]) &
+                              mc_owns(frame, o, d, lanes.invDa[q], axis, k, lo, hi, p, &t);
             /* A ray without a sample here takes the corner of the owned box instead of its
              * position (which may not be finite), so that every lane's cell is a valid integer. */
             float at[3], cell[3], frac[3];
@@ -1235,6 +1351,15 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
 #else
             given[q].g[0] = given[q].g[1] = given[q].g[2] = 0.0f;
 #endif
+            /* The transfer function here, where every lane runs, and not in the dvr pass:
+             * there the loads from the table would be under each lane's condition, a branch per
+             * lane. A lane without a sample looks up a value that is not used (any value, NaN
+             * included, gives an entry of the table). */
+            float rgbs[4];
+            mc_tf_lookup(tf, frame->tfLo, frame->tfScale, frame->tfSize, value[q], rgbs);
+            MC_UNROLL
+            for (int c = 0; c < 4; ++c)
+                looked[c][q] = rgbs[c];
             depth[q] = t;
             source[q] = owned ? (inWindow ? 1 : 2) : 0;
             taken[q] += owned;
@@ -1244,15 +1369,37 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
             /* The taps are not read (value stands in): the sums gave the rest. */
             MC_ACROSS_RAYS
             for (int q = 0; q < MC_MARCH_RAYS; ++q) {
-                if (source[q] == 1)
-                    mc_ray_dvr(frame, tf, value[q], &value[q], &given[q], &value[q], depth[q],
-                               &rays[q]);
+                if (source[q] != 1)
+                    continue;
+                float acc[4], aux[4];
+                MC_UNROLL
+                for (int c = 0; c < 4; ++c) {
+                    acc[c] = lanes.acc[c][q];
+                    aux[c] = lanes.aux[c][q];
+                }
+                int active = lanes.active[q];
+                const float view[3] = {lanes.view[0][q], lanes.view[1][q], lanes.view[2][q]};
+                float rgbs[4] = {looked[0][q], looked[1][q], looked[2][q], looked[3][q]};
+                mc_sample_shade(frame, tf, &value[q], &given[q], &value[q], view, axis, rgbs);
+                mc_dvr_composite(frame, rgbs, depth[q], lanes.len[q], acc, aux, &active);
+                MC_UNROLL
+                for (int c = 0; c < 4; ++c) {
+                    lanes.acc[c][q] = acc[c];
+                    lanes.aux[c][q] = aux[c];
+                }
+                lanes.active[q] = active;
             }
         }
-        for (int q = 0; q < MC_MARCH_RAYS; ++q) {
+        /* In dvr, the rest is only the samples from global memory: mostly none. */
+        int scalarSamples = !dvr;
+        MC_ACROSS_RAYS
+        for (int q = 0; q < MC_MARCH_RAYS; ++q)
+            scalarSamples |= source[q] == 2;
+        for (int q = 0; q < MC_MARCH_RAYS && scalarSamples; ++q) {
             if (source[q] == 0 || (source[q] == 1 && dvr))
                 continue;
             McRay* r = &rays[q];
+            mc_march_state_get(&lanes, q, r);
             float p[3], cell[3], frac[3];
             const float t = mc_sample_position(frame, r->o, r->d, r->invDa, axis, k, p);
             if (source[q] == 2) {
@@ -1266,18 +1413,18 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                 mc_ray_shade(frame, tf, vox, dim, b.coreMin, value[q], &value[q], &given[q],
                              &value[q], p, t, k, r);
             }
+            mc_march_state_put(r, q, &lanes);
         }
         int anyLive = 0;
         MC_ACROSS_RAYS
-        for (int q = 0; q < MC_MARCH_RAYS; ++q) {
-            const McRay* r = &rays[q];
-            anyLive |= r->active & (step > 0 ? k < r->k1 : k > r->k0);
-        }
+        for (int q = 0; q < MC_MARCH_RAYS; ++q)
+            anyLive |= lanes.active[q] & (step > 0 ? k < lanes.k1[q] : k > lanes.k0[q]);
         if (anyLive)
             shared->live[(i + 1) & 1] = 1; /* some ray has planes left */
         barrier(CLK_LOCAL_MEM_FENCE); /* everyone is done with the slots and has set the flag */
     }
     for (int q = 0; q < MC_MARCH_RAYS; ++q) {
+        mc_march_state_get(&lanes, q, &rays[q]);
         mc_iso_leave(frame, vox, dim, b.coreMin, &rays[q]);
         /* The group's loads are counted once, with the first ray. */
         mc_ray_end(accum, counters, &rays[q], taken[q], q == 0 ? reads : 0u);
