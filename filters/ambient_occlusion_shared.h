@@ -19,6 +19,7 @@
 MC_FN void mc_ao_weights(mc_real f, mc_i32 R, mc_real* w) {
     const mc_real h = (mc_real)(R + 1);
     const mc_real norm = MC_REAL(1.0) / (h * h);
+    MC_UNROLL
     for (mc_i32 t = 0; t < 2 * R + 2; ++t) {
         const mc_real d = mc_fabs((mc_real)(t - R) - f);
         w[t] = d < h ? (h - d) * norm : MC_REAL(0.0);

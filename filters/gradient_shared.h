@@ -23,6 +23,7 @@
 MC_FN void mc_gradient_fold(
     mc_real f, const mc_real* k, mc_i32 kn, mc_i32 c, mc_i32 m, mc_real* w) {
     const mc_i32 mid = kn / 2;
+    MC_UNROLL
     for (mc_i32 t = 0; t < m; ++t) {
         const mc_i32 a = t - c + mid, b = t - c - 1 + mid;
         const mc_real ka = (a >= 0 && a < kn) ? k[a] : MC_REAL(0.0);

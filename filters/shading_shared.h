@@ -21,6 +21,7 @@ MC_FN void mc_shade(
     const mc_real gs = gm > MC_REAL(0.0) ? MC_REAL(1.0) / gm : MC_REAL(0.0);
     const mc_real u[3] = {g[0] * gs, g[1] * gs, g[2] * gs};
     mc_real nw[3];
+    MC_UNROLL
     for (mc_i32 r = 0; r < 3; ++r) {
         nw[r] = (mc_real)s->gradToWorld[4 * r] * u[0] + (mc_real)s->gradToWorld[4 * r + 1] * u[1] +
                 (mc_real)s->gradToWorld[4 * r + 2] * u[2];
@@ -28,6 +29,7 @@ MC_FN void mc_shade(
     const mc_real gi = gm * mc_sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
     const mc_real ka = (mc_real)s->ka, kd = (mc_real)s->kd;
     if (!(gi > (mc_real)s->minGradient)) {
+        MC_UNROLL
         for (mc_i32 c = 0; c < 3; ++c)
             rgb[c] = rgb[c] * (ka + kd) * ao;
         return;
@@ -40,6 +42,7 @@ MC_FN void mc_shade(
     const mc_real ndl = mc_fabs((nw[0] * l[0] + nw[1] * l[1] + nw[2] * l[2]) * inv);
     const mc_real ndh = mc_fabs((nw[0] * h[0] + nw[1] * h[1] + nw[2] * h[2]) * inv * hinv);
     const mc_real spec = (mc_real)s->ks * mc_pow(ndh, (mc_real)s->shininess) * (mc_real)s->light[3];
+    MC_UNROLL
     for (mc_i32 c = 0; c < 3; ++c)
         rgb[c] = rgb[c] * (ka + kd * ndl) * ao + spec;
 }

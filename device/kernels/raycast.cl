@@ -701,6 +701,15 @@ __kernel void mc_render_lockstep(__global const float* restrict pool,
 /* A separable value filter has plane sums of its own, whatever else the render computes. */
 #define MC_VALUE_SUMS (MC_VALUE_FILTER != MC_VALUE_BILATERAL)
 #define MC_VALUE_N (MC_VALUE_LO + MC_VALUE_HI + 1)
+/* Whether the march kernel comes in one copy per sampling axis (mc_render_march says why):
+ * in every program with at most one of the bilateral value, a gradient and occlusion. The
+ * programs that combine them take the axis at run time: with three copies they took about three
+ * times as long to build (the test that renders three of them in both copy layouts ran 862 s
+ * against 218-312 s). */
+#define MC_MARCH_AXIS_COPIES                                                       \
+    ((MC_VALUE_FILTER == MC_VALUE_BILATERAL) + (MC_GRADIENT != MC_GRADIENT_NONE) + \
+         (MC_AO_RADIUS > 0) <=                                                     \
+     1)
 /* Whether the march forms plane sums (of the value, of the occlusion or of the gradient). */
 #define MC_MARCH_SUMS (MC_VALUE_SUMS || MC_AO_RADIUS > 0 || MC_GRAD_SUMS)
 /* Bilateral programs keep a ring of filtered slices too, in slots of their own after the other
@@ -769,9 +778,14 @@ MC_FN void mc_plane_sums(__local const float* restrict src,
     MC_ALONG_ROW
     for (int e = lid * chunk; e < eEnd; ++e) {
         float line = 0.0f;
+        /* Bounded by the program's constant MC_FILTER_N (>= count), so that the loop is
+         * unrolled whatever the call: bounded by count it stayed a loop in programs that sum
+         * more than one part, and the loop around it was not vectorised. */
         MC_UNROLL
-        for (int t = 0; t < count; ++t)
-            line = mc_fma(wa[t], src[slotBase[t] + first + e], line);
+        for (int t = 0; t < MC_FILTER_N; ++t) {
+            if (t < count)
+                line = mc_fma(wa[t], src[slotBase[t] + first + e], line);
+        }
         sums[e] = line;
     }
 #else
@@ -801,13 +815,18 @@ MC_FN void mc_plane_sums(__local const float* restrict src,
 MC_FN float mc_window_sum(
     __local const float* row, int wFast, const int m, const float* wu, const float* wv) {
     float sum = 0.0f;
+    /* Loops bounded by MC_FILTER_N (>= m), as in mc_plane_sums. */
     MC_UNROLL
-    for (int iv = 0; iv < m; ++iv) {
-        float plane = 0.0f;
-        MC_UNROLL
-        for (int iu = 0; iu < m; ++iu)
-            plane = mc_fma(wu[iu], row[iv * wFast + iu], plane);
-        sum = mc_fma(wv[iv], plane, sum);
+    for (int iv = 0; iv < MC_FILTER_N; ++iv) {
+        if (iv < m) {
+            float plane = 0.0f;
+            MC_UNROLL
+            for (int iu = 0; iu < MC_FILTER_N; ++iu) {
+                if (iu < m)
+                    plane = mc_fma(wu[iu], row[iv * wFast + iu], plane);
+            }
+            sum = mc_fma(wv[iv], plane, sum);
+        }
     }
     return sum;
 }
@@ -1240,7 +1259,10 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
          * samples and their order along each ray are those of the other paths: a ray has at most
          * one sample on a plane. */
         float value[MC_MARCH_RAYS], depth[MC_MARCH_RAYS];
-        McFromSums given[MC_MARCH_RAYS];
+        /* The occlusion factor and gradient from the sums, a field an array over the rays, as
+         * in McMarchRays (in an array of McFromSums the four stores of a ray are merged into a
+         * vector store, which keeps the loop from being vectorised). */
+        float givenAo[MC_MARCH_RAYS], givenG[3][MC_MARCH_RAYS];
         float looked[4][MC_MARCH_RAYS]; /* the transfer function's r, g, b, sigma of value */
         int source[MC_MARCH_RAYS];      /* 0 no sample here, 1 the sums, 2 global memory */
 #if MC_MARCH_SUMS
@@ -1263,8 +1285,8 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
             for (int a = 0; a < 3; ++a)
                 at[a] = owned ? p[a] : lo[a];
             mc_cell(at, cell, frac);
-            /* Along the sampling, fast and slow axes, as selects (the axis of a program without
-             * MC_PLANE_SUMS is known only at run time). */
+            /* Along the sampling, fast and slow axes, as selects on the axis (a constant in
+             * each copy of this function, so they fold). */
             const float fracFast = axis == 0 ? frac[1] : frac[0];
             const float fracSlow = axis == 2 ? frac[1] : frac[2];
             const int cellFast = (int)(axis == 0 ? cell[1] : cell[0]);
@@ -1327,11 +1349,11 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
             mc_ao_weights(fracFast, MC_AO_RADIUS, au);
             mc_ao_weights(fracSlow, MC_AO_RADIUS, av);
             const int ao = MC_FILTER_LO - MC_AO_RADIUS;
-            given[q].ao =
+            givenAo[q] =
                 mc_ao_factor(mc_window_sum(aoSums + row0 + ao * wFast + ao, wFast, MC_AO_N, au, av),
                              MC_AO_RADIUS, frame->shading.aoStrength);
 #else
-            given[q].ao = 1.0f;
+            givenAo[q] = 1.0f;
 #endif
 #if MC_GRAD_SUMS
             /* Component a: the derivative's weights along axis a, the smoothing's along the
@@ -1345,11 +1367,11 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
             const float gAxis = mc_window_sum(dRow, wFast, MC_GRAD_N, su, sv);
             const float gFast = mc_window_sum(sRow, wFast, MC_GRAD_N, du, sv);
             const float gSlow = mc_window_sum(sRow, wFast, MC_GRAD_N, su, dv);
-            given[q].g[0] = axis == 0 ? gAxis : gFast;
-            given[q].g[1] = axis == 1 ? gAxis : (axis == 0 ? gFast : gSlow);
-            given[q].g[2] = axis == 2 ? gAxis : gSlow;
+            givenG[0][q] = axis == 0 ? gAxis : gFast;
+            givenG[1][q] = axis == 1 ? gAxis : (axis == 0 ? gFast : gSlow);
+            givenG[2][q] = axis == 2 ? gAxis : gSlow;
 #else
-            given[q].g[0] = given[q].g[1] = given[q].g[2] = 0.0f;
+            givenG[0][q] = givenG[1][q] = givenG[2][q] = 0.0f;
 #endif
             /* The transfer function here, where every lane runs, and not in the dvr pass:
              * there the loads from the table would be under each lane's condition, a branch per
@@ -1380,7 +1402,8 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                 int active = lanes.active[q];
                 const float view[3] = {lanes.view[0][q], lanes.view[1][q], lanes.view[2][q]};
                 float rgbs[4] = {looked[0][q], looked[1][q], looked[2][q], looked[3][q]};
-                mc_sample_shade(frame, tf, &value[q], &given[q], &value[q], view, axis, rgbs);
+                const McFromSums given = {givenAo[q], {givenG[0][q], givenG[1][q], givenG[2][q]}};
+                mc_sample_shade(frame, tf, &value[q], &given, &value[q], view, axis, rgbs);
                 mc_dvr_composite(frame, rgbs, depth[q], lanes.len[q], acc, aux, &active);
                 MC_UNROLL
                 for (int c = 0; c < 4; ++c) {
@@ -1410,8 +1433,9 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
                 const float v = mc_sample_value(frame, taps, frac, axis);
                 mc_ray_shade(frame, tf, vox, dim, b.coreMin, v, taps, 0, frac, p, t, k, r);
             } else {
-                mc_ray_shade(frame, tf, vox, dim, b.coreMin, value[q], &value[q], &given[q],
-                             &value[q], p, t, k, r);
+                const McFromSums given = {givenAo[q], {givenG[0][q], givenG[1][q], givenG[2][q]}};
+                mc_ray_shade(frame, tf, vox, dim, b.coreMin, value[q], &value[q], &given, &value[q],
+                             p, t, k, r);
             }
             mc_march_state_put(r, q, &lanes);
         }
@@ -1443,9 +1467,12 @@ __kernel void mc_render_march(__global const float* restrict pool,
                               int wSlow) {
     __local McMarchShared shared;
     const int axis = mc_work_axis(work[get_group_id(0)].march);
-#if MC_PLANE_SUMS
-    /* Small programs: one copy per sampling axis, so that the axis and everything that
-     * depends on it (tap order, strides) are constants in each. */
+#if MC_MARCH_AXIS_COPIES
+    /* One copy per sampling axis: the axis and everything that depends on it (tap order,
+     * strides, which coordinate is fast) are then constants. With the axis known only at run
+     * time, the selects of the loops over rays were merged into short vector operations
+     * before those loops were vectorised, and a loop holding one is not vectorised: the
+     * occlusion, bilateral and gradient programs marched ray by ray (docs/BENCHMARKS.md). */
     if (axis == 0)
         mc_render_march_axis(pool, bricks, work, frame, tf, accum, counters, ring, wFast, wSlow,
                              &shared, 0);
