@@ -379,8 +379,9 @@ MC_FN void mc_iso_leave(__constant const McFrame* f,
     r->acc[2] = g[2];
 }
 
-/* The compositing of mc_dvr_step: the sample's colour and extinction rgbs at depth t, over a
- * segment of length len. */
+/* The compositing of a dvr sample: its colour and extinction rgbs at depth t, over a segment
+ * of length len; the depth is recorded where the optical depth first reaches depthTau, and the
+ * ray stops when it turns opaque. The march calls it on its arrays over rays. */
 MC_FN void mc_dvr_composite(__constant const McFrame* f,
                             const float* rgbs,
                             float t,
@@ -396,28 +397,8 @@ MC_FN void mc_dvr_composite(__constant const McFrame* f,
 }
 
 /* One sample of dvr mode (depth t) of value v, with its taps (read only for gradients and
- * occlusion): classified, shaded and composited; the depth is recorded where the optical depth
- * first reaches depthTau, and the ray stops when it turns opaque. Straight-line code apart
+ * occlusion): classified, shaded and composited (mc_dvr_composite). Straight-line code apart
  * from the classification's own tests, so that a loop over rays can be vectorised. */
-MC_FN void mc_dvr_step(__constant const McFrame* f,
-                       __global const float* tf,
-                       float v,
-                       const float* taps,
-                       const McFromSums* fromSums,
-                       const float* frac,
-                       float t,
-                       const float* view,
-                       int axis,
-                       float len,
-                       float* acc,
-                       float* aux,
-                       int* active) {
-    float rgbs[4];
-    mc_sample_rgbs(f, tf, v, taps, fromSums, frac, view, axis, rgbs);
-    mc_dvr_composite(f, rgbs, t, len, acc, aux, active);
-}
-
-/* mc_dvr_step on the fields of ray r. */
 MC_FN void mc_ray_dvr(__constant const McFrame* f,
                       __global const float* tf,
                       float v,
@@ -426,8 +407,9 @@ MC_FN void mc_ray_dvr(__constant const McFrame* f,
                       const float* frac,
                       float t,
                       McRay* r) {
-    mc_dvr_step(f, tf, v, taps, fromSums, frac, t, r->view, r->axis, r->len, r->acc, r->aux,
-                &r->active);
+    float rgbs[4];
+    mc_sample_rgbs(f, tf, v, taps, fromSums, frac, r->view, r->axis, rgbs);
+    mc_dvr_composite(f, rgbs, t, r->len, r->acc, r->aux, &r->active);
 }
 
 /* One sample at plane k (position p, depth t) of value v, with its taps (read only for
