@@ -4,8 +4,8 @@
 
 #include <openvdb/math/Mat.h>
 
+#include <charconv>
 #include <cmath>
-#include <iomanip>
 #include <sstream>
 
 namespace vdbmarch::render {
@@ -36,10 +36,20 @@ Vec3d Camera::project(const Vec3d& world) const {
                  depth);
 }
 
+namespace {
+// The shortest text that reads back as the same double (std::to_chars without a precision):
+// short enough to read, exact enough to reproduce the frame bit for bit.
+std::string shortest(double v) {
+    char buf[32];
+    const std::to_chars_result r = std::to_chars(buf, buf + sizeof buf, v);
+    return std::string(buf, r.ptr);
+}
+}  // namespace
+
 std::string Camera::asOptions() const {
     std::ostringstream s;
-    s << std::setprecision(17);
-    auto vec = [&](const Vec3d& v) { s << v.x() << "," << v.y() << "," << v.z(); };
+    auto num = [](double v) { return shortest(v); };
+    auto vec = [&](const Vec3d& v) { s << num(v.x()) << "," << num(v.y()) << "," << num(v.z()); };
     s << "--camera " << (orthographic ? "ortho" : "persp") << " --res " << width << "x" << height
       << " --translate ";
     vec(eye);
@@ -54,11 +64,11 @@ std::string Camera::asOptions() const {
     }
     if (orthographic) {
         // resolveCamera halves the frame: doubling and halving are exact.
-        s << " --frame " << 2.0 * halfWidth;
+        s << " --frame " << num(2.0 * halfWidth);
     } else {
-        s << " --fov " << fovDegrees;
+        s << " --fov " << num(fovDegrees);
     }
-    s << " --near " << nearDepth << " --far " << farDepth;
+    s << " --near " << num(nearDepth) << " --far " << num(farDepth);
     return s.str();
 }
 
@@ -134,8 +144,17 @@ Camera resolveCamera(const CameraSettings& s, const openvdb::BBoxd& worldBounds)
     }
     c.halfHeight = c.halfWidth * aspect;
 
-    if (s.translate || s.rotate || s.lookat) {
-        c.eye = s.translate.value_or(Vec3d(0.0));
+    // How far from the centre the eye must be for the bounding sphere to fill the view: the
+    // sphere looks the same from every direction, so this holds for any orientation.
+    auto framingDistance = [&] {
+        if (s.orthographic)
+            return 2.0 * radius + s.nearDepth;
+        const double halfAngle = std::atan(std::min(c.halfWidth, c.halfHeight));
+        return 1.05 * radius / std::sin(halfAngle);
+    };
+
+    if (s.translate) {
+        c.eye = *s.translate;
         if (s.lookat) {
             axesLookingAt(c.eye, *s.lookat, s.up, c.right, c.upAxis, c.back);
             c.byLookat = true;
@@ -152,17 +171,21 @@ Camera resolveCamera(const CameraSettings& s, const openvdb::BBoxd& worldBounds)
         } else {
             axesFromRotation(Vec3d(0.0), c.right, c.upAxis, c.back);
         }
+    } else if (s.lookat) {
+        // vdb_render's meaning: the camera stands at the origin.
+        c.eye = Vec3d(0.0);
+        axesLookingAt(c.eye, *s.lookat, s.up, c.right, c.upAxis, c.back);
+        c.byLookat = true;
+        c.lookat = *s.lookat;
+        c.up = s.up;
     } else {
-        // Default: frame the volume, looking down -z.
-        axesFromRotation(Vec3d(0.0), c.right, c.upAxis, c.back);
-        double distance;
-        if (s.orthographic) {
-            distance = 2.0 * radius + s.nearDepth;
-        } else {
-            const double halfAngle = std::atan(std::min(c.halfWidth, c.halfHeight));
-            distance = 1.05 * radius / std::sin(halfAngle);
-        }
-        c.eye = centre + c.back * distance;
+        // No position: frame the volume, looking down the rotated -z (unrotated by default).
+        // vdb_render would put the camera at the origin, which for a volume whose origin lies
+        // inside it (a fire standing on its base) renders from within.
+        const Vec3d degrees = s.rotate.value_or(Vec3d(0.0));
+        axesFromRotation(degrees, c.right, c.upAxis, c.back);
+        c.rotateDegrees = degrees;
+        c.eye = centre + c.back * framingDistance();
     }
     return c;
 }

@@ -2,7 +2,9 @@
 // --rotate X,Y,Z applies rotations about x, then y, then z (degrees), --translate moves it,
 // --lookat aims -z at a point with --up; perspective --fov is the horizontal field of view,
 // orthographic --frame the horizontal frame width in world units; --near/--far are depths along
-// the view axis. Pixel (0,0) is the top-left corner.
+// the view axis. Pixel (0,0) is the top-left corner. One departure: --rotate without --translate
+// frames the volume along the rotated view direction instead of placing the camera at the
+// origin (see resolveCamera).
 #pragma once
 
 #include <openvdb/openvdb.h>
@@ -51,14 +53,18 @@ struct Camera {
     openvdb::Vec3d project(const openvdb::Vec3d& world) const;
 
     /// The camera as options that reproduce it bit for bit (--camera, --res, --translate,
-    /// --rotate or --lookat and --up, --fov or --frame, --near, --far; 17 significant digits).
+    /// --rotate or --lookat and --up, --fov or --frame, --near, --far), each number in its
+    /// shortest form that reads back as the same double (`44.8`, not `44.799999999999997`).
     std::string asOptions() const;
 };
 
 /// Resolves settings against the world bounding box of the volume. With no --translate,
 /// --rotate or --lookat the camera frames the volume: it looks down -z at the box's centre from
-/// far enough that the box's bounding sphere fits the view. With --translate only, it looks at
-/// the centre of the box (as vdb_render does). Throws InputError for impossible settings.
+/// far enough that the box's bounding sphere fits the view. With --rotate but no --translate it
+/// frames the volume in the same way along the rotated -z: it looks at the box's centre from
+/// the same distance. With --translate only, it looks at the centre of the box (as vdb_render
+/// does); --lookat without --translate looks from the origin. Throws InputError for impossible
+/// settings.
 Camera resolveCamera(const CameraSettings& settings, const openvdb::BBoxd& worldBounds);
 
 }  // namespace vdbmarch::render
