@@ -100,27 +100,34 @@ std::uint8_t linearToSrgb8(float linear) {
     return toByte(clamp01(s));
 }
 
-/// 8-bit sRGB. With an alpha channel (PNG) the colour is un-premultiplied, as PNG stores
-/// straight alpha, so viewers composite it correctly over any background; without (PPM) it is
-/// the premultiplied colour, i.e. composited over black.
-std::vector<std::uint8_t> toSrgb8(const Image& image, int channels) {
+/// 8-bit sRGB. Over a background the premultiplied colour is composited over it in linear
+/// light (C + (1 - a) B) and the result is opaque. Otherwise, with an alpha channel (PNG) the
+/// colour is un-premultiplied, as PNG stores straight alpha, so viewers composite it correctly
+/// over any background; without (PPM) it is the premultiplied colour, i.e. over black.
+std::vector<std::uint8_t> toSrgb8(const Image& image,
+                                  int channels,
+                                  const std::optional<Rgb>& background) {
     const std::size_t n = static_cast<std::size_t>(image.width) * image.height;
     std::vector<std::uint8_t> out(n * channels);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                          for (std::size_t i = r.begin(); i != r.end(); ++i) {
-                              const float* p = &image.rgba[4 * i];
-                              std::uint8_t* o = &out[channels * i];
-                              const float a = clamp01(p[3]);
-                              // Below half an 8-bit step of alpha the colour is invisible.
-                              const float scale =
-                                  channels == 4 ? (a > 1.0f / 510.0f ? 1.0f / a : 0.0f) : 1.0f;
-                              for (int c = 0; c < 3; ++c)
-                                  o[c] = linearToSrgb8(p[c] * scale);
-                              if (channels == 4)
-                                  o[3] = toByte(a);
-                          }
-                      });
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, n, 4096), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                const float* p = &image.rgba[4 * i];
+                std::uint8_t* o = &out[channels * i];
+                const float a = clamp01(p[3]);
+                if (background) {
+                    for (int c = 0; c < 3; ++c)
+                        o[c] = linearToSrgb8(p[c] + (1.0f - a) * (*background)[c]);
+                    continue;
+                }
+                // Below half an 8-bit step of alpha the colour is invisible.
+                const float scale = channels == 4 ? (a > 1.0f / 510.0f ? 1.0f / a : 0.0f) : 1.0f;
+                for (int c = 0; c < 3; ++c)
+                    o[c] = linearToSrgb8(p[c] * scale);
+                if (channels == 4)
+                    o[3] = toByte(a);
+            }
+        });
     return out;
 }
 
@@ -193,8 +200,12 @@ void closeChecked(std::FILE* f) {
     }
 }
 
-void writePngFile(const std::string& tmp, const Image& image) {
-    const std::vector<std::uint8_t> pixels = toSrgb8(image, 4);
+void writePngFile(const std::string& tmp,
+                  const Image& image,
+                  const std::optional<Rgb>& background) {
+    // Over a background the image is opaque: an alpha channel would only say so.
+    const int channels = background ? 3 : 4;
+    const std::vector<std::uint8_t> pixels = toSrgb8(image, channels, background);
     std::FILE* f = std::fopen(tmp.c_str(), "wb");
     if (!f)
         throw std::runtime_error(std::strerror(errno));
@@ -203,7 +214,7 @@ void writePngFile(const std::string& tmp, const Image& image) {
     png.version = PNG_IMAGE_VERSION;
     png.width = static_cast<png_uint_32>(image.width);
     png.height = static_cast<png_uint_32>(image.height);
-    png.format = PNG_FORMAT_RGBA;
+    png.format = background ? PNG_FORMAT_RGB : PNG_FORMAT_RGBA;
     const int ok = png_image_write_to_stdio(&png, f, 0, pixels.data(), 0, nullptr);
     const std::string message = png.message;
     png_image_free(&png);
@@ -214,8 +225,10 @@ void writePngFile(const std::string& tmp, const Image& image) {
     closeChecked(f);
 }
 
-void writePpmFile(const std::string& tmp, const Image& image) {
-    const std::vector<std::uint8_t> pixels = toSrgb8(image, 3);
+void writePpmFile(const std::string& tmp,
+                  const Image& image,
+                  const std::optional<Rgb>& background) {
+    const std::vector<std::uint8_t> pixels = toSrgb8(image, 3, background);
     std::FILE* f = std::fopen(tmp.c_str(), "wb");
     if (!f)
         throw std::runtime_error(std::strerror(errno));
@@ -245,6 +258,12 @@ void checkWritable(const std::string& path) {
 }
 
 void writeImage(const std::string& path, const Image& image, ExrPixelType exrType) {
+    WriteOptions options;
+    options.exrType = exrType;
+    writeImage(path, image, options);
+}
+
+void writeImage(const std::string& path, const Image& image, const WriteOptions& options) {
     MC_CHECK(image.width > 0 && image.height > 0);
     const std::size_t n = static_cast<std::size_t>(image.width) * image.height;
     MC_CHECK(image.rgba.size() == 4 * n);
@@ -256,13 +275,13 @@ void writeImage(const std::string& path, const Image& image, ExrPixelType exrTyp
         try {
             switch (format) {
                 case Format::Exr:
-                    writeExrFile(tmp, image, exrType);
+                    writeExrFile(tmp, image, options.exrType);
                     break;
                 case Format::Png:
-                    writePngFile(tmp, image);
+                    writePngFile(tmp, image, options.background);
                     break;
                 case Format::Ppm:
-                    writePpmFile(tmp, image);
+                    writePpmFile(tmp, image, options.background);
                     break;
             }
         } catch (const std::exception& e) {

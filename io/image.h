@@ -3,7 +3,9 @@
 // once it is complete, so a failed run never truncates or destroys an existing file.
 #pragma once
 
+#include <array>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,13 +28,28 @@ struct Image {
 
 enum class ExrPixelType { Float, Half };
 
+/// Linear RGB, as the rendered colour.
+using Rgb = std::array<float, 3>;
+
+struct WriteOptions {
+    ExrPixelType exrType = ExrPixelType::Float;
+    /// PNG and PPM: the colour the image is composited over (premultiplied colour + (1 - alpha)
+    /// * background, then sRGB), which makes them opaque (PNG without alpha). EXR ignores it
+    /// and keeps alpha. Empty: PNG keeps straight alpha, PPM is the colour over black.
+    std::optional<Rgb> background;
+};
+
 /// Throws InputError for an extension it does not know, IoError when the folder cannot be
 /// written (checked without leaving any file behind). Call before a long render.
 void checkWritable(const std::string& path);
 
-/// Writes by extension: .exr (RGBA [+ Z]), .png (8-bit sRGB of the colour over black, with
-/// alpha), .ppm (8-bit sRGB, no alpha). Throws IoError on failure; the target is then untouched.
-void writeImage(const std::string& path, const Image& image,
+/// Writes by extension: .exr (RGBA [+ Z]), .png (8-bit sRGB, RGB over options.background, or
+/// with straight alpha when there is none), .ppm (8-bit sRGB over the background, else over
+/// black). Throws IoError on failure; the target is then untouched.
+void writeImage(const std::string& path, const Image& image, const WriteOptions& options);
+/// The same with no background.
+void writeImage(const std::string& path,
+                const Image& image,
                 ExrPixelType exrType = ExrPixelType::Float);
 
 /// Reads an EXR written by writeImage (used by tests and the bench tool).

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstring>
@@ -203,6 +204,110 @@ TEST(Image, PpmIsP6WithSrgbColour) {
     EXPECT_EQ(static_cast<unsigned char>(last[0]), 255);
     EXPECT_EQ(static_cast<unsigned char>(last[1]), 188);
     EXPECT_EQ(static_cast<unsigned char>(last[2]), 0);
+}
+
+// The 8-bit sRGB code of a linear value, computed here in double precision.
+int srgbByte(double linear) {
+    const double c = std::clamp(linear, 0.0, 1.0);
+    const double s = c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
+    return static_cast<int>(std::lround(std::clamp(s, 0.0, 1.0) * 255.0));
+}
+
+// Empty, partly covered, opaque and over-bright pixels (premultiplied colour, alpha).
+io::Image backgroundTestImage() {
+    io::Image img;
+    img.width = 5;
+    img.height = 1;
+    img.rgba = {
+        0.0f, 0.0f,  0.0f, 0.0f,   // empty
+        0.3f, 0.05f, 0.1f, 0.5f,   // half covered
+        0.1f, 0.2f,  0.0f, 0.25f,  // a quarter
+        0.7f, 0.01f, 0.4f, 1.0f,   // opaque
+        0.9f, 0.9f,  0.2f, 0.6f,   // green above 1: clamps
+    };
+    return img;
+}
+
+const io::Rgb kBackground{0.2f, 0.5f, 0.9f};
+
+// C + (1 - a) B of pixel x, as 8-bit sRGB.
+int expectedOver(const io::Image& img, int x, int c) {
+    const float* p = img.pixel(x, 0);
+    return srgbByte(static_cast<double>(p[c]) + (1.0 - p[3]) * kBackground[c]);
+}
+
+TEST(Image, PngOverABackgroundIsOpaqueColourPlusOneMinusAlphaTimesBackground) {
+    TempFolder tmp;
+    const std::string path = tmp.file("over.png");
+    const io::Image img = backgroundTestImage();
+    io::WriteOptions options;
+    options.background = kBackground;
+    io::writeImage(path, img, options);
+
+    png_image png;
+    std::memset(&png, 0, sizeof(png));
+    png.version = PNG_IMAGE_VERSION;
+    ASSERT_TRUE(png_image_begin_read_from_file(&png, path.c_str())) << png.message;
+    EXPECT_EQ(png.width, 5u);
+    EXPECT_EQ(png.height, 1u);
+    EXPECT_FALSE(png.format & PNG_FORMAT_FLAG_ALPHA) << "opaque over a background";
+    EXPECT_TRUE(png.format & PNG_FORMAT_FLAG_COLOR);
+    png.format = PNG_FORMAT_RGB;
+    std::vector<unsigned char> data(PNG_IMAGE_SIZE(png));
+    ASSERT_TRUE(png_image_finish_read(&png, nullptr, data.data(), 0, nullptr)) << png.message;
+    // The empty pixel is the background itself: linear 0.2, 0.5, 0.9 in sRGB.
+    EXPECT_EQ(data[0], 124);
+    EXPECT_EQ(data[1], 188);
+    EXPECT_EQ(data[2], 243);
+    for (int x = 0; x < 5; ++x) {
+        for (int c = 0; c < 3; ++c)
+            EXPECT_EQ(data[3 * x + c], expectedOver(img, x, c))
+                << "pixel " << x << " channel " << c;
+    }
+    // Opaque: the colour alone, whatever the background.
+    EXPECT_EQ(data[9], srgbByte(0.7));
+
+    // Without a background the same image keeps its alpha.
+    const std::string straight = tmp.file("straight.png");
+    io::writeImage(straight, img);
+    png_image again;
+    std::memset(&again, 0, sizeof(again));
+    again.version = PNG_IMAGE_VERSION;
+    ASSERT_TRUE(png_image_begin_read_from_file(&again, straight.c_str())) << again.message;
+    EXPECT_TRUE(again.format & PNG_FORMAT_FLAG_ALPHA);
+    png_image_free(&again);
+}
+
+TEST(Image, PpmOverABackgroundIsColourPlusOneMinusAlphaTimesBackground) {
+    TempFolder tmp;
+    const std::string path = tmp.file("over.ppm");
+    const io::Image img = backgroundTestImage();
+    io::WriteOptions options;
+    options.background = kBackground;
+    io::writeImage(path, img, options);
+    const std::string bytes = readBytes(path);
+    const std::string header = "P6\n5 1\n255\n";
+    ASSERT_EQ(bytes.size(), header.size() + 5 * 3);
+    EXPECT_EQ(bytes.substr(0, header.size()), header);
+    for (int x = 0; x < 5; ++x) {
+        for (int c = 0; c < 3; ++c) {
+            EXPECT_EQ(static_cast<unsigned char>(bytes[header.size() + 3 * x + c]),
+                      expectedOver(img, x, c))
+                << "pixel " << x << " channel " << c;
+        }
+    }
+}
+
+TEST(Image, ExrIgnoresTheBackground) {
+    TempFolder tmp;
+    const io::Image img = testImage(6, 4, true);
+    io::WriteOptions options;
+    options.background = kBackground;
+    io::writeImage(tmp.file("with.exr"), img, options);
+    io::writeImage(tmp.file("without.exr"), img);
+    EXPECT_EQ(readBytes(tmp.file("with.exr")), readBytes(tmp.file("without.exr")));
+    const io::Image back = io::readExr(tmp.file("with.exr"));
+    EXPECT_EQ(back.rgba, img.rgba);  // alpha and colour as rendered
 }
 
 TEST(Image, WriteUnderARegularFileIsIoError) {
