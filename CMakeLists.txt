@@ -12,6 +12,10 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# No contraction of a * b + c into fma: the C++ reference shares the kernels' sample positions
+# and compositing code (device/frame_shared.h), and the program is built without contraction
+# too (#pragma OPENCL FP_CONTRACT OFF), so that every path gives the same bits on every host.
+add_compile_options(-ffp-contract=off)
 
 option(MC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MC_WERROR "Treat warnings as errors" OFF)

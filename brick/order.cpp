@@ -28,7 +28,14 @@ Layers layersFromEye(const BrickSet& set, const openvdb::Vec3d& eyeIndex) {
         return {};
     openvdb::Coord e;
     for (int a = 0; a < 3; ++a) {
-        const double b = std::floor((eyeIndex[a] - set.layout.origin[a]) / set.layout.size);
+        // The brick whose half-open core [b B, (b + 1) B) holds the eye, exactly: the quotient's
+        // rounding is corrected, since an eye on a face must belong to the brick above it.
+        const double x = eyeIndex[a] - set.layout.origin[a], B = set.layout.size;
+        double b = std::floor(x / B);
+        if (b * B > x)
+            b -= 1.0;
+        else if ((b + 1.0) * B <= x)
+            b += 1.0;
         const double lo = set.keyBounds.min()[a], hi = set.keyBounds.max()[a];
         e[a] = static_cast<int>(std::clamp(b, lo, hi));
     }

@@ -14,9 +14,11 @@ namespace vdbmarch::brick {
 
 using Layers = std::vector<std::vector<std::uint32_t>>;  ///< brick indices per layer
 
-/// Perspective camera with the eye at `eyeIndex` (index space). With e the brick holding the
-/// eye, clamped to the key bounds, a brick's layer is |i - e.i| + |j - e.j| + |k - e.k|: a ray
-/// from the eye crosses one brick face at a time and each crossing raises that sum by one.
+/// Perspective camera with the eye at `eyeIndex` (absolute index space: the eye of the kernels'
+/// float rays, render::frameLayers). With e the brick whose half-open core holds the eye,
+/// clamped to the key bounds, a brick's layer is |i - e.i| + |j - e.j| + |k - e.k|. On each
+/// axis a ray's samples lie on its direction's side of the eye and move monotonically, so each
+/// change of brick along a ray raises that sum (docs/ARCHITECTURE.md, "Front to back").
 Layers layersFromEye(const BrickSet& set, const openvdb::Vec3d& eyeIndex);
 
 /// Orthographic camera looking along `dirIndex` (index space): the layer is the sum over the

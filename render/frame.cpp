@@ -87,8 +87,6 @@ FrameGeometry makeFrameGeometry(const Camera& camera,
             g.worldToIndex[r][c] = toIndex[r];
         }
     }
-    g.eyeIndex = map.applyInverseMap(camera.eye);
-    g.viewIndex = toIndexDir(-camera.back);
 
     g.axisBlocksX = (g.width + MC_AXIS_BLOCK - 1) / MC_AXIS_BLOCK;
     g.axisBlocksY = (g.height + MC_AXIS_BLOCK - 1) / MC_AXIS_BLOCK;
@@ -236,6 +234,78 @@ McFrame toDeviceFrame(const FrameGeometry& g, int tile, float tauMax) {
     f.c0 = static_cast<float>(g.c0);
     f.tauMax = tauMax;
     return f;
+}
+
+namespace {
+// A bound on the distance between a sample's float position (mc_sample_position of the
+// McFrame's rays) and the point of its pixel's exact ray at the same t, in index voxels, for
+// positions relative to O of magnitude at most `extent`: a few roundings of the eye, the
+// direction, t and the position's sum, each at most 2^-24 of the largest magnitude involved.
+double floatPositionError(double extent) {
+    return std::ldexp(std::max(extent, 1.0), -20);
+}
+
+double frobenius(const openvdb::math::Mat3d& m) {
+    double sum = 0.0;
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+            sum += m[r][c] * m[r][c];
+    return std::sqrt(sum);
+}
+}  // namespace
+
+PixelRect brickPixels(const Camera& camera,
+                      const openvdb::math::Transform& transform,
+                      const FrameGeometry& g,
+                      const openvdb::CoordBBox& owned) {
+    if (owned.empty())
+        return PixelRect{};
+    const McFrame f = toDeviceFrame(g, MC_AXIS_BLOCK, 0.0f);
+    Vec3d lo, hi, eye;  // relative to O
+    double extent = 0.0;
+    for (int a = 0; a < 3; ++a) {
+        lo[a] = owned.min()[a] - g.origin[a];
+        hi[a] = owned.max()[a] + 1.0 - g.origin[a];
+        eye[a] = f.o0[a];
+        extent = std::max({extent, std::abs(lo[a]), std::abs(hi[a]), std::abs(eye[a])});
+    }
+    const double error = floatPositionError(extent);
+    if (!g.orthographic) {
+        // How far a position error of `error` voxels at distance r from the eye moves its
+        // projection: at most cond(M) error / r in angle (M the index-to-world map), times the
+        // derivative of the tangent at the image's corners, times pixels per unit of tangent.
+        const double cond = frobenius(g.indexToWorld) * frobenius(g.worldToIndex);
+        const double corner = 1.0 + camera.halfWidth * camera.halfWidth +
+                              camera.halfHeight * camera.halfHeight;
+        const double pixelsPerTangent = std::max(camera.width / (2.0 * camera.halfWidth),
+                                                 camera.height / (2.0 * camera.halfHeight));
+        const double nearEye = std::max(1.0, cond * error * corner * pixelsPerTangent);
+        double distance = 0.0;  // from the float eye to the box, largest over the axes
+        for (int a = 0; a < 3; ++a)
+            distance = std::max({distance, lo[a] - eye[a], eye[a] - hi[a]});
+        if (distance < nearEye)
+            return PixelRect{0, 0, camera.width, camera.height};
+    }
+    // Beyond that a sample's exact point lies in the box grown by the error, whose projection
+    // moves by under the one pixel of margin projectBox adds. The kernels clip t at near and
+    // far rounded to float.
+    Camera widened = camera;
+    widened.nearDepth = camera.nearDepth * (1.0 - std::ldexp(1.0, -20));
+    widened.farDepth = camera.farDepth * (1.0 + std::ldexp(1.0, -20));
+    const Vec3d grow(error);
+    const Vec3d absLo = lo + g.origin.asVec3d() - grow, absHi = hi + g.origin.asVec3d() + grow;
+    return projectBox(widened, transform, openvdb::BBoxd(absLo, absHi));
+}
+
+brick::Layers frameLayers(const FrameGeometry& g, const brick::BrickSet& set) {
+    const McFrame f = toDeviceFrame(g, MC_AXIS_BLOCK, 0.0f);
+    float o[3], d[3];
+    // Perspective: every ray starts at this o (ou = ov = 0); orthographic: every ray has this d
+    // (du = dv = 0).
+    mc_frame_ray(&f, 0, 0, o, d);
+    if (g.orthographic)
+        return brick::layersAlongDirection(set, Vec3d(d[0], d[1], d[2]));
+    return brick::layersFromEye(set, g.origin.asVec3d() + Vec3d(o[0], o[1], o[2]));
 }
 
 }  // namespace vdbmarch::render

@@ -3,6 +3,7 @@
 // sampling axis of each block of pixels, and the plane spacing. See device/frame_shared.h.
 #pragma once
 
+#include "brick/order.h"
 #include "device/frame_shared.h"
 #include "render/camera.h"
 
@@ -26,8 +27,6 @@ struct FrameGeometry {
     std::vector<std::uint8_t> axes;     ///< sampling axis per MC_AXIS_BLOCK^2 block of pixels
     openvdb::math::Mat3d indexToWorld;  ///< linear part, column form: world = M * index
     openvdb::math::Mat3d worldToIndex;  ///< its inverse
-    openvdb::Vec3d eyeIndex;            ///< perspective eye, absolute index space
-    openvdb::Vec3d viewIndex;           ///< view direction in index space (orthographic order)
 
     void ray(int px, int py, openvdb::Vec3d& o, openvdb::Vec3d& d) const {
         const double x = px + 0.5, y = py + 0.5;
@@ -87,5 +86,23 @@ MarchWindow marchWindow(const FrameGeometry& g,
 
 /// The McFrame of the device (float, relative to O).
 McFrame toDeviceFrame(const FrameGeometry& g, int tile, float tauMax);
+
+/// The pixels whose rays can take samples in the index cells `owned` (a brick's owned box), as
+/// the kernels compute the samples: in float, from the McFrame of toDeviceFrame. projectBox of
+/// the box grown by a bound on the float error of a sample's position, with near and far
+/// widened by float rounding; the whole image where the kernels' float eye lies within a few
+/// of those errors of the box, where a sample's float position no longer follows its pixel's
+/// exact ray (with --near 0 the eye itself is a sample of every ray). Empty when no sample of
+/// the frame can lie in the box.
+PixelRect brickPixels(const Camera& camera,
+                      const openvdb::math::Transform& transform,
+                      const FrameGeometry& g,
+                      const openvdb::CoordBBox& owned);
+
+/// Front-to-back layers of `set` for the frame (brick/order.h), from the eye (perspective) or
+/// the direction (orthographic) of the kernels' float rays (mc_frame_ray of the frame's
+/// McFrame), so that along every ray as the kernels sample it the owning bricks' layers
+/// strictly increase (docs/ARCHITECTURE.md, "Front to back").
+brick::Layers frameLayers(const FrameGeometry& g, const brick::BrickSet& set);
 
 }  // namespace vdbmarch::render

@@ -405,9 +405,7 @@ io::Image Renderer::render(io::GridSource& source,
     std::vector<std::uint32_t> visible;  // indices into set.keys
     std::vector<PixelRect> rects;
     auto rectOf = [&](const openvdb::CoordBBox& cells) {
-        return projectBox(
-            camera, xform,
-            openvdb::BBoxd(cells.min().asVec3d(), (cells.max() + openvdb::Coord(1)).asVec3d()));
+        return brickPixels(camera, xform, geometry, cells);
     };
     for (std::uint32_t i = 0; i < set.keys.size(); ++i) {
         const PixelRect r = rectOf(set.ownedCells(set.keys[i]));
@@ -427,9 +425,7 @@ io::Image Renderer::render(io::GridSource& source,
         visibleSet.keys.push_back(set.keys[i]);
         visibleSet.keyBounds.expand(set.keys[i]);
     }
-    const brick::Layers layers = geometry.orthographic
-                                     ? brick::layersAlongDirection(visibleSet, geometry.viewIndex)
-                                     : brick::layersFromEye(visibleSet, geometry.eyeIndex);
+    const brick::Layers layers = frameLayers(geometry, visibleSet);
     double brickSeconds = secondsSince(coverStart);
 
     // Budgets. Device: frame buffers, work lists of the batches in flight, the pool.

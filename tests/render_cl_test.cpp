@@ -146,6 +146,53 @@ TEST(DeviceRender, BrickedEqualsUnbrickedBitForBit) {
     }
 }
 
+// An eye a rounding error below a brick face: -16.8 / 0.3 is -56.000000000000007 in double and
+// -56 in float, the kernels' eye. Layers from the double eye put the brick above the face,
+// where the rays start, after the one below for B = 8 and 16 (faces at -56), and brick sizes
+// changed the image. Every brick size and path must give the unbricked image bit for bit, in
+// every mode.
+TEST(DeviceRender, EyeARoundingErrorBelowABrickFaceDoesNotChangeTheImage) {
+    MC_REQUIRE_OPENCL();
+    io::initialize();
+    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(0.0f);
+    grid->setTransform(openvdb::math::Transform::createLinearTransform(0.3));
+    auto acc = grid->getAccessor();
+    for (int z = -64; z < 64; ++z)
+        for (int y = -64; y < 64; ++y)
+            for (int x = -64; x < 64; ++x)
+                acc.setValue(openvdb::Coord(x, y, z),
+                             static_cast<float>(0.3 + 0.7 * (0.5 + 0.5 * std::sin(0.37 * x + 0.23 * y) *
+                                                                       std::cos(0.19 * z))));
+    ASSERT_NE(static_cast<float>(-16.8 / 0.3), -16.8 / 0.3);
+    for (render::RenderMode mode :
+         {render::RenderMode::Dvr, render::RenderMode::Mip, render::RenderMode::Iso}) {
+        render::RenderSettings s;
+        s.camera.translate = openvdb::Vec3d(-11.4, 13.4, -16.8);
+        s.camera.rotate = openvdb::Vec3d(352, 70, 0);
+        s.camera.width = 48;
+        s.camera.height = 32;
+        s.camera.nearDepth = 0.0;
+        s.transfer = "heat";
+        s.mode = mode;
+        s.brickSize = 256;
+        render::RenderStats one;
+        s.path = device::Path::Direct;
+        const io::Image whole = renderDevice(*grid, s, &one);
+        ASSERT_EQ(one.bricksTotal, 1u);
+        for (device::Path path :
+             {device::Path::Direct, device::Path::Lockstep, device::Path::March}) {
+            for (int b = 8; b <= 64; b += 8) {
+                s.brickSize = b;
+                s.path = path;
+                const io::Image bricked = renderDevice(*grid, s);
+                const test::ImageDiff d = test::compareImages(bricked, whole);
+                EXPECT_EQ(d.maxAbs, 0.0) << render::modeName(mode) << " " << device::pathName(path)
+                                         << " B=" << b << " " << test::describe(d);
+            }
+        }
+    }
+}
+
 // Where the transfer function gives the background an extinction, what is sampled matters: the
 // device samples exactly the region the reference does (the active box grown by the filter
 // support, brick/brick.h), whatever the brick size, rather than the whole core of every brick.
