@@ -21,6 +21,17 @@ set(MC_RAYCAST_CL_SOURCES
 set(MC_RAYCAST_EMBEDDED ${CMAKE_CURRENT_BINARY_DIR}/raycast_cl.cpp)
 mc_embed_opencl(OUTPUT ${MC_RAYCAST_EMBEDDED} NAME kRaycastCl SOURCES ${MC_RAYCAST_CL_SOURCES})
 
+# Every program variant a render can build (kernels/variants.txt) is syntax-checked with clang
+# at build time, so a kernel that does not compile fails the build without an OpenCL device.
+# The embedded sources are every file the program includes, but for the include-only header.
+include(CheckOpenCLVariants)
+mc_check_opencl_variants(
+    TARGET mc_kernel_variants
+    SOURCE ${PROJECT_SOURCE_DIR}/device/kernels/raycast.cl
+    VARIANTS ${PROJECT_SOURCE_DIR}/device/kernels/variants.txt
+    INCLUDE ${PROJECT_SOURCE_DIR}
+    DEPENDS ${MC_RAYCAST_CL_SOURCES} ${PROJECT_SOURCE_DIR}/filters/all_filters_shared.h)
+
 add_library(mc_device STATIC context.cpp program.cpp raycaster.cpp ${MC_RAYCAST_EMBEDDED})
 add_library(vdbmarch::device ALIAS mc_device)
 target_include_directories(mc_device PUBLIC ${PROJECT_SOURCE_DIR})
