@@ -11,6 +11,7 @@ packages=(
     nlohmann-json3-dev libpng-dev
     libopenvdb-tools
     clang libclang-rt-dev
+    clang-15 libclc-15
     python3-matplotlib
 )
 
