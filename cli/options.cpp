@@ -80,6 +80,19 @@ std::pair<double, double> parseRange(const std::string& option, const std::strin
     return {v[0], v[1]};
 }
 
+std::array<float, 3> parseColour(const std::string& option,
+                                 const std::string& text,
+                                 const std::string& alternative) {
+    const std::string form =
+        "R,G,B (each 0 to 1)" + (alternative.empty() ? "" : " or " + alternative);
+    const std::vector<double> v = parseNumbers(option, text, ',', 3, form.c_str());
+    for (double c : v) {
+        if (!(c >= 0.0 && c <= 1.0))
+            MC_THROW(InputError, "--", option, " '", text, "': R, G and B must lie in [0, 1]");
+    }
+    return {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
+}
+
 void printHelp(const boost::program_options::options_description& options) {
     std::cout << options
               << "\nExit codes: 0 success, 1 run-time failure (I/O, device), 2 bad usage or "

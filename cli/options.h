@@ -5,6 +5,7 @@
 #include <boost/program_options.hpp>
 #include <openvdb/openvdb.h>
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -26,6 +27,11 @@ void printHelp(const boost::program_options::options_description& options);
 openvdb::Vec3d parseVec3(const std::string& option, const std::string& text);
 std::pair<int, int> parseResolution(const std::string& option, const std::string& text);
 std::pair<double, double> parseRange(const std::string& option, const std::string& text);
+/// "R,G,B", each a number from 0 to 1. `alternative` names another accepted value in the
+/// message (the caller handles it), e.g. "none".
+std::array<float, 3> parseColour(const std::string& option,
+                                 const std::string& text,
+                                 const std::string& alternative = "");
 /// A memory size: a positive number with an optional binary suffix K, M, G or T (optionally
 /// followed by B or iB), e.g. "256M", "1.5G", "1048576". Returns bytes.
 std::uint64_t parseSize(const std::string& option, const std::string& text);

@@ -36,6 +36,10 @@ double secondsSince(Clock::time_point t) {
 
 const char* kScenes = "cloud, sphere, marschner-lobb, sparse, levelset";
 
+// A dark grey (sRGB 89 of 255): white smoke and dark, dense volumes both show on it, where
+// straight alpha showed white smoke as nothing on a white page.
+const char* kDefaultBackground = "0.1,0.1,0.1";
+
 openvdb::FloatGrid::Ptr builtinScene(const std::string& name) {
     if (name == "cloud")
         return samples::makeNoiseCloud(128, 7);
@@ -54,7 +58,7 @@ openvdb::FloatGrid::Ptr builtinScene(const std::string& name) {
 int runRender(int argc, char** argv) {
     std::string input, output, grid, filter, transfer, tfRange, res, camera, translate, rotate,
         lookat, up, deviceSel, path, scene, statsJson, shading, light, deviceMemory, hostMemory,
-        config, mode, shader;
+        config, mode, shader, background;
     double densityScale{}, step{}, fov{}, frame{}, nearDepth{}, farDepth{}, cutoff{}, aoStrength{},
         ambient{}, diffuse{}, specular{}, shininess{}, bilateralSigma{}, orbit{}, isovalue{},
         depthOpacity{};
@@ -68,8 +72,13 @@ int runRender(int argc, char** argv) {
     opts.add_options()
         ("help,h", "print this help and exit")
         ("output,o", po::value(&output)->default_value("vdbmarch.exr"),
-            "output image: .exr (RGBA float and depth Z, settings in the header), .png (8-bit "
-            "sRGB preview with alpha) or .ppm (8-bit sRGB over black)")
+            "output image: .exr (RGBA float and depth Z, settings in the header), .png or .ppm "
+            "(8-bit sRGB previews over --background)")
+        ("background", po::value(&background)->default_value(kDefaultBackground),
+            "R,G,B linear colour, each 0 to 1, that .png and .ppm images are composited over "
+            "(colour + (1 - alpha) * background: opaque; the default is a dark grey, sRGB "
+            "89/255), or none: .png keeps its alpha, .ppm is over black; .exr keeps alpha and "
+            "ignores it")
         ("half", "write EXR colour channels as 16-bit half floats (default: 32-bit float)")
         ("grid", po::value(&grid), "name of the grid to render (default: the first float grid)")
         ("scene", po::value(&scene)->default_value("cloud"),
@@ -129,7 +138,9 @@ int runRender(int argc, char** argv) {
             "X,Y,Z camera position in world units (default: framing the volume)")
         ("rotate", po::value(&rotate),
             "X,Y,Z camera rotation in degrees, applied about x, then y, then z (default: look "
-            "at the centre of the volume)")
+            "at the centre of the volume); without --translate the camera frames the volume "
+            "along the rotated view direction (-z), looking at its centre from the default "
+            "camera's distance")
         ("lookat", po::value(&lookat), "X,Y,Z world point the camera looks at (default: none; see --rotate)")
         ("up", po::value(&up)->default_value("0,1,0"), "X,Y,Z up vector used with --lookat")
         ("fov", po::value(&fov)->default_value(44.8, "44.8"),
@@ -248,6 +259,10 @@ int runRender(int argc, char** argv) {
         s.deviceMemory = parseSize("device-memory", deviceMemory);
     if (vm.count("host-memory"))
         s.hostMemory = parseSize("host-memory", hostMemory);
+    io::WriteOptions writeOptions;
+    writeOptions.exrType = vm.count("half") ? io::ExrPixelType::Half : io::ExrPixelType::Float;
+    if (background != "none")
+        writeOptions.background = parseColour("background", background, "none");
     render::validateSettings(s);
     for (const std::string& warning : render::settingsWarnings(s))
         std::cerr << "vdbmarch render: warning: " << warning << "\n";
@@ -304,8 +319,7 @@ int runRender(int argc, char** argv) {
 
         const std::string out = outputOf(output, i);
         const auto writeStart = Clock::now();
-        io::writeImage(out, image,
-                       vm.count("half") ? io::ExrPixelType::Half : io::ExrPixelType::Float);
+        io::writeImage(out, image, writeOptions);
         outer.writeSeconds = secondsSince(writeStart);
         outer.totalSeconds = secondsSince(i == 0 ? start : frameStart);
         if (vm.count("stats"))

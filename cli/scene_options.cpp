@@ -40,7 +40,9 @@ void SceneOptions::add(po::options_description& opts,
         ("camera", po::value(&camera)->default_value("persp"), "persp[ective] or ortho[graphic]")
         ("translate", po::value(&translate),
             "X,Y,Z camera position in world units (default: framing the volume)")
-        ("rotate", po::value(&rotate), "X,Y,Z camera rotation in degrees (x, then y, then z)")
+        ("rotate", po::value(&rotate),
+            "X,Y,Z camera rotation in degrees (x, then y, then z); without --translate the "
+            "camera frames the volume along the rotated view direction")
         ("lookat", po::value(&lookat), "X,Y,Z world point the camera looks at")
         ("up", po::value(&up)->default_value("0,1,0"), "X,Y,Z up vector used with --lookat")
         ("fov", po::value(&fov)->default_value(44.8, "44.8"),

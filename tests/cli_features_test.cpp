@@ -1,6 +1,7 @@
-// The user-facing features of the executable: --print-camera reproduces the frame bit for bit,
-// EXR and PNG outputs read back with the expected sizes, channels and header attributes, the
-// new options are documented and checked, and `vdbmarch info` describes a file's grids.
+// The user-facing features of the executable: --print-camera reproduces the frame bit for bit
+// (--rotate alone frames the volume), EXR and PNG outputs read back with the expected sizes,
+// channels and header attributes, PNG and PPM are composited over --background, the new
+// options are documented and checked, and `vdbmarch info` describes a file's grids.
 #include "io/image.h"
 #include "io/vdb_reader.h"
 #include "samples/synthetic.h"
@@ -10,10 +11,16 @@
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <png.h>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -46,6 +53,8 @@ TEST(CliFeatures, PrintedCameraReproducesTheFrameBitForBit) {
         "--translate 5,8,120 --rotate 3.3,-7.1,12.9 --near 20 --far 160",
         "--camera ortho",
         "--camera ortho --frame 77.7 --translate 10,90,40 --lookat 0,0,0",
+        "--rotate 25,-40,10",
+        "--camera ortho --rotate -60,30,0 --near 0.5",
     };
     const char* scenes[] = {"--scene sphere", "--scene levelset --shader position"};
     int run = 0;
@@ -67,6 +76,12 @@ TEST(CliFeatures, PrintedCameraReproducesTheFrameBitForBit) {
             EXPECT_TRUE(printed.find("--rotate ") != std::string::npos ||
                         printed.find("--lookat ") != std::string::npos)
                 << printed;
+            // Numbers in their shortest form: the defaults as a person writes them.
+            if (std::string(camera).empty()) {
+                EXPECT_NE(printed.find(" --rotate 0,0,0 --fov 44.8 --near 0.001 --far 3.4e+38"),
+                          std::string::npos)
+                    << printed;
+            }
             const test::CommandResult second =
                 test::runVdbmarch(std::string("render ") + scene + " -q -o " + b + " " + printed);
             ASSERT_EQ(second.exitCode, kOk) << second.output;
@@ -132,12 +147,12 @@ TEST(CliFeatures, ExrHasRgbaDepthAndTheSettingsInItsHeader) {
     EXPECT_TRUE(std::isfinite(m.depth[3 * 9 + 4]));
 }
 
-TEST(CliFeatures, PngPreviewHasTheSizeAndAlpha) {
+TEST(CliFeatures, PngPreviewWithoutBackgroundHasTheSizeAndAlpha) {
     MC_REQUIRE_OPENCL();
     test::TempDir tmp;
     const std::string out = tmp.file("ls.png");
-    const test::CommandResult r =
-        test::runVdbmarch("render --scene levelset --res 23x17 --shader matte -q -o " + out);
+    const test::CommandResult r = test::runVdbmarch(
+        "render --scene levelset --res 23x17 --shader matte --background none -q -o " + out);
     ASSERT_EQ(r.exitCode, kOk) << r.output;
     png_image png;
     std::memset(&png, 0, sizeof(png));
@@ -155,6 +170,190 @@ TEST(CliFeatures, PngPreviewHasTheSizeAndAlpha) {
     EXPECT_EQ(px[centre + 3], 255);
     EXPECT_EQ(px[centre + 0], 255);
     EXPECT_EQ(px[3], 0);
+}
+
+// The values after "--NAME " in --print-camera's output.
+std::vector<double> printedVector(const std::string& printed, const std::string& name) {
+    std::istringstream in(printed);
+    std::string word, value;
+    while (in >> word) {
+        if (word == name && in >> value) {
+            std::vector<double> out;
+            std::istringstream parts(value);
+            std::string part;
+            while (std::getline(parts, part, ','))
+                out.push_back(std::strtod(part.c_str(), nullptr));
+            return out;
+        }
+    }
+    return {};
+}
+
+TEST(CliFeatures, RotateWithoutTranslateFramesAVolumeWhoseOriginIsInside) {
+    MC_REQUIRE_OPENCL();
+    io::initialize();
+    test::TempDir tmp;
+    // A column of smoke standing on the origin, as a fire is stored: index x and z from -10 to
+    // 10, y from 0 to 40, unit voxels.
+    const std::string path = tmp.file("fire.vdb");
+    openvdb::FloatGrid::Ptr fire = openvdb::FloatGrid::create(0.0f);
+    fire->setName("density");
+    fire->tree().fill(openvdb::CoordBBox(openvdb::Coord(-10, 0, -10), openvdb::Coord(10, 40, 10)),
+                      1.0f, true);
+    openvdb::io::File(path).write({fire});
+    const openvdb::Vec3d centre(0.0, 20.0, 0.0);
+    const double radius = 0.5 * openvdb::Vec3d(22, 42, 22).length();  // voxel corners
+
+    for (const char* camera : {"--rotate -20,35,0", "--camera ortho --rotate 70,-10,5"}) {
+        const std::string out = tmp.file("fire.exr");
+        const test::CommandResult r = test::runVdbmarch("render " + path + " " + camera +
+                                                        " --res 32x24 -q --print-camera -o " + out);
+        ASSERT_EQ(r.exitCode, kOk) << r.output;
+        const std::vector<double> eye = printedVector(r.output, "--translate");
+        ASSERT_EQ(eye.size(), 3u) << r.output;
+        const openvdb::Vec3d e(eye[0], eye[1], eye[2]);
+        // Outside the column's bounding sphere: vdb_render's origin would be on its base.
+        EXPECT_GT((e - centre).length(), radius) << camera << ": " << r.output;
+        // Looking through the middle of the column: the centre pixel is well covered.
+        const io::Image img = io::readExr(out);
+        EXPECT_GT(img.pixel(16, 12)[3], 0.5f) << camera;
+        EXPECT_EQ(img.pixel(0, 0)[3], 0.0f) << camera << ": the corner misses the column";
+    }
+}
+
+// The 8-bit sRGB code of a linear value, in double precision.
+int srgbByte(double linear) {
+    const double c = std::clamp(linear, 0.0, 1.0);
+    const double s = c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055;
+    return static_cast<int>(std::lround(std::clamp(s, 0.0, 1.0) * 255.0));
+}
+
+// RGB bytes of a PNG, and whether it has an alpha channel.
+std::vector<unsigned char> readPngRgb(const std::string& path, bool& hasAlpha) {
+    png_image png;
+    std::memset(&png, 0, sizeof(png));
+    png.version = PNG_IMAGE_VERSION;
+    if (!png_image_begin_read_from_file(&png, path.c_str())) {
+        ADD_FAILURE() << path << ": " << png.message;
+        return {};
+    }
+    hasAlpha = (png.format & PNG_FORMAT_FLAG_ALPHA) != 0;
+    png.format = PNG_FORMAT_RGB;
+    std::vector<unsigned char> px(PNG_IMAGE_SIZE(png));
+    if (!png_image_finish_read(&png, nullptr, px.data(), 0, nullptr))
+        ADD_FAILURE() << path << ": " << png.message;
+    return px;
+}
+
+// RGB bytes of a binary PPM (P6, 255).
+std::vector<unsigned char> readPpmRgb(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::size_t at = 0;
+    for (int newlines = 0; at < bytes.size() && newlines < 3; ++at)
+        newlines += bytes[at] == '\n';
+    return std::vector<unsigned char>(bytes.begin() + at, bytes.end());
+}
+
+// Every pixel of `rgb` is C + (1 - a) B of the EXR's premultiplied pixel, within one code of
+// rounding; returns how many partly covered pixels show the composite (neither C nor B alone).
+int expectComposited(const io::Image& exr,
+                     const std::vector<unsigned char>& rgb,
+                     const std::array<double, 3>& b,
+                     const std::string& what) {
+    EXPECT_EQ(rgb.size(), 3u * exr.width * exr.height) << what;
+    if (rgb.size() != 3u * exr.width * exr.height)
+        return 0;
+    int mixed = 0, wrong = 0;
+    for (int y = 0; y < exr.height; ++y) {
+        for (int x = 0; x < exr.width; ++x) {
+            const float* p = exr.pixel(x, y);
+            const unsigned char* o = &rgb[3 * (static_cast<std::size_t>(y) * exr.width + x)];
+            bool shows = p[3] > 0.05f && p[3] < 0.95f;
+            for (int c = 0; c < 3; ++c) {
+                const int want = srgbByte(p[c] + (1.0 - p[3]) * b[c]);
+                if (std::abs(o[c] - want) > 1 && wrong++ < 5) {
+                    ADD_FAILURE() << what << " pixel " << x << "," << y << " channel " << c << ": "
+                                  << int(o[c]) << ", expected " << want;
+                }
+                shows = shows && std::abs(o[c] - srgbByte(p[c])) > 2 &&
+                        std::abs(o[c] - srgbByte(b[c])) > 2;
+            }
+            mixed += shows;
+        }
+    }
+    EXPECT_EQ(wrong, 0) << what;
+    return mixed;
+}
+
+TEST(CliFeatures, PngAndPpmAreCompositedOverTheBackground) {
+    MC_REQUIRE_OPENCL();
+    test::TempDir tmp;
+    const std::string scene = "render --scene sphere --res 32x24 -q ";
+    const std::string exr = tmp.file("s.exr");
+    ASSERT_EQ(test::runVdbmarch(scene + "-o " + exr).exitCode, kOk);
+    const io::Image ref = io::readExr(exr);
+    ASSERT_EQ(ref.pixel(0, 0)[3], 0.0f) << "the corner is empty";
+
+    // The default, a dark grey: linear 0.1, sRGB 89.
+    for (const char* name : {"default.png", "default.ppm"}) {
+        const std::string out = tmp.file(name);
+        const test::CommandResult r = test::runVdbmarch(scene + "-o " + out);
+        ASSERT_EQ(r.exitCode, kOk) << r.output;
+        const bool isPng = std::string(name).find(".png") != std::string::npos;
+        bool alpha = false;
+        const std::vector<unsigned char> rgb = isPng ? readPngRgb(out, alpha) : readPpmRgb(out);
+        EXPECT_FALSE(alpha) << name << ": opaque over the background";
+        ASSERT_GE(rgb.size(), 3u);
+        EXPECT_EQ(rgb[0], 89) << name;
+        EXPECT_EQ(rgb[1], 89) << name;
+        EXPECT_EQ(rgb[2], 89) << name;
+        EXPECT_GT(expectComposited(ref, rgb, {0.1, 0.1, 0.1}, name), 10) << name;
+    }
+
+    // A chosen colour: the empty corner is that colour, covered pixels C + (1 - a) B.
+    const std::string png = tmp.file("blue.png");
+    ASSERT_EQ(test::runVdbmarch(scene + "--background 0.2,0.4,0.6 -o " + png).exitCode, kOk);
+    bool alpha = true;
+    const std::vector<unsigned char> rgb = readPngRgb(png, alpha);
+    EXPECT_FALSE(alpha);
+    ASSERT_GE(rgb.size(), 3u);
+    EXPECT_EQ(rgb[0], 124);
+    EXPECT_EQ(rgb[1], 170);
+    EXPECT_EQ(rgb[2], 203);
+    EXPECT_GT(expectComposited(ref, rgb, {0.2, 0.4, 0.6}, "blue.png"), 10);
+}
+
+TEST(CliFeatures, ExrKeepsAlphaWhateverTheBackground) {
+    MC_REQUIRE_OPENCL();
+    test::TempDir tmp;
+    const std::string a = tmp.file("a.exr"), b = tmp.file("b.exr");
+    const std::string scene = "render --scene sphere --res 32x24 -q ";
+    ASSERT_EQ(test::runVdbmarch(scene + "-o " + a).exitCode, kOk);
+    ASSERT_EQ(test::runVdbmarch(scene + "--background 1,0.5,0 -o " + b).exitCode, kOk);
+    const io::Image ia = io::readExr(a), ib = io::readExr(b);
+    EXPECT_TRUE(sameBits(ia.rgba, ib.rgba));
+    EXPECT_TRUE(sameBits(ia.depth, ib.depth));
+    EXPECT_EQ(ia.attributes, ib.attributes);
+    EXPECT_EQ(ib.pixel(0, 0)[3], 0.0f) << "transparent where nothing was rendered";
+    EXPECT_EQ(ib.pixel(0, 0)[0], 0.0f);
+}
+
+TEST(CliFeatures, BadBackgroundsAreUsageErrors) {
+    test::TempDir tmp;
+    for (const char* value :
+         {"1,2", "0.5,0.5,1.5", "-0.1,0,0", "grey", "nan,0,0", "0.1,0.1,0.1,1", "''"}) {
+        const test::CommandResult r =
+            test::runVdbmarch(std::string("render --scene sphere --res 8x8 --background ") + value +
+                              " -o " + tmp.file("x.png"));
+        EXPECT_EQ(r.exitCode, kUsage) << value << ": " << r.output;
+        EXPECT_NE(r.output.find("vdbmarch render: error: --background"), std::string::npos)
+            << value << ": " << r.output;
+    }
+    EXPECT_TRUE(std::filesystem::is_empty(tmp.path()));
+    const test::CommandResult help = test::runVdbmarch("render --help");
+    EXPECT_NE(help.output.find("--background arg (=0.1,0.1,0.1)"), std::string::npos)
+        << help.output;
 }
 
 TEST(CliFeatures, NewOptionsAreDocumentedAndChecked) {

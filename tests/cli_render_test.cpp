@@ -259,7 +259,8 @@ TEST_F(CliRender, UnknownImageExtension) {
                          {".jpg", ".exr", ".png"});
 }
 
-// Checks the PNG signature and IHDR chunk; returns false with a reason when they are wrong.
+// Checks the PNG signature and IHDR chunk of an opaque 8-bit RGB image; returns false with a
+// reason when they are wrong.
 ::testing::AssertionResult isPng(const std::string& bytes, int width, int height) {
     static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
     if (bytes.size() < 33)
@@ -281,7 +282,7 @@ TEST_F(CliRender, UnknownImageExtension) {
     const int colourType = static_cast<unsigned char>(bytes[25]);
     if (static_cast<int>(w) != width || static_cast<int>(h) != height)
         return ::testing::AssertionFailure() << "size " << w << "x" << h;
-    if (bitDepth != 8 || colourType != 6)  // 8-bit RGBA
+    if (bitDepth != 8 || colourType != 2)  // 8-bit RGB: opaque over the default --background
         return ::testing::AssertionFailure()
                << "bit depth " << bitDepth << ", colour type " << colourType;
     return ::testing::AssertionSuccess();
