@@ -7,4 +7,5 @@ int runRender(int argc, char** argv);
 int runInfo(int argc, char** argv);
 int runTune(int argc, char** argv);
 int runBench(int argc, char** argv);
+int runVersion(int argc, char** argv);
 }  // namespace vdbmarch::cli

@@ -5,6 +5,7 @@
 
 #include <boost/program_options/errors.hpp>
 
+#include <algorithm>
 #include <cstring>
 #include <iostream>
 #include <string>
@@ -22,12 +23,19 @@ const Command kCommands[] = {
     {"info", vdbmarch::cli::runInfo, "list the grids of a VDB file, or the OpenCL devices"},
     {"tune", vdbmarch::cli::runTune, "find the fastest brick size, tile size and path for a scene"},
     {"bench", vdbmarch::cli::runBench, "error against run time of each filter, path and step"},
+    {"version", vdbmarch::cli::runVersion,
+     "the version, commit and library versions (also: vdbmarch --version)"},
 };
 
 void usage(std::ostream& out) {
     out << "usage: vdbmarch <command> [options]\n\ncommands:\n";
+    // Spaces, not tabs: the summaries line up whatever the terminal's tab stops.
+    std::size_t width = 0;
     for (const Command& c : kCommands)
-        out << "  " << c.name << "\t" << c.summary << "\n";
+        width = std::max(width, std::strlen(c.name));
+    for (const Command& c : kCommands)
+        out << "  " << c.name << std::string(width + 2 - std::strlen(c.name), ' ') << c.summary
+            << "\n";
     out << "\n'vdbmarch <command> --help' describes a command's options.\n"
            "Exit codes: 0 success, 1 run-time failure (I/O, device), 2 bad usage or input,\n"
            "3 no usable OpenCL device or kernel build failure.\n";
@@ -39,10 +47,12 @@ int main(int argc, char** argv) {
     using namespace vdbmarch::cli;
     if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h") ||
         !std::strcmp(argv[1], "help")) {
+        if (argc < 2)
+            std::cerr << "vdbmarch: no command given\n";
         usage(argc < 2 ? std::cerr : std::cout);
         return argc < 2 ? kExitUsage : kExitOk;
     }
-    const std::string name = argv[1];
+    const std::string name = std::strcmp(argv[1], "--version") ? argv[1] : "version";
     for (const Command& c : kCommands) {
         if (name != c.name)
             continue;
