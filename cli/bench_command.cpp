@@ -32,7 +32,13 @@ int runBench(int argc, char** argv) {
         "side, the error against a reference (RMSE, max abs, PSNR of colour and alpha) and the "
         "median run time. The marschner-lobb scene is compared with its analytic function "
         "integrated along the same rays; any other scene with the C++ reference renderer at a "
-        "fine step.\n\nOptions");
+        "fine step.\n\n"
+        "How long: configurations (filters x steps x paths) x (--repeats + 1 untimed) renders "
+        "on the device, the defaults 36 x (3 + 1) = 144, plus the references on the host (two "
+        "analytic renders, or one C++ reference render a filter at the reference step with "
+        "--supersample^2 rays a pixel, which can take longer than the device renders). The "
+        "count is printed before the run starts (unless -q); progress shows on a terminal "
+        "only.\n\nOptions");
     opts.add_options()("help,h", "print this help and exit");
     scene.add(opts, "256x256", 0.0);
     // clang-format off
@@ -108,6 +114,8 @@ int runBench(int argc, char** argv) {
         if (!out->empty())
             io::checkCanCreate(*out);
     }
+    if (!quiet)
+        std::cerr << "bench: " << tools::describeEstimate(tools::estimateBench(o)) << "\n";
     if (!quiet && ::isatty(STDERR_FILENO))
         o.progress = [](const std::string& what) {
             std::cerr << "\rbench: " << what << "        ";

@@ -33,7 +33,13 @@ int runTune(int argc, char** argv) {
         "and kernel path), each several times, and prints a table, fastest first, with the "
         "recommendation. After the first run of a configuration, one slower than "
         "--early-stop times the best median so far is not run again. Configurations the "
-        "renderer refuses are listed as skipped, with the reason.\n\nOptions");
+        "renderer refuses are listed as skipped, with the reason.\n\n"
+        "How long: configurations (paths x steps x tiles x bricks) x --repeats renders (each an "
+        "orbit of --views views) after one warm-up, each taking about the render time that "
+        "'vdbmarch render --stats' reports for the scene with those options; the defaults sweep 15 "
+        "configurations x 3 repeats = 45 "
+        "renders. The count is printed before the sweep starts (unless -q); progress shows on "
+        "a terminal only.\n\nOptions");
     opts.add_options()("help,h", "print this help and exit");
     scene.add(opts, "1920x1080", 1e-3);
     // clang-format off
@@ -114,6 +120,8 @@ int runTune(int argc, char** argv) {
             io::checkCanCreate(*out);
     }
 
+    if (!quiet)
+        std::cerr << "tune: " << tools::describeEstimate(tools::estimateTune(o)) << "\n";
     const bool progress = !quiet && ::isatty(STDERR_FILENO);
     if (progress) {
         o.progress = [](const tools::TuneProgress& p) {

@@ -245,3 +245,83 @@ TEST(CliTune, StoredPathIsWhatAutoRuns) {
     EXPECT_EQ(single.exitCode, kUsage) << single.output;
     EXPECT_NE(single.output.find("--store needs --paths"), std::string::npos) << single.output;
 }
+
+// How long a sweep takes: --help says configurations x repeats, and the count of renders is
+// printed before the sweep starts, also on a pipe (progress shows on a terminal only); the
+// renders it names are the renders the results hold.
+TEST(CliTune, SaysHowManyRendersBeforeTheSweep) {
+    const test::CommandResult help = test::runVdbmarch("tune --help");
+    ASSERT_EQ(help.exitCode, kOk) << help.output;
+    EXPECT_NE(help.output.find("configurations (paths x steps x tiles x bricks) x --repeats"),
+              std::string::npos)
+        << help.output;
+    EXPECT_NE(help.output.find("15 configurations x 3 repeats = 45 renders"), std::string::npos)
+        << help.output;
+
+    test::TempDir dir;
+    const std::string json = dir.file("t.json");
+    const std::string sweep =
+        "tune --scene sphere --res 8x8 --bricks 8,16 --tiles 4,8 --repeats 2 --views 2 "
+        "--early-stop 0 --json " +
+        quote(json);
+    const test::CommandResult r = test::runVdbmarch(sweep);
+    if (r.exitCode == 3)
+        GTEST_SKIP() << "no OpenCL device";
+    ASSERT_EQ(r.exitCode, kOk) << r.output;
+    const std::string line =
+        "tune: 4 configurations x 2 repeats x 2 views = 16 renders, plus a warm-up frame of 2: "
+        "18 in all";
+    const std::size_t at = r.output.find(line);
+    ASSERT_NE(at, std::string::npos) << r.output;
+    EXPECT_LT(at, r.output.find("scene sphere")) << "the count comes before the table";
+    // What the sweep rendered: every timed frame of every configuration, of 2 views each.
+    const nlohmann::json j = nlohmann::json::parse(readText(json));
+    std::size_t frames = 0;
+    for (const auto& e : j["results"])
+        frames += e["times_s"].size();
+    EXPECT_EQ(frames * 2, 16u);
+
+    const test::CommandResult quiet = test::runVdbmarch(sweep + " -q");
+    ASSERT_EQ(quiet.exitCode, kOk) << quiet.output;
+    EXPECT_EQ(quiet.output.find("tune: "), std::string::npos) << quiet.output;
+}
+
+TEST(CliBench, SaysHowManyRendersBeforeTheRun) {
+    const test::CommandResult help = test::runVdbmarch("bench --help");
+    ASSERT_EQ(help.exitCode, kOk) << help.output;
+    EXPECT_NE(help.output.find("configurations (filters x steps x paths) x (--repeats + 1 "
+                               "untimed)"),
+              std::string::npos)
+        << help.output;
+
+    test::TempDir dir;
+    const std::string json = dir.file("b.json");
+    const test::CommandResult r = test::runVdbmarch(
+        "bench --scene marschner-lobb --ml-size 9 --res 8x8 --steps 1,2 --paths lockstep "
+        "--filters trilinear,catmull-rom --repeats 2 --json " +
+        quote(json));
+    if (r.exitCode == 3)
+        GTEST_SKIP() << "no OpenCL device";
+    ASSERT_EQ(r.exitCode, kOk) << r.output;
+    EXPECT_NE(r.output.find("bench: 4 configurations (filters x steps x paths) x (2 repeats + 1 "
+                            "untimed) = 12 device renders, plus 2 analytic reference renders on "
+                            "the host"),
+              std::string::npos)
+        << r.output;
+    const nlohmann::json j = nlohmann::json::parse(readText(json));
+    std::size_t renders = 0;
+    for (const auto& run : j["runs"])
+        renders += run["times_s"].size() + 1;  // the untimed first render
+    EXPECT_EQ(renders, 12u);
+
+    // A grid reference is one host render a filter, supersampled.
+    const test::CommandResult g = test::runVdbmarch(
+        "bench --scene sphere --res 8x8 --steps 2 --paths lockstep --filters trilinear "
+        "--repeats 1 --reference grid --supersample 2");
+    ASSERT_EQ(g.exitCode, kOk) << g.output;
+    EXPECT_NE(g.output.find("bench: 1 configuration (filters x steps x paths) x (1 repeat + 1 "
+                            "untimed) = 2 device renders, plus 1 reference render on the host "
+                            "(the C++ reference renderer, one a filter, 2x2 rays a pixel)"),
+              std::string::npos)
+        << g.output;
+}

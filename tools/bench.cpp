@@ -74,7 +74,35 @@ void heat(double e, float* rgb) {
     rgb[2] = static_cast<float>(std::clamp(e - 2.0, 0.0, 1.0));
 }
 
+std::string plural(long long n, const char* one, const char* many) {
+    return std::to_string(n) + " " + (n == 1 ? one : many);
+}
+
 }  // namespace
+
+BenchEstimate estimateBench(const BenchOptions& o) {
+    BenchEstimate e;
+    e.configurations = static_cast<int>(o.filters.size() * o.steps.size() * o.paths.size());
+    e.repeats = o.repeats;
+    e.deviceRenders = static_cast<long long>(e.configurations) * (o.repeats + 1);
+    e.analytic = o.analytic.has_value();
+    e.referenceRenders = e.analytic ? 2 : static_cast<int>(o.filters.size());
+    e.supersample = o.supersample;
+    return e;
+}
+
+std::string describeEstimate(const BenchEstimate& e) {
+    std::string out =
+        plural(e.configurations, "configuration", "configurations") +
+        " (filters x steps x paths) x (" + plural(e.repeats, "repeat", "repeats") +
+        " + 1 untimed) = " + plural(e.deviceRenders, "device render", "device renders") +
+        ", plus " + std::to_string(e.referenceRenders);
+    if (e.analytic)
+        return out + " analytic reference renders on the host";
+    return out + " reference " + (e.referenceRenders == 1 ? "render" : "renders") +
+           " on the host (the C++ reference renderer, one a filter, " +
+           std::to_string(e.supersample) + "x" + std::to_string(e.supersample) + " rays a pixel)";
+}
 
 ImageError compareImages(const io::Image& a, const io::Image& ref) {
     if (a.width != ref.width || a.height != ref.height || a.rgba.size() != ref.rgba.size()) {

@@ -95,6 +95,23 @@ BenchReport runBench(const openvdb::FloatGrid& grid,
                      device::Context& context,
                      device::ProgramCache& programs);
 
+/// The size of a run, known before it starts (`vdbmarch bench` prints it first): each filter,
+/// step and path rendered once untimed and `repeats` times timed on the device, after the
+/// references (analytic: two host renders, at h and h/2; otherwise one host render per
+/// filter with the C++ reference renderer, S x S rays a pixel at a fine step: the slow part).
+struct BenchEstimate {
+    int configurations = 0;  ///< filters x steps x paths
+    int repeats = 0;
+    long long deviceRenders = 0;  ///< configurations x (repeats + 1)
+    int referenceRenders = 0;
+    bool analytic = false;
+    int supersample = 1;
+};
+BenchEstimate estimateBench(const BenchOptions& options);
+/// One line, e.g. "36 configurations (filters x steps x paths) x (3 repeats + 1 untimed) =
+/// 144 device renders, plus 2 analytic reference renders on the host".
+std::string describeEstimate(const BenchEstimate& estimate);
+
 /// Table per scene: one row per filter and step, error columns, then the median time of each
 /// path.
 std::string benchTable(const BenchReport& report);

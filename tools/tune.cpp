@@ -72,7 +72,50 @@ std::string stepText(double step) {
     return b;
 }
 
+// Every configuration of the sweep, in the order it runs.
+std::vector<TuneConfig> sweepConfigs(const TuneOptions& o) {
+    const std::vector<double> steps = o.steps.empty() ? std::vector<double>{o.base.step} : o.steps;
+    // No paths to sweep: the base's path, which when empty leaves the choice to the renderer's
+    // auto, as a default render does.
+    std::vector<std::optional<device::Path>> paths(o.paths.begin(), o.paths.end());
+    if (paths.empty())
+        paths.push_back(o.base.path);
+    std::vector<TuneConfig> configs;
+    for (const std::optional<device::Path>& p : paths)
+        for (double step : steps)
+            for (int tile : o.tiles)
+                for (int brick : o.bricks)
+                    configs.push_back(TuneConfig{brick, tile, step, p});
+    return configs;
+}
+
+std::string plural(long long n, const char* one, const char* many) {
+    return std::to_string(n) + " " + (n == 1 ? one : many);
+}
+
 }  // namespace
+
+TuneEstimate estimateTune(const TuneOptions& o) {
+    TuneEstimate e;
+    e.configurations = static_cast<int>(sweepConfigs(o).size());
+    e.repeats = o.repeats;
+    e.views = o.views;
+    e.frames = static_cast<long long>(e.configurations) * e.repeats + 1;
+    e.renders = e.frames * e.views;
+    return e;
+}
+
+std::string describeEstimate(const TuneEstimate& e) {
+    const long long timed = e.renders - e.views;
+    std::string out = plural(e.configurations, "configuration", "configurations") + " x " +
+                      plural(e.repeats, "repeat", "repeats");
+    if (e.views > 1)
+        out += " x " + plural(e.views, "view", "views");
+    out += " = " + plural(timed, "render", "renders") + ", plus " +
+           (e.views > 1 ? "a warm-up frame of " + std::to_string(e.views) : "1 warm-up") + ": " +
+           std::to_string(e.renders) + " in all";
+    return out;
+}
 
 std::vector<render::CameraSettings> orbitCameras(const openvdb::FloatGrid& grid,
                                                  const render::CameraSettings& base,
@@ -114,19 +157,7 @@ TuneReport runTune(const openvdb::FloatGrid& grid,
     if (!(o.earlyStopFactor == 0.0 || o.earlyStopFactor >= 1.0))
         MC_THROW(InputError, "--early-stop ", o.earlyStopFactor, " must be 0 (off) or >= 1");
     const std::vector<render::CameraSettings> cameras = orbitCameras(grid, o.base.camera, o.views);
-    const std::vector<double> steps = o.steps.empty() ? std::vector<double>{o.base.step} : o.steps;
-    // No paths to sweep: the base's path, which when empty leaves the choice to the renderer's
-    // auto, as a default render does.
-    std::vector<std::optional<device::Path>> paths(o.paths.begin(), o.paths.end());
-    if (paths.empty())
-        paths.push_back(o.base.path);
-
-    std::vector<TuneConfig> configs;
-    for (const std::optional<device::Path>& p : paths)
-        for (double step : steps)
-            for (int tile : o.tiles)
-                for (int brick : o.bricks)
-                    configs.push_back(TuneConfig{brick, tile, step, p});
+    const std::vector<TuneConfig> configs = sweepConfigs(o);
 
     TuneReport report;
     report.device = context.info().name;

@@ -104,6 +104,21 @@ std::vector<render::CameraSettings> orbitCameras(const openvdb::FloatGrid& grid,
                                                  const render::CameraSettings& base,
                                                  int views);
 
+/// The size of a sweep, known before it starts (`vdbmarch tune` prints it first): every
+/// combination of path, step, tile and brick, rendered `repeats` times, each render a frame of
+/// `views` views, after one untimed warm-up frame. Early stops and skipped configurations only
+/// make it smaller.
+struct TuneEstimate {
+    int configurations = 0;  ///< paths x steps x tiles x bricks
+    int repeats = 0;
+    int views = 1;
+    long long frames = 0;   ///< configurations x repeats + 1 warm-up
+    long long renders = 0;  ///< frames x views
+};
+TuneEstimate estimateTune(const TuneOptions& options);
+/// One line, e.g. "16 configurations x 3 repeats = 48 renders, plus 1 warm-up: 49 in all".
+std::string describeEstimate(const TuneEstimate& estimate);
+
 /// Runs the sweep. Throws InputError for bad sweep options (empty lists, repeats < 1); errors
 /// of single configurations become skipped results. NoDeviceError (no device, kernel build
 /// failure) propagates: no configuration could run.
