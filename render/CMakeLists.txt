@@ -1,5 +1,6 @@
-# mc_render: cameras, transfer functions, frame geometry, the device frame and the C++ reference.
-add_library(mc_render STATIC camera.cpp transfer_function.cpp frame.cpp renderer.cpp modes.cpp
+# mc_render: cameras, transfer functions, frame geometry, a frame as plan, schedule and execute,
+# and the C++ reference.
+add_library(mc_render STATIC camera.cpp transfer_function.cpp frame.cpp plan.cpp schedule.cpp execute.cpp renderer.cpp modes.cpp
     reference_renderer.cpp stats.cpp turntable.cpp tuned_paths.cpp)
 add_library(vdbmarch::render ALIAS mc_render)
 target_include_directories(mc_render PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,5 +1,5 @@
-// One frame through the device: bricks the grid, orders the bricks front to back, uploads them
-// and launches a kernel per layer. The entry point the CLI and the tools call.
+// One frame through the device: plan (render/plan.h), schedule (render/schedule.h) and execute
+// on device::Raycaster. The entry point the CLI and the tools call.
 #pragma once
 
 #include "brick/brick.h"
@@ -9,10 +9,8 @@
 #include "filters/filter.h"
 #include "io/grid_source.h"
 #include "io/image.h"
-#include "render/camera.h"
-#include "render/frame.h"
-#include "render/modes.h"
-#include "render/transfer_function.h"
+#include "render/plan.h"
+#include "render/schedule.h"
 
 #include <openvdb/openvdb.h>
 
@@ -25,66 +23,6 @@
 #include <vector>
 
 namespace vdbmarch::render {
-
-struct RenderSettings {
-    CameraSettings camera;
-    filters::FilterKind filter = filters::FilterKind::Trilinear;
-    filters::Shading shading = filters::Shading::Auto;
-    bool ao = false;          ///< ambient-occlusion term with any filter
-    int aoRadius = 2;         ///< voxels
-    double aoStrength = 1.0;  ///< multiplies the local optical depth
-    /// World direction towards the light; empty: from the upper left behind the camera.
-    std::optional<openvdb::Vec3d> light;
-    double ambient = 0.3, diffuse = 0.7, specular = 0.3, shininess = 24.0;
-    double bilateralSigma = 0.1;  ///< range sigma, as a fraction of the transfer function range
-    std::string transfer = "density";  ///< preset name or file path
-    std::optional<std::pair<double, double>> tfRange;
-    double densityScale = 0.1;  ///< sigma per voxel per unit of value (presets)
-    double step = 1.0;          ///< plane spacing in voxels
-    int brickSize = brick::kDefaultBrickSize;
-    int tile = 8;          ///< work-group tile edge in pixels (divides MC_AXIS_BLOCK)
-    double cutoff = 1e-3;  ///< transmittance below which a ray stops
-    /// Skip bricks whose values classify as transparent (off only to compare images).
-    bool cullTransparent = true;
-    /// Local memory a march work-group may use, bytes; 0: the device's local memory size.
-    std::uint64_t localMemoryLimit = 0;
-    /// Kernel path; empty: `auto`, the path stored for this device and filter program in
-    /// `tunedPaths` if any, else the device rule (autoPath).
-    std::optional<device::Path> path;
-    /// File of paths measured by `vdbmarch tune --store` (render/tuned_paths.h); empty: none.
-    std::string tunedPaths;
-    /// How march groups share out their copies; empty: by the device (defaultMarchCopies). The
-    /// image is the same either way (set only to compare them).
-    std::optional<device::MarchCopies> marchCopies;
-    /// Device memory the frame may use (brick pool, frame buffers, work lists), bytes;
-    /// 0: three quarters of the device's global memory.
-    std::uint64_t deviceMemory = 0;
-    /// Host memory for voxels: the loaded part of a delayed-loading grid plus brick staging,
-    /// bytes; 0: no limit.
-    std::uint64_t hostMemory = 0;
-    /// Skip the tiles, bricks and launches behind screen tiles whose rays have all stopped
-    /// (off only to compare images).
-    bool cullOccluded = true;
-    /// Render mode; empty: iso for level sets, dvr otherwise (render/modes.h).
-    std::optional<RenderMode> mode;
-    /// iso: the surface's value; empty: 0 for level sets, the middle of the TF range for fog.
-    std::optional<double> isovalue;
-    SurfaceShader shader = SurfaceShader::Phong;  ///< iso: how hits are shaded
-    double depthOpacity = kDefaultDepthOpacity;   ///< dvr: opacity at which the depth is taken
-};
-
-/// Where local memory is ordinary RAM, `auto`'s march sends a tile to direct when its ring
-/// window (voxels a slice, render/frame.h marchWindow) exceeds this many per ray of the tile:
-/// the loads and plane sums then cost more than the taps they save. On PoCL, with row copies
-/// (device::MarchCopies), Catmull-Rom's march beat direct up to about 2.2 voxels a pixel, was
-/// level at 3.1 and lost at 6.2 (ML 512^3, docs/BENCHMARKS.md). The windows (which span the
-/// four planes that use a slice) exceed 12 voxels a ray in 3 % of the tiles at 2.2, 41 % at
-/// 2.65 and 89 % at 3.1.
-inline constexpr double kMarchWindowPerRay = 12.0;
-
-/// The path `auto` picks where no measurement is stored for the device and program (the
-/// "device" rule of RenderStats::pathSource): march, for every device and filter configuration.
-device::Path autoPath();
 
 struct RenderStats {
     std::string device;
@@ -139,51 +77,9 @@ struct RenderStats {
     double haloOverhead = 0.0;  ///< dense voxels per core voxel, minus one
 };
 
-/// The transfer function of a render: a preset over the grid's value range (or --tf-range),
-/// or a file.
-TransferFunction resolveTransferFunction(const RenderSettings& settings,
-                                         const openvdb::FloatGrid& grid);
-
-/// What a frame samples, derived from the grid and the settings: the device path and the
-/// reference renderer both start from this, so they take the same samples.
-struct FramePlan {
-    filters::FilterConfig filters;
-    McShading shading{};
-    TransferFunction tf;
-    Camera camera;
-    FrameGeometry geometry;
-    double tauMax = 0.0;  ///< optical depth at which rays stop (from --cutoff)
-    ModePlan mode;
-};
-FramePlan planFrame(const openvdb::FloatGrid& grid, const RenderSettings& settings);
-
-/// The value range of a grid's active values and tiles, read in pieces that keep a
-/// delayed-loading source within `hostBytes` (0: no limit): for presets over a file larger
-/// than the host budget. Empty when nothing is active.
-std::optional<std::pair<double, double>> streamedValueRange(io::GridSource& source,
-                                                            std::uint64_t hostBytes);
-
 /// Renders the frame with the C++ reference renderer (double precision, no bricks).
 io::Image renderReferenceFrame(const openvdb::FloatGrid& grid, const RenderSettings& settings);
 
-/// Accepted --step range in voxels. Below kMinStep float sample positions and the kernels'
-/// 32-bit plane indices stop resolving the step; above kMaxStep the optical depth of a
-/// segment could overflow.
-constexpr double kMinStep = 1e-3, kMaxStep = 1e6;
-/// Steps above this many voxels are accepted with a warning.
-constexpr double kLargeStep = 8.0;
-
-/// Checks the settings that do not depend on the grid; throws InputError naming the option.
-void validateSettings(const RenderSettings& settings);
-
-/// Settings that are valid but likely not what the user wants (e.g. a very large --step), one
-/// line each, for the CLI to print.
-std::vector<std::string> settingsWarnings(const RenderSettings& settings);
-
-/// Device bytes a frame needs besides its brick slots: frame buffers, and work lists for two
-/// batches in flight. The smallest workable --device-memory is this plus one brick slot (a
-/// slot: (B + halo)^3 floats and a 32-byte descriptor).
-std::uint64_t frameReserveBytes(int width, int height, int tile, std::size_t tfFloats);
 
 /// Where a frame is, for a progress display.
 struct RenderProgress {

@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# Renders every file of the shared real data with two vdbmarch binaries, for the seven filters
+# in dvr and the three modes (mip and iso with trilinear and Catmull-Rom), and compares the EXR
+# files byte for byte with cmp. For a change that must not alter images (a refactoring), run it
+# with the binary before and after:
+#
+#   scripts/compare_builds.sh BEFORE_BIN AFTER_BIN [OUT_DIR] [DATA_DIR]
+#
+# Prints one line a render and "N identical, M different"; exits 1 if any differ or fail.
+set -euo pipefail
+before=${1:?usage: compare_builds.sh BEFORE_BIN AFTER_BIN [OUT_DIR] [DATA_DIR]}
+after=${2:?usage: compare_builds.sh BEFORE_BIN AFTER_BIN [OUT_DIR] [DATA_DIR]}
+out=${3:-out/compare_builds}
+data=${4:-$(dirname "$0")/../../shared/data/real}
+mkdir -p "$out"
+files=("$data"/*.vdb)
+if [ ! -e "${files[0]}" ]; then
+    echo "compare_builds: no .vdb files in $data" >&2
+    exit 2
+fi
+filters=(trilinear catmull-rom bspline gradient filtered-gradient bilateral ambient-occlusion)
+same=0
+differ=0
+render() {  # binary, output, args...
+    local bin=$1 file=$2
+    shift 2
+    VDBMARCH_TUNED_PATHS= "$bin" render "$@" -o "$file" --res 96x72 --quiet
+}
+compare() {  # name, args...
+    local name=$1
+    shift
+    if ! render "$before" "$out/$name.before.exr" "$@" || ! render "$after" "$out/$name.after.exr" "$@"; then
+        echo "FAILED    $name"
+        differ=$((differ + 1))
+        return
+    fi
+    if cmp -s "$out/$name.before.exr" "$out/$name.after.exr"; then
+        echo "identical $name"
+        same=$((same + 1))
+    else
+        echo "DIFFERENT $name"
+        differ=$((differ + 1))
+    fi
+}
+for f in "${files[@]}"; do
+    base=$(basename "$f" .vdb)
+    for filter in "${filters[@]}"; do
+        compare "$base.dvr.$filter" "$f" --filter "$filter"
+    done
+    for filter in trilinear catmull-rom; do
+        compare "$base.mip.$filter" "$f" --filter "$filter" --mode mip
+        compare "$base.iso.$filter" "$f" --filter "$filter" --mode iso
+    done
+done
+echo "$same identical, $differ different"
+[ "$differ" -eq 0 ]
