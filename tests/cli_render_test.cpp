@@ -162,10 +162,8 @@ TEST_F(CliRender, TextFileIsNotAVdb) {
 }
 
 TEST_F(CliRender, TruncatedRealFiles) {
-    const std::string houdini = test::realDataFile("smoke_houdini_gaffer.vdb");
-    const std::string ct = test::realDataFile("ct_head_invesalius_cranium.vdb");
-    if (houdini.empty() || ct.empty())
-        GTEST_SKIP() << "real data files missing";
+    MC_REQUIRE_REAL_FILE(houdini, "smoke_houdini_gaffer.vdb");
+    MC_REQUIRE_REAL_FILE(ct, "ct_head_invesalius_cranium.vdb");
     const std::string half = dir.file("smoke_half.vdb");
     writeTruncatedCopy(houdini, half, fs::file_size(houdini) / 2);
     expectFailure(quote(half), kUsage, {"smoke_half.vdb", "truncated"});
@@ -175,9 +173,7 @@ TEST_F(CliRender, TruncatedRealFiles) {
 }
 
 TEST_F(CliRender, UnknownGridNameListsTheGrids) {
-    const std::string file = test::realDataFile("smoke_blender_openusd_000003.vdb");
-    if (file.empty())
-        GTEST_SKIP() << "real data file missing";
+    MC_REQUIRE_REAL_FILE(file, "smoke_blender_openusd_000003.vdb");
     expectFailure(quote(file) + " --grid temperature", kUsage,
                   {"no grid named 'temperature'", "density"});
 }
@@ -467,9 +463,7 @@ TEST_F(CliRender, StatsJsonHasTheDocumentedKeys) {
 }
 
 TEST(CliInfo, RealFileShowsGridVoxelSizeAndBrickMemory) {
-    const std::string file = test::realDataFile("smoke_houdini_gaffer.vdb");
-    if (file.empty())
-        GTEST_SKIP() << "real data file missing";
+    MC_REQUIRE_REAL_FILE(file, "smoke_houdini_gaffer.vdb");
     const test::CommandResult r = test::runVdbmarch("info " + quote(file));
     ASSERT_EQ(r.exitCode, kOk) << r.output;
     EXPECT_NE(r.output.find("'density'"), std::string::npos) << r.output;
@@ -480,9 +474,7 @@ TEST(CliInfo, RealFileShowsGridVoxelSizeAndBrickMemory) {
     EXPECT_NE(r.output.find("MiB"), std::string::npos) << r.output;
     EXPECT_EQ(r.output.find("not cubic"), std::string::npos) << r.output;
 
-    const std::string blender = test::realDataFile("smoke_blender_openusd_000003.vdb");
-    if (blender.empty())
-        return;
+    MC_REQUIRE_REAL_FILE(blender, "smoke_blender_openusd_000003.vdb");
     const test::CommandResult b = test::runVdbmarch("info " + quote(blender));
     ASSERT_EQ(b.exitCode, kOk) << b.output;
     EXPECT_NE(b.output.find("not cubic"), std::string::npos) << b.output;

@@ -57,8 +57,7 @@ TEST(CliTune, WritesTablesAndAConfigThatRenderUses) {
         "tune --scene marschner-lobb --res 40x32 --bricks 8,16 --tiles 4,8 --steps 1,2 "
         "--paths lockstep,direct --repeats 1 --csv " +
         quote(csv) + " --json " + quote(json) + " --write-config " + quote(cfg));
-    if (r.exitCode == 3)
-        GTEST_SKIP() << "no OpenCL device";
+    MC_ASSERT_RAN_ON_DEVICE(r);
     ASSERT_EQ(r.exitCode, kOk) << r.output;
     EXPECT_NE(r.output.find("recommended: --brick"), std::string::npos) << r.output;
 
@@ -112,8 +111,7 @@ TEST(CliTune, BadInputIsAUsageErrorAndWritesNothing) {
     const test::CommandResult none = test::runVdbmarch(
         "tune --scene sphere --res 16x16 --bricks 12 --tiles 8 --repeats 1 --write-config " +
         quote(cfg));
-    if (none.exitCode == 3)
-        GTEST_SKIP() << "no OpenCL device";
+    MC_ASSERT_RAN_ON_DEVICE(none);
     EXPECT_EQ(none.exitCode, kUsage) << none.output;
     EXPECT_NE(none.output.find("no configuration could be measured"), std::string::npos)
         << none.output;
@@ -151,8 +149,7 @@ TEST(CliBench, WritesTableCsvJsonAndFigure) {
         quote(std::string(MC_SOURCE_DIR) + "/samples/tf_ml_band.txt") +
         " --density-scale 1 --camera ortho --frame 1.6 --csv " + quote(csv) + " --json " +
         quote(json) + " --figure " + quote(fig) + " --figure-step 0.5");
-    if (r.exitCode == 3)
-        GTEST_SKIP() << "no OpenCL device";
+    MC_ASSERT_RAN_ON_DEVICE(r);
     ASSERT_EQ(r.exitCode, kOk) << r.output;
     EXPECT_NE(r.output.find("analytic"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("catmull-rom"), std::string::npos) << r.output;
@@ -174,8 +171,7 @@ TEST(CliBench, BadInputIsAUsageError) {
           std::string("bench --supersample 0 --scene sphere --reference grid")}) {
         const test::CommandResult r =
             test::runVdbmarch(args + " --res 8x8 --repeats 1 --figure " + quote(fig));
-        if (r.exitCode == 3)
-            GTEST_SKIP() << "no OpenCL device";
+        MC_ASSERT_RAN_ON_DEVICE(r);
         EXPECT_EQ(r.exitCode, kUsage) << args << "\n" << r.output;
         EXPECT_FALSE(fs::exists(fig)) << args;
     }
@@ -193,8 +189,7 @@ TEST(CliTune, StoredPathIsWhatAutoRuns) {
         "--paths direct,lockstep,march --repeats 1 --early-stop 0 --store --json " +
             quote(json),
         env);
-    if (t.exitCode == 3)
-        GTEST_SKIP() << "no OpenCL device";
+    MC_ASSERT_RAN_ON_DEVICE(t);
     ASSERT_EQ(t.exitCode, kOk) << t.output;
     const std::string best =
         nlohmann::json::parse(readText(json))["recommended"]["path"].get<std::string>();
@@ -265,8 +260,7 @@ TEST(CliTune, SaysHowManyRendersBeforeTheSweep) {
         "--early-stop 0 --json " +
         quote(json);
     const test::CommandResult r = test::runVdbmarch(sweep);
-    if (r.exitCode == 3)
-        GTEST_SKIP() << "no OpenCL device";
+    MC_ASSERT_RAN_ON_DEVICE(r);
     ASSERT_EQ(r.exitCode, kOk) << r.output;
     const std::string line =
         "tune: 4 configurations x 2 repeats x 2 views = 16 renders, plus a warm-up frame of 2: "
@@ -300,8 +294,7 @@ TEST(CliBench, SaysHowManyRendersBeforeTheRun) {
         "bench --scene marschner-lobb --ml-size 9 --res 8x8 --steps 1,2 --paths lockstep "
         "--filters trilinear,catmull-rom --repeats 2 --json " +
         quote(json));
-    if (r.exitCode == 3)
-        GTEST_SKIP() << "no OpenCL device";
+    MC_ASSERT_RAN_ON_DEVICE(r);
     ASSERT_EQ(r.exitCode, kOk) << r.output;
     EXPECT_NE(r.output.find("bench: 4 configurations (filters x steps x paths) x (2 repeats + 1 "
                             "untimed) = 12 device renders, plus 2 analytic reference renders on "

@@ -2,6 +2,7 @@
 // data set (blosc, half floats, non-cubic voxels).
 #include "io/errors.h"
 #include "io/vdb_reader.h"
+#include "tests/support/test_support.h"
 
 #include <gtest/gtest.h>
 #include <openvdb/io/File.h>
@@ -46,13 +47,14 @@ class TempFolder {
 };
 
 std::string realFile(const char* name) {
-    return std::string(MC_SOURCE_DIR) + "/../shared/data/real/" + name;
+    return vdbmarch::test::realDataPath(name);
 }
 
-#define REQUIRE_REAL_FILE(path)                                 \
-    do {                                                        \
-        if (!fs::exists(path))                                  \
-            GTEST_SKIP() << "real data file missing: " << path; \
+// The shared real data is part of the test setup: a missing file fails the test.
+#define REQUIRE_REAL_FILE(path)                             \
+    do {                                                    \
+        if (!fs::exists(path))                              \
+            FAIL() << "shared real data missing: " << path; \
     } while (0)
 
 void writeBytes(const std::string& path, const std::string& bytes) {

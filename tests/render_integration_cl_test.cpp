@@ -92,13 +92,6 @@ openvdb::FloatGrid::Ptr readReal(const std::string& path) {
     return io::readFloatGrid(path, "");
 }
 
-#define MC_REQUIRE_REAL_FILE(var, name)                                 \
-    const std::string var = test::realDataFile(name);                   \
-    do {                                                                \
-        if (var.empty())                                                \
-            GTEST_SKIP() << "real data file " << name << " is missing"; \
-    } while (0)
-
 TEST(RenderIntegration, SparseSceneWithActiveTiles) {
     MC_REQUIRE_OPENCL();
     const openvdb::FloatGrid::Ptr grid = samples::makeSparseScene(256, 20, 3);

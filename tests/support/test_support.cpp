@@ -11,16 +11,37 @@
 
 namespace vdbmarch::test {
 
-device::Context* openclContext() {
-    static std::unique_ptr<device::Context> context = []() -> std::unique_ptr<device::Context> {
+namespace {
+struct SharedContext {
+    std::unique_ptr<device::Context> context;
+    std::string error;
+};
+
+const SharedContext& sharedContext() {
+    static const SharedContext shared = [] {
+        SharedContext s;
         const char* want = std::getenv("MC_TEST_DEVICE");
         try {
-            return std::make_unique<device::Context>(want ? want : "");
-        } catch (const std::exception&) {
-            return nullptr;
+            s.context = std::make_unique<device::Context>(want ? want : "");
+        } catch (const std::exception& e) {
+            s.error = e.what();
+            while (!s.error.empty() && s.error.back() == '\n')
+                s.error.pop_back();
+            if (want)
+                s.error += " (MC_TEST_DEVICE='" + std::string(want) + "')";
         }
+        return s;
     }();
-    return context.get();
+    return shared;
+}
+}  // namespace
+
+device::Context* openclContext() {
+    return sharedContext().context.get();
+}
+
+const std::string& openclContextError() {
+    return sharedContext().error;
 }
 
 device::ProgramCache* programCache() {
@@ -77,9 +98,23 @@ TempDir::~TempDir() {
     std::filesystem::remove_all(mPath, ec);
 }
 
+std::string realDataDir() {
+    const char* dir = std::getenv("MC_REAL_DATA_DIR");
+    return dir && *dir ? std::string(dir) : std::string(MC_SOURCE_DIR) + "/../shared/data/real";
+}
+
+std::string realDataPath(const std::string& name) {
+    return realDataDir() + "/" + name;
+}
+
 std::string realDataFile(const std::string& name) {
-    const std::string path = std::string(MC_SOURCE_DIR) + "/../shared/data/real/" + name;
-    return std::filesystem::exists(path) ? path : std::string();
+    const std::string path = realDataPath(name);
+    if (std::filesystem::exists(path))
+        return path;
+    ADD_FAILURE() << "shared real data missing: " << path
+                  << " (the tests need the shared data set: ../shared/data/real/ next to the "
+                     "repository root, or $MC_REAL_DATA_DIR)";
+    return std::string();
 }
 
 CommandResult runVdbmarch(const std::string& args, const std::string& env) {
@@ -95,6 +130,20 @@ CommandResult runVdbmarch(const std::string& args, const std::string& env) {
     const int status = ::pclose(pipe);
     r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     return r;
+}
+
+std::string deviceFailure(const CommandResult& r) {
+    if (r.exitCode != 3)
+        return std::string();
+    const auto has = [&](const char* text) { return r.output.find(text) != std::string::npos; };
+    // The messages of device/program.cpp (the build failed, or the program's source could not
+    // be put together: "OpenCL program ...", "MC_KERNEL_DIR ...") and of device/context.cpp (no
+    // device, none matching --device, or one that cannot be used).
+    if (has("OpenCL program") || has("MC_KERNEL_DIR"))
+        return "kernel build failed (exit 3): " + r.output;
+    if (has("no OpenCL device") || has("cannot use OpenCL device"))
+        return "no OpenCL device (exit 3): " + r.output;
+    return "exit 3 (no device or a failed kernel build) with neither message: " + r.output;
 }
 
 }  // namespace vdbmarch::test

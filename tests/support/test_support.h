@@ -1,5 +1,6 @@
-// Helpers shared by the tests: the OpenCL context (skipping when there is none), image
-// comparison, temporary folders, the real data files, and running the vdbmarch executable.
+// Helpers shared by the tests: the OpenCL context (a test that needs one fails when there is
+// none: a missing device is never a skip), image comparison, temporary folders, the real data
+// files (missing ones fail the tests that need them), and running the vdbmarch executable.
 #pragma once
 
 #include "device/context.h"
@@ -21,12 +22,14 @@ inline constexpr int kSeveralBricks = 32;
 /// process; nullptr when there is none.
 device::Context* openclContext();
 device::ProgramCache* programCache();
+/// Why openclContext() is nullptr (the device layer's message), or "" when there is a device.
+const std::string& openclContextError();
 
-/// Use at the top of a device test: skips it when no OpenCL device exists.
-#define MC_REQUIRE_OPENCL()                     \
-    do {                                        \
-        if (!::vdbmarch::test::openclContext()) \
-            GTEST_SKIP() << "no OpenCL device"; \
+/// Use at the top of a device test: fails it (never skips it) when no OpenCL device is usable.
+#define MC_REQUIRE_OPENCL()                                                           \
+    do {                                                                              \
+        if (!::vdbmarch::test::openclContext())                                       \
+            FAIL() << "no OpenCL device: " << ::vdbmarch::test::openclContextError(); \
     } while (0)
 
 struct ImageDiff {
@@ -52,8 +55,23 @@ class TempDir {
     std::string mPath;
 };
 
-/// Path of a file of the shared real data set, or "" when it is not there.
+/// The folder of the shared real data set: $MC_REAL_DATA_DIR if set, else ../shared/data/real
+/// next to the repository root.
+std::string realDataDir();
+/// Where the file `name` of the shared real data set is expected: realDataDir()/name.
+std::string realDataPath(const std::string& name);
+/// realDataPath(name) when the file is there; otherwise "" and a test failure that names the
+/// missing file (the shared data is part of the test setup: a missing file is never a skip).
 std::string realDataFile(const std::string& name);
+
+/// Declares `var`, the path of the shared real data file `name`; fails the test when the file
+/// is missing.
+#define MC_REQUIRE_REAL_FILE(var, name)                              \
+    const std::string var = ::vdbmarch::test::realDataFile(name);    \
+    do {                                                             \
+        if (var.empty())                                             \
+            FAIL() << "stopped: a shared real data file is missing"; \
+    } while (0)
 
 struct CommandResult {
     int exitCode = -1;
@@ -64,5 +82,19 @@ struct CommandResult {
 /// so a user's stored measurements do not change what the tests run.
 CommandResult runVdbmarch(const std::string& args,
                           const std::string& env = "VDBMARCH_TUNED_PATHS=");
+
+/// What an exit code 3 of vdbmarch means, told apart by its message (README "Exit codes"):
+/// "no OpenCL device (exit 3): ..." or "kernel build failed (exit 3): ...", each with the
+/// output; "" for any other exit code.
+std::string deviceFailure(const CommandResult& r);
+
+/// Use after a vdbmarch run that needs the device: fails the test, saying which of the two it
+/// was, when the run exited 3 (no usable device, or the kernel build failed). Never a skip.
+#define MC_ASSERT_RAN_ON_DEVICE(result)                                              \
+    do {                                                                             \
+        const std::string mcDeviceFailure = ::vdbmarch::test::deviceFailure(result); \
+        if (!mcDeviceFailure.empty())                                                \
+            FAIL() << mcDeviceFailure;                                               \
+    } while (0)
 
 }  // namespace vdbmarch::test
