@@ -13,6 +13,7 @@ packages=(
     clang libclang-rt-dev
     clang-15 libclc-15
     python3-matplotlib
+    git util-linux
 )
 
 missing=()

@@ -31,7 +31,7 @@ std::string onTerminal(const std::string& args) {
 
 TEST(CliProgress, ABarOnATerminalNoneOnAPipeOrWhenQuiet) {
     if (std::system("command -v script > /dev/null 2>&1") != 0)
-        GTEST_SKIP() << "util-linux script is not installed";
+        FAIL() << "util-linux 'script' is not installed (scripts/setup.sh installs util-linux)";
     test::TempDir dir;
     const std::string args = "render --res 64x48 -o '" + dir.file("a.exr") + "'";
     const std::string shown = onTerminal(args);

@@ -150,7 +150,7 @@ TEST(CliVersion, HelpAndStrayArgumentsFollowTheCommandStyle) {
 
 TEST(CliVersion, TheCommitIsUnknownOutsideTheSourceTreesOwnCheckout) {
     if (!haveTool("cmake") || !haveTool("git"))
-        GTEST_SKIP() << "needs cmake and git";
+        FAIL() << "needs cmake and git (scripts/setup.sh installs them)";
     test::TempDir plain;
     EXPECT_EQ(commitOf(plain.path()), "unknown");
     // A checkout of its own gives its HEAD; a folder inside a checkout is not one.

@@ -7,13 +7,18 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <grp.h>
 #include <iterator>
 #include <png.h>
+#include <pwd.h>
 #include <string>
+#include <sys/types.h>
+#include <sys/wait.h>
 #include <unistd.h>
 #include <vector>
 
@@ -338,18 +343,88 @@ TEST(Image, FailedWriteLeavesTheTargetUnchanged) {
     EXPECT_EQ(tmp.entries(), std::vector<std::string>{"keep.exr"});
 }
 
+// The checks of FolderWithoutWritePermissionIsIoError in `folder` (which the current user
+// owns): "" when they all hold, else what failed, one line each.
+std::string unwritableFolderChecks(const fs::path& folder) {
+    std::string failed;
+    try {
+        const fs::path ro = folder / "ro";
+        const std::string target = (ro / "keep.png").string();
+        fs::create_directories(ro);
+        writeBytes(target, "old");
+        fs::permissions(ro, fs::perms::owner_read | fs::perms::owner_exec);
+        try {
+            io::checkWritable(target);
+            failed += "checkWritable did not throw IoError\n";
+        } catch (const IoError&) {
+        }
+        try {
+            io::writeImage(target, testImage(2, 2, false));
+            failed += "writeImage did not throw IoError\n";
+        } catch (const IoError&) {
+        }
+        fs::permissions(ro, fs::perms::owner_all);
+        if (readBytes(target) != "old")
+            failed += "the existing file changed\n";
+    } catch (const std::exception& e) {
+        failed += std::string("unexpected exception: ") + e.what() + "\n";
+    }
+    return failed;
+}
+
+// Runs unwritableFolderChecks as the unprivileged user `nobody`, in a child process that gives
+// up root as `setpriv --reuid --regid --clear-groups` would (permissions do not stop root).
+// Returns what failed, or why the checks could not run.
+std::string unwritableFolderChecksUnprivileged(const fs::path& folder) {
+    uid_t uid = 65534;
+    gid_t gid = 65534;
+    if (const passwd* pw = ::getpwnam("nobody")) {
+        uid = pw->pw_uid;
+        gid = pw->pw_gid;
+    }
+    if (::chown(folder.c_str(), uid, gid) != 0)
+        return "cannot give " + folder.string() + " to user nobody: " + std::strerror(errno);
+    int fds[2];
+    if (::pipe(fds) != 0)
+        return std::string("pipe: ") + std::strerror(errno);
+    const pid_t child = ::fork();
+    if (child < 0)
+        return std::string("fork: ") + std::strerror(errno);
+    if (child == 0) {
+        ::close(fds[0]);
+        std::string out;
+        if (::setgroups(0, nullptr) != 0 || ::setresgid(gid, gid, gid) != 0 ||
+            ::setresuid(uid, uid, uid) != 0) {
+            out = std::string("cannot become user nobody: ") + std::strerror(errno) + "\n";
+        } else if (::geteuid() == 0 || ::setresuid(0, 0, 0) == 0) {
+            out = "still root after giving it up\n";
+        } else {
+            out = unwritableFolderChecks(folder);
+        }
+        const ssize_t written = ::write(fds[1], out.data(), out.size());
+        ::_exit(written == static_cast<ssize_t>(out.size()) ? 0 : 1);
+    }
+    ::close(fds[1]);
+    std::string out;
+    char buf[512];
+    ssize_t n;
+    while ((n = ::read(fds[0], buf, sizeof buf)) > 0)
+        out.append(buf, static_cast<std::size_t>(n));
+    ::close(fds[0]);
+    int status = 0;
+    if (::waitpid(child, &status, 0) != child || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+        out += "the unprivileged child did not exit cleanly\n";
+    return out;
+}
+
 TEST(Image, FolderWithoutWritePermissionIsIoError) {
-    if (::geteuid() == 0)
-        GTEST_SKIP() << "permissions do not stop root";
     TempFolder tmp;
-    const fs::path ro = tmp.path() / "ro";
-    fs::create_directories(ro);
-    writeBytes((ro / "keep.png").string(), "old");
-    fs::permissions(ro, fs::perms::owner_read | fs::perms::owner_exec);
-    EXPECT_THROW(io::checkWritable((ro / "keep.png").string()), IoError);
-    EXPECT_THROW(io::writeImage((ro / "keep.png").string(), testImage(2, 2, false)), IoError);
-    fs::permissions(ro, fs::perms::owner_all);
-    EXPECT_EQ(readBytes((ro / "keep.png").string()), "old");
+    // As root the checks run as user nobody: root writes to a read-only folder, so the test
+    // would check nothing. Either way it runs; it never skips.
+    const bool root = ::geteuid() == 0;
+    const std::string failed =
+        root ? unwritableFolderChecksUnprivileged(tmp.path()) : unwritableFolderChecks(tmp.path());
+    EXPECT_EQ(failed, "") << (root ? "as user nobody" : "as this user");
 }
 
 TEST(Image, TargetThatIsAFolderIsIoError) {
