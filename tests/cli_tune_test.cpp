@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 using namespace vdbmarch;
 namespace fs = std::filesystem;
@@ -64,11 +65,20 @@ TEST(CliTune, WritesTablesAndAConfigThatRenderUses) {
     const nlohmann::json j = nlohmann::json::parse(readText(json));
     ASSERT_EQ(j["results"].size(), 16u);
     const nlohmann::json& rec = j["recommended"];
-    // The recommendation is the first result and the fastest measured one.
+    // The recommendation is the first result and the fastest measured one, by the medians of
+    // the times the file holds (recomputed here, not read from median_s).
     EXPECT_EQ(rec["brick"], j["results"][0]["brick"]);
+    const auto medianOf = [](std::vector<double> t) {
+        std::sort(t.begin(), t.end());
+        return t.size() % 2 ? t[t.size() / 2] : 0.5 * (t[t.size() / 2 - 1] + t[t.size() / 2]);
+    };
+    const double recommended = medianOf(j["results"][0]["times_s"].get<std::vector<double>>());
+    EXPECT_EQ(rec["median_s"].get<double>(), recommended);
     for (const auto& e : j["results"]) {
         if (e["outcome"] == "measured") {
-            EXPECT_LE(rec["median_s"].get<double>(), e["median_s"].get<double>());
+            const double m = medianOf(e["times_s"].get<std::vector<double>>());
+            EXPECT_EQ(e["median_s"].get<double>(), m) << e.dump();
+            EXPECT_LE(recommended, m) << e.dump();
         }
     }
     const std::string csvText = readText(csv);

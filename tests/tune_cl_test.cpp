@@ -10,10 +10,19 @@
 
 #include <algorithm>
 #include <string>
+#include <vector>
 
 using namespace vdbmarch;
 
 namespace {
+// The median of `times`, computed here rather than read from the result: the middle value, or
+// the mean of the two middle ones.
+double medianOf(std::vector<double> times) {
+    std::sort(times.begin(), times.end());
+    const std::size_t n = times.size();
+    return n % 2 ? times[n / 2] : 0.5 * (times[n / 2 - 1] + times[n / 2]);
+}
+
 tools::TuneOptions smallOptions() {
     tools::TuneOptions o;
     o.base.camera.width = 40;
@@ -32,6 +41,7 @@ TEST(Tune, RecommendsTheFastestMeasuredConfiguration) {
     o.tiles = {4, 8};
     o.paths = {device::Path::Lockstep, device::Path::March};
     o.earlyStopFactor = 0.0;  // every configuration measured fully
+    o.repeats = 3;            // an odd count: the median is one of the times, not a mean
     int calls = 0;
     o.progress = [&](const tools::TuneProgress& p) {
         ++calls;
@@ -45,21 +55,29 @@ TEST(Tune, RecommendsTheFastestMeasuredConfiguration) {
     ASSERT_TRUE(r.best.has_value());
     const tools::TuneResult& best = r.results[*r.best];
     EXPECT_EQ(best.outcome, tools::TuneOutcome::Measured);
+    // The statistics are recomputed from the times each configuration measured, and the
+    // recommendation is the configuration of the smallest recomputed median.
+    std::vector<double> medians;
     for (const tools::TuneResult& x : r.results) {
         ASSERT_EQ(x.outcome, tools::TuneOutcome::Measured);
-        ASSERT_EQ(x.times.size(), 2u);
-        EXPECT_LE(best.median, x.median);
-        EXPECT_LE(x.minimum, x.median);
-        EXPECT_LE(x.median, x.maximum);
+        ASSERT_EQ(x.times.size(), 3u);
+        medians.push_back(medianOf(x.times));
+        EXPECT_EQ(x.median, medians.back()) << tools::configPathName(x.config);
+        EXPECT_EQ(x.minimum, *std::min_element(x.times.begin(), x.times.end()));
+        EXPECT_EQ(x.maximum, *std::max_element(x.times.begin(), x.times.end()));
         EXPECT_GT(x.counts.bytesUploaded, 0u);
         EXPECT_GT(x.counts.tiles, 0u);
         // Local memory is used by march launches only.
         EXPECT_EQ(x.counts.localBytesPerGroup > 0, x.config.path == device::Path::March)
             << tools::configPathName(x.config);
     }
-    // Best first.
-    for (std::size_t i = 1; i < r.results.size(); ++i)
-        EXPECT_LE(r.results[i - 1].median, r.results[i].median);
+    const std::size_t fastest = static_cast<std::size_t>(
+        std::min_element(medians.begin(), medians.end()) - medians.begin());
+    EXPECT_EQ(medians[*r.best], medians[fastest])
+        << "recommended " << *r.best << ", fastest " << fastest;
+    // Best first, by the recomputed medians.
+    for (std::size_t i = 1; i < medians.size(); ++i)
+        EXPECT_LE(medians[i - 1], medians[i]) << i;
     // Smaller bricks carry more halo per core voxel.
     auto halo = [&](int brick) {
         for (const tools::TuneResult& x : r.results)
