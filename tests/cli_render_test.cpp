@@ -217,11 +217,12 @@ TEST_F(CliRender, AoRadiusOutOfRangeWithoutAo) {
     const std::string out = dir.file("ao.exr");
     const test::CommandResult r =
         test::runVdbmarch("render --ao-radius 9 --res 32x32 -o " + quote(out));
-    // PRODUCT BUG: `vdbmarch render --ao-radius 9` (without --ao) exits 0 and writes the image,
-    // although --help documents the radius as "1 to 3" and `--ao --ao-radius 9` is rejected with
-    // exit 2 ("--ao-radius 9 is out of range (1 to 3 voxels)"). Expected: the same exit 2 and
-    // message, and no output file. This assertion fails until the radius is always checked.
+    // The radius is checked with or without --ao: the same exit 2 and message as
+    // `--ao --ao-radius 9`, and no output file.
     EXPECT_EQ(r.exitCode, kUsage) << r.output;
+    EXPECT_NE(r.output.find("--ao-radius 9 is out of range (1 to 3 voxels)"), std::string::npos)
+        << r.output;
+    EXPECT_FALSE(fs::exists(out));
 }
 
 TEST_F(CliRender, BadResolution) {
@@ -460,6 +461,50 @@ TEST_F(CliRender, StatsJsonHasTheDocumentedKeys) {
     const nlohmann::json jm = nlohmann::json::parse(readBytes(json));
     EXPECT_EQ(jm["path"], "march");
     EXPECT_GT(jm["local_bytes_per_group"].get<double>(), 0.0);
+}
+
+// The device rule of `--path auto` without a stored measurement, end to end through the
+// statistics: march for every filter and mode (path_source "device"); where local memory is RAM
+// (march_copies "rows") the tiles of a zoomed-out frame, a pixel covering several voxels, go to
+// direct, and none of a close one; with on-chip local memory none ever do.
+TEST_F(CliRender, AutoPathMarchesEveryFilterByTheDeviceRule) {
+    MC_REQUIRE_OPENCL();
+    const std::string json = dir.file("auto.json"), out = dir.file("auto.exr");
+    const auto statsOf = [&](const std::string& args) {
+        const test::CommandResult r =
+            test::runVdbmarch("render --scene sphere -q " + args + " -o " + quote(out) +
+                              " --stats-json " + quote(json));
+        if (r.exitCode == 3)
+            ADD_FAILURE() << args << ": " << test::deviceFailure(r);
+        else
+            EXPECT_EQ(r.exitCode, kOk) << args << "\n" << r.output;
+        return r.exitCode == kOk ? nlohmann::json::parse(readBytes(json)) : nlohmann::json();
+    };
+    const std::vector<std::string> cases = {"--filter trilinear",         "--filter catmull-rom",
+                                            "--filter bspline",           "--filter gradient",
+                                            "--filter filtered-gradient", "--filter bilateral",
+                                            "--filter ambient-occlusion", "--mode mip",
+                                            "--mode iso --isovalue 0.5"};
+    for (const std::string& c : cases) {
+        const nlohmann::json far = statsOf("--res 16x16 " + c);
+        ASSERT_FALSE(far.is_null()) << c;
+        EXPECT_EQ(far["path"], "march") << c;
+        EXPECT_EQ(far["path_source"], "device") << c;
+        const bool ram = far["march_copies"] == "rows";
+        const double tiles = far["tiles"].get<double>();
+        const double wide = far["tiles_wide_direct"].get<double>();
+        EXPECT_GT(tiles, 0.0) << c;
+        if (ram)
+            EXPECT_GT(wide, tiles / 2) << c;
+        else
+            EXPECT_EQ(wide, 0.0) << c;
+    }
+    const nlohmann::json close = statsOf("--res 128x128 --filter catmull-rom");
+    ASSERT_FALSE(close.is_null());
+    EXPECT_EQ(close["path"], "march");
+    EXPECT_EQ(close["path_source"], "device");
+    EXPECT_EQ(close["tiles_wide_direct"].get<double>(), 0.0);
+    EXPECT_GT(close["tiles"].get<double>(), 0.0);
 }
 
 TEST(CliInfo, RealFileShowsGridVoxelSizeAndBrickMemory) {

@@ -1,6 +1,7 @@
-// What `--path auto` picks without a stored measurement: the marching cache, on every device
-// and for every filter configuration, since every march computes part of each sample once for
-// its tile (docs/BENCHMARKS.md); and the local memory that the march's parts take.
+// The local memory that the march's parts take, and how many rays a march work-item marches.
+// What `--path auto` picks without a stored measurement is checked end to end, through the
+// statistics of renders: CliRender.AutoPathMarchesEveryFilterByTheDeviceRule and
+// KernelPaths.AutoSendsWideMarchTilesToDirectWhereLocalMemoryIsRam.
 #include "render/renderer.h"
 
 #include <gtest/gtest.h>
@@ -10,10 +11,6 @@ using filters::FilterKind;
 using filters::Shading;
 
 namespace {
-
-TEST(AutoPath, MarchesWithoutAStoredMeasurement) {
-    EXPECT_EQ(render::autoPath(), device::Path::March);
-}
 
 TEST(AutoPath, PlaneSumsCostOneMoreSliceAndMarchSeveralRaysAnItem) {
     const auto cubic = filters::configureFilters(FilterKind::CatmullRom, Shading::None, false, 2);
