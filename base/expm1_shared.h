@@ -24,7 +24,7 @@
 #ifndef MC_EXPM1_SHARED_H
 #define MC_EXPM1_SHARED_H
 
-#include "device/cl_compat.h"
+#include "base/cl_compat.h"
 
 /* expm1(r) of the reduced argument of xc = k ln2 + r (xc in [-87, 88]); writes 2^k. */
 MC_FN float mc_exp_reduced(float xc, float* scale) {

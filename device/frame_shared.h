@@ -1,5 +1,5 @@
 /* Structures shared by the host and the OpenCL program, and the per-sample maths every path
- * uses (ray setup, sample positions, ownership, compositing). C subset of device/cl_compat.h;
+ * uses (ray setup, sample positions, ownership, compositing). C subset of base/cl_compat.h;
  * fixed-width fields, explicit padding, no float3 (16 bytes on the device). The host checks the
  * sizes with static_assert and a device layout test compares offsets.
  *
@@ -16,8 +16,8 @@
 #ifndef MC_FRAME_SHARED_H
 #define MC_FRAME_SHARED_H
 
-#include "device/cl_compat.h"
-#include "device/expm1_shared.h"
+#include "base/cl_compat.h"
+#include "base/expm1_shared.h"
 #include "filters/shading_params_shared.h"
 
 /* Render modes (--mode) and what the two accumulators of a pixel, acc and aux (float4 each),
@@ -148,7 +148,7 @@ MC_FN mc_i32 mc_in_box(const float* p, const float* lo, const float* hi) {
  * and the optical depth tau (not a product of (1 - alpha)), so transmittance T = exp(-tau)
  * stays accurate over very many steps. The segment's opacity is 1 - exp(-sigma len), computed
  * with expm1 so that tiny optical depths keep their precision and infinite ones give 1; expm1
- * and exp are the shared straight-line ones (device/expm1_shared.h). tau is summed with Kahan
+ * and exp are the shared straight-line ones (base/expm1_shared.h). tau is summed with Kahan
  * compensation (`tauError` carries the lost low bits while a ray is in a brick): a million tiny
  * steps then lose no more than a few float roundings. */
 MC_FN void mc_composite(float* acc, float* tauError, const float* rgbs, float len) {

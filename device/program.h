@@ -1,16 +1,38 @@
 // Builds the ray-casting program at run time from the sources embedded in the binary (or, for a
-// developer loop, from $MC_KERNEL_DIR/raycast.cl plus the shared headers beside it).
+// developer loop, from the source tree at $MC_KERNEL_DIR: edit a .cl, rerun, no rebuild).
 #pragma once
 
 #include "device/context.h"
 
+#include <cstddef>
+#include <functional>
 #include <map>
+#include <optional>
 #include <string>
+
+namespace vdbmarch::kernels {
+/// A file of the OpenCL program, by its path relative to the project root (cmake/EmbedOpenCL).
+struct SourceFile {
+    const char* path;
+    const char* text;
+};
+}  // namespace vdbmarch::kernels
 
 namespace vdbmarch::device {
 
-/// The embedded OpenCL C source of the ray-casting program (all shared headers inlined).
-const char* raycastSource();
+/// The text of a program file by its path relative to the project root; empty when missing.
+using ReadSourceFile = std::function<std::optional<std::string>(const std::string& path)>;
+
+/// `path` with its #include "..." lines replaced by the files they name (by path relative to the
+/// project root, recursively, each occurrence, as the preprocessor with -I at the root would:
+/// guarded headers expand to nothing the second time), with #line directives so that build
+/// logs name the real files and lines. Throws NoDeviceError for a missing file or an include
+/// cycle.
+std::string expandIncludes(const std::string& path, const ReadSourceFile& read);
+
+/// The OpenCL C source of the ray-casting program, its includes expanded: from the files
+/// embedded in the binary, or from the source tree at $MC_KERNEL_DIR when that is set.
+std::string raycastSource();
 
 /// Builds programs once per option string. Throws NoDeviceError with the build log when the
 /// device compiler rejects the program.

@@ -1,9 +1,10 @@
-/* Every filter's shared source, in dependency order. The OpenCL program embeds the same files
- * in the same order (device/CMakeLists.txt); C++ includes this header once per mc_real inside a
- * namespace (filters/filter.cpp). No include guard, on purpose. The order matters, so the
+/* Every filter's shared source, in dependency order. The OpenCL program includes this header
+ * (its includes expanded from the embedded files, device/program.cpp); C++ includes it once per
+ * mc_real inside a namespace (filters/filter.cpp). No include guard, on purpose: the filter
+ * headers below have none either, since C++ compiles them twice. The order matters, so the
  * formatter must not sort these includes. */
 // clang-format off
-#include "device/cl_compat.h"
+#include "base/cl_compat.h"
 #include "filters/filter_ids_shared.h"
 #include "filters/shading_params_shared.h"
 #include "filters/separable_shared.h"

@@ -1,6 +1,6 @@
 #include "filters/filter.h"
 
-#include "device/cl_compat.h"  // before the namespaces below: it includes <cmath>
+#include "base/cl_compat.h"  // before the namespaces below: it includes <cmath>
 #include "io/errors.h"
 
 #include <algorithm>

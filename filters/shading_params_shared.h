@@ -4,7 +4,7 @@
 #ifndef MC_SHADING_PARAMS_SHARED_H
 #define MC_SHADING_PARAMS_SHARED_H
 
-#include "device/cl_compat.h"
+#include "base/cl_compat.h"
 
 /* Shaders of surfaces (iso mode and level sets), --shader; see filters/surface_shared.h. */
 #define MC_SHADER_PHONG 0

@@ -5,7 +5,7 @@
  * reproduce linear fields exactly.
  *
  * Shared between the OpenCL program and the C++ reference (filters/filter.h); C subset of
- * device/cl_compat.h with mc_real as arithmetic type. Included through all_filters_shared.h
+ * base/cl_compat.h with mc_real as arithmetic type. Included through all_filters_shared.h
  * only; no include guard, because C++ reads it once per mc_real (float and double). */
 #define MC_TRILINEAR_LO 0
 #define MC_TRILINEAR_HI 1

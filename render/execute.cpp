@@ -118,9 +118,8 @@ void FrameRun::extract(const Batch& batch) {
     }
     mStats.bricksExtracted += batch.toExtract.size();
     mLoadedEstimate += batch.toExtract.size() * mSchedule.leafBytesPerBrick;
-    const std::uint64_t held =
-        (mSource.delayed() ? mSource.memoryBytes() : mSource.baseBytes()) +
-        mRaycaster.stagingBytesInFlight() + mStaging->size() * sizeof(float);
+    const std::uint64_t held = (mSource.delayed() ? mSource.memoryBytes() : mSource.baseBytes()) +
+                               mRaycaster.stagingBytesInFlight() + mStaging->size() * sizeof(float);
     mStats.peakHostBytes = std::max(mStats.peakHostBytes, held);
 }
 

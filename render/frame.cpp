@@ -275,8 +275,8 @@ PixelRect brickPixels(const Camera& camera,
         // projection: at most cond(M) error / r in angle (M the index-to-world map), times the
         // derivative of the tangent at the image's corners, times pixels per unit of tangent.
         const double cond = frobenius(g.indexToWorld) * frobenius(g.worldToIndex);
-        const double corner = 1.0 + camera.halfWidth * camera.halfWidth +
-                              camera.halfHeight * camera.halfHeight;
+        const double corner =
+            1.0 + camera.halfWidth * camera.halfWidth + camera.halfHeight * camera.halfHeight;
         const double pixelsPerTangent = std::max(camera.width / (2.0 * camera.halfWidth),
                                                  camera.height / (2.0 * camera.halfHeight));
         const double nearEye = std::max(1.0, cond * error * corner * pixelsPerTangent);

@@ -73,8 +73,8 @@ io::Image frameImage(const std::vector<float>& accum,
                      const FramePlan& plan,
                      const RenderSettings& s,
                      const RenderStats& stats) {
-    io::Image image = imageFromAccumulators(accum, aux, plan.geometry.width, plan.geometry.height,
-                                            plan.mode);
+    io::Image image =
+        imageFromAccumulators(accum, aux, plan.geometry.width, plan.geometry.height, plan.mode);
     addModeAttributes(image, plan.mode);
     image.attributes["vdbmarch:filter"] = stats.filter;
     image.attributes["vdbmarch:path"] = stats.path;
@@ -161,17 +161,9 @@ io::Image Renderer::render(io::GridSource& source,
     stats.marchRaysPerItem = device::marchRaysPerItem(copies, plan.filters.planeSums());
     const McFrame frame = deviceFrame(plan, s.tile, layout.dim());
     const FrameSchedule schedule{
-        bricks,
-        plan.camera,
-        xform,
-        g,
-        device,
-        s.hostMemory,
-        hostBatch,
-        leafBytes,
+        bricks, plan.camera, xform, g, device, s.hostMemory, hostBatch, leafBytes,
         // Only dvr skips transparent bricks: mip and iso read every sample's value.
-        BrickCulling(plan.tf, plan.filters,
-                     s.cullTransparent && plan.mode.mode == RenderMode::Dvr),
+        BrickCulling(plan.tf, plan.filters, s.cullTransparent && plan.mode.mode == RenderMode::Dvr),
         // Stopped rays take no further samples (mip's never stop).
         s.cullOccluded && std::isfinite(frame.tauMax),
         tileRouting(path, info, s.localMemoryLimit, plan.filters, s.tile, layout)};

@@ -80,7 +80,6 @@ struct RenderStats {
 /// Renders the frame with the C++ reference renderer (double precision, no bricks).
 io::Image renderReferenceFrame(const openvdb::FloatGrid& grid, const RenderSettings& settings);
 
-
 /// Where a frame is, for a progress display.
 struct RenderProgress {
     std::uint64_t layersDone = 0, layers = 0;

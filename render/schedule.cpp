@@ -37,7 +37,8 @@ BrickSelection selectBricks(const openvdb::FloatGrid& grid,
     sel.set = brick::coverActiveTopology(grid, layout);
     const openvdb::math::Transform& xform = grid.transform();
     for (std::uint32_t i = 0; i < sel.set.keys.size(); ++i) {
-        const PixelRect r = brickPixels(camera, xform, geometry, sel.set.ownedCells(sel.set.keys[i]));
+        const PixelRect r =
+            brickPixels(camera, xform, geometry, sel.set.ownedCells(sel.set.keys[i]));
         if (r.empty())
             continue;
         sel.visible.push_back(i);
@@ -82,8 +83,8 @@ DeviceBudget planDeviceBudget(std::uint64_t deviceMemory,
                  ") is larger than the device's largest buffer (", mib(info.maxAllocBytes),
                  "): use a smaller --brick");
     }
-    b.poolSlots = static_cast<std::uint32_t>(std::min<std::uint64_t>(
-        {slotsFit, std::max<std::uint64_t>(bricks, 1), 0xffffffffu}));
+    b.poolSlots = static_cast<std::uint32_t>(
+        std::min<std::uint64_t>({slotsFit, std::max<std::uint64_t>(bricks, 1), 0xffffffffu}));
     return b;
 }
 
@@ -149,8 +150,8 @@ openvdb::CoordBBox BrickCulling::cellsToSample(const brick::BrickSet& set,
                                                const brick::CellRanges& cells) const {
     if (!mEnabled || range.nonFinite)
         return set.ownedCells(key);
-    return brick::ownedCellsWhere(
-        set, key, cells, [&](float mn, float mx) { return !transparentValues(mn, mx); });
+    return brick::ownedCellsWhere(set, key, cells,
+                                  [&](float mn, float mx) { return !transparentValues(mn, mx); });
 }
 
 Batch nextBatch(const std::vector<std::uint32_t>& candidates,
@@ -200,7 +201,8 @@ TileRouting tileRouting(const PathChoice& path,
     // `auto` by the device rule where local memory is ordinary RAM: a march tile whose window is
     // wide next to its rays (a pixel covering about three voxels or more) costs more in loads
     // and plane sums than it saves, so such tiles go to direct (the same samples and image).
-    r.wideTilesDirect = path.path == device::Path::March && path.byDeviceRule && !info.localMemoryOnChip;
+    r.wideTilesDirect =
+        path.path == device::Path::March && path.byDeviceRule && !info.localMemoryOnChip;
     r.wideWindow = static_cast<std::int64_t>(kMarchWindowPerRay * tile * tile);
     return r;
 }
@@ -236,8 +238,8 @@ void routeTiles(const FrameGeometry& g,
             out.lockstep.push_back(item);
             return;
         }
-        const MarchWindow w = marchWindow(g, tx, ty, routing.tile, axis, coreMin,
-                                          routing.brickSize, routing.lo, routing.hi);
+        const MarchWindow w = marchWindow(g, tx, ty, routing.tile, axis, coreMin, routing.brickSize,
+                                          routing.lo, routing.hi);
         if (w.fast > routing.sideCap || w.slow > routing.sideCap) {  // footprint too large
             ++out.fallback;
             out.lockstep.push_back(item);

@@ -46,11 +46,11 @@ BrickSelection selectBricks(const openvdb::FloatGrid& grid,
 /// Device memory of a frame: the frame buffers and work lists, and a pool of brick slots in
 /// what is left.
 struct DeviceBudget {
-    std::uint64_t budgetBytes = 0;      ///< --device-memory, or 3/4 of the device's memory
-    std::uint64_t frameBytes = 0;       ///< frame buffers (device::frameDeviceBytes)
+    std::uint64_t budgetBytes = 0;       ///< --device-memory, or 3/4 of the device's memory
+    std::uint64_t frameBytes = 0;        ///< frame buffers (device::frameDeviceBytes)
     std::uint64_t workReserveBytes = 0;  ///< work lists of two batches in flight
-    std::uint64_t slotBytes = 0;        ///< one brick's dense block
-    std::uint32_t poolSlots = 0;        ///< bricks the pool holds (at most one per brick)
+    std::uint64_t slotBytes = 0;         ///< one brick's dense block
+    std::uint32_t poolSlots = 0;         ///< bricks the pool holds (at most one per brick)
 };
 
 /// Device bytes a frame needs besides its brick slots: frame buffers, and work lists for two
@@ -178,9 +178,9 @@ TileRouting tileRouting(const PathChoice& path,
 struct WorkLists {
     std::vector<McWork> direct, lockstep;
     std::map<std::pair<int, int>, std::vector<McWork>> march;  ///< by rounded window size
-    std::uint64_t tiles = 0;       ///< RenderStats::tiles
-    std::uint64_t fallback = 0;    ///< RenderStats::tilesFallback
-    std::uint64_t wideDirect = 0;  ///< RenderStats::tilesWideDirect
+    std::uint64_t tiles = 0;                                   ///< RenderStats::tiles
+    std::uint64_t fallback = 0;                                ///< RenderStats::tilesFallback
+    std::uint64_t wideDirect = 0;                              ///< RenderStats::tilesWideDirect
     /// Empties the lists for the next batch; the counts go on.
     void clearLists();
 };

@@ -70,14 +70,14 @@ Scene randomScene(std::mt19937& rng, int B) {
 // Where an eye coordinate goes, relative to a brick face or a sample plane.
 enum class EyeOn { Anywhere, Face, FloatBelowFace, FloatAboveFace, Plane, DoubleBelowFace };
 const char* name(EyeOn e) {
-    const char* names[] = {"anywhere", "face",  "float below face", "float above face",
-                           "plane",    "double below face (float on it)"};
+    const char* names[] = {"anywhere",         "face",  "float below face",
+                           "float above face", "plane", "double below face (float on it)"};
     return names[static_cast<int>(e)];
 }
 
 struct Replay {
-    std::string failure;   ///< the first violation, empty when there is none
-    std::size_t owned = 0;  ///< samples owned by some brick
+    std::string failure;        ///< the first violation, empty when there is none
+    std::size_t owned = 0;      ///< samples owned by some brick
     std::size_t crossings = 0;  ///< changes of the owning brick along rays
 };
 
@@ -175,8 +175,8 @@ Replay replay(const Scene& s, const render::Camera& camera, double step, const L
                     continue;
                 ++out.owned;
                 std::ostringstream where;
-                where << "pixel (" << px << ", " << py << ") plane " << k << " at (" << p[0]
-                      << ", " << p[1] << ", " << p[2] << ") in brick " << set.keys[b];
+                where << "pixel (" << px << ", " << py << ") plane " << k << " at (" << p[0] << ", "
+                      << p[1] << ", " << p[2] << ") in brick " << set.keys[b];
                 const render::PixelRect& r = rects[b];
                 if (out.failure.empty() && !(px >= r.x0 && px < r.x1 && py >= r.y0 && py < r.y1))
                     out.failure = "outside its brick's rectangle: " + where.str();
@@ -203,14 +203,18 @@ Replay replay(const Scene& s, const render::Camera& camera, double step, const L
 double placeEye(EyeOn on, double face, double plane, double anywhere, int origin) {
     const float rel = static_cast<float>(face - origin);
     switch (on) {
-        case EyeOn::Anywhere: return anywhere;
-        case EyeOn::Face: return origin + static_cast<double>(rel);
+        case EyeOn::Anywhere:
+            return anywhere;
+        case EyeOn::Face:
+            return origin + static_cast<double>(rel);
         case EyeOn::FloatBelowFace:
             return origin + static_cast<double>(std::nextafter(rel, -INFINITY));
         case EyeOn::FloatAboveFace:
             return origin + static_cast<double>(std::nextafter(rel, INFINITY));
-        case EyeOn::Plane: return origin + static_cast<double>(static_cast<float>(plane));
-        case EyeOn::DoubleBelowFace: return face - 1e-12;
+        case EyeOn::Plane:
+            return origin + static_cast<double>(static_cast<float>(plane));
+        case EyeOn::DoubleBelowFace:
+            return face - 1e-12;
     }
     return anywhere;
 }
@@ -250,10 +254,12 @@ Trial randomTrial(std::mt19937& rng,
             ++k;
         const double face = s.set.layout.origin[a] + static_cast<double>(k) * B;
         const double plane = std::round((face - s.origin[a]) / t.step) * t.step;
-        const auto on = eyeOn ? *eyeOn : static_cast<EyeOn>(std::uniform_int_distribution<int>(0, 5)(rng));
+        const auto on =
+            eyeOn ? *eyeOn : static_cast<EyeOn>(std::uniform_int_distribution<int>(0, 5)(rng));
         const double anywhere = face + unit(rng) * B;
         eye[a] = placeEye(on, face, plane, anywhere, s.origin[a]);
-        what << " " << "xyz"[a] << ": " << name(on);
+        what << " "
+             << "xyz"[a] << ": " << name(on);
     }
     render::CameraSettings cs;
     cs.orthographic = orthographic;
@@ -261,9 +267,9 @@ Trial randomTrial(std::mt19937& rng,
     cs.height = kHeight;
     const Vec3d worldEye = s.xform->indexToWorld(eye);
     // Look at a point of the lattice; every few trials straight along an axis.
-    Vec3d target = s.xform->indexToWorld(
-        s.set.layout.coreOrigin(kb.min()).asVec3d() +
-        Vec3d(unit(rng), unit(rng), unit(rng)) * ((kb.max() - kb.min()).asVec3d() + Vec3d(1)) * B);
+    Vec3d target = s.xform->indexToWorld(s.set.layout.coreOrigin(kb.min()).asVec3d() +
+                                         Vec3d(unit(rng), unit(rng), unit(rng)) *
+                                             ((kb.max() - kb.min()).asVec3d() + Vec3d(1)) * B);
     if (trial % 7 == 3) {
         target = worldEye;
         target[trial % 3] += (trial % 2 ? 1.0 : -1.0) * 40.0;
@@ -301,8 +307,7 @@ Trial randomTrial(std::mt19937& rng,
 // renderer computes them, as brick indices into the whole set.
 Layers frameLayers(const Trial& t) {
     const Scene& s = t.scene;
-    const render::FrameGeometry g =
-        render::makeFrameGeometry(t.camera, *s.xform, s.origin, t.step);
+    const render::FrameGeometry g = render::makeFrameGeometry(t.camera, *s.xform, s.origin, t.step);
     BrickSet visible;
     visible.layout = s.set.layout;
     visible.sampledCells = s.set.sampledCells;
@@ -335,8 +340,7 @@ void checkRandomFrames(bool orthographic, int trials, std::optional<EyeOn> eyeOn
         const Replay r = replay(t.scene, t.camera, t.step, frameLayers(t));
         owned += r.owned;
         crossings += r.crossings;
-        EXPECT_EQ(r.failure, "") << "seed " << seed << " trial " << trial << " (" << t.what
-                                 << ")";
+        EXPECT_EQ(r.failure, "") << "seed " << seed << " trial " << trial << " (" << t.what << ")";
     }
     // The frames must test something: samples owned, rays crossing bricks.
     EXPECT_GT(owned, 100000u);

@@ -160,9 +160,10 @@ TEST(DeviceRender, EyeARoundingErrorBelowABrickFaceDoesNotChangeTheImage) {
     for (int z = -64; z < 64; ++z)
         for (int y = -64; y < 64; ++y)
             for (int x = -64; x < 64; ++x)
-                acc.setValue(openvdb::Coord(x, y, z),
-                             static_cast<float>(0.3 + 0.7 * (0.5 + 0.5 * std::sin(0.37 * x + 0.23 * y) *
-                                                                       std::cos(0.19 * z))));
+                acc.setValue(
+                    openvdb::Coord(x, y, z),
+                    static_cast<float>(0.3 + 0.7 * (0.5 + 0.5 * std::sin(0.37 * x + 0.23 * y) *
+                                                              std::cos(0.19 * z))));
     ASSERT_NE(static_cast<float>(-16.8 / 0.3), -16.8 / 0.3);
     for (render::RenderMode mode :
          {render::RenderMode::Dvr, render::RenderMode::Mip, render::RenderMode::Iso}) {

@@ -2,11 +2,10 @@
 // view and their layers, the device and host budgets against their closed forms, batches that
 // fit the pool, the work lists and the host budget, the culling decisions, and the routing of
 // tiles to the kernel paths.
+#include "io/errors.h"
 #include "render/plan.h"
 #include "render/schedule.h"
 #include "samples/synthetic.h"
-
-#include "io/errors.h"
 
 #include <gtest/gtest.h>
 
@@ -142,7 +141,8 @@ TEST(Schedule, BatchesTakeTheCandidatesInOrderWithinEveryLimit) {
         std::vector<std::uint32_t> all;
         while (next < candidates.size()) {
             const std::size_t from = next;
-            const render::Batch batch = render::nextBatch(candidates, next, limits, isResident, workOf);
+            const render::Batch batch =
+                render::nextBatch(candidates, next, limits, isResident, workOf);
             SCOPED_TRACE("seed " + std::to_string(seed) + " trial " + std::to_string(trial));
             ASSERT_FALSE(batch.bricks.empty());
             ASSERT_EQ(next, from + batch.bricks.size());
@@ -196,9 +196,9 @@ TEST(Schedule, TileFlagsVisitTheLiveTilesARectMeets) {
 TEST(Schedule, TransparentBricksAreThoseTheTransferFunctionGivesNoExtinction) {
     // The band of samples/tf_isoband.txt over [0, 1]: transparent below 0.44; where exactly is
     // read off the table.
-    const render::TransferFunction tf = render::loadTransferFunction(
-        std::string(MC_SOURCE_DIR) + "/samples/tf_isoband.txt", std::pair<double, double>{0, 1},
-        1.0);
+    const render::TransferFunction tf =
+        render::loadTransferFunction(std::string(MC_SOURCE_DIR) + "/samples/tf_isoband.txt",
+                                     std::pair<double, double>{0, 1}, 1.0);
     double clear = 0.0;  // largest value whose whole range [0, v] has no sigma
     for (double v = 0.0; v <= 1.0; v += 1.0 / 1024) {
         if (tf.maxSigma(0.0, v) > 0.0)
@@ -206,10 +206,10 @@ TEST(Schedule, TransparentBricksAreThoseTheTransferFunctionGivesNoExtinction) {
         clear = v;
     }
     ASSERT_GT(clear, 0.4) << "the band is transparent below 0.44";
-    const filters::FilterConfig tri = filters::configureFilters(
-        filters::FilterKind::Trilinear, filters::Shading::None, false, 1);
-    const filters::FilterConfig cr = filters::configureFilters(
-        filters::FilterKind::CatmullRom, filters::Shading::None, false, 1);
+    const filters::FilterConfig tri =
+        filters::configureFilters(filters::FilterKind::Trilinear, filters::Shading::None, false, 1);
+    const filters::FilterConfig cr = filters::configureFilters(filters::FilterKind::CatmullRom,
+                                                               filters::Shading::None, false, 1);
     const render::BrickCulling onTri(tf, tri, true), onCr(tf, cr, true), off(tf, tri, false);
     brick::BrickRange r;
     r.min = 0.0f;
@@ -275,14 +275,14 @@ TEST(Schedule, TilesAreRoutedToThePathsTheirRaysAndWindowsAllow) {
                                          std::uint64_t{0}, std::uint64_t{0}));
     r.path = device::Path::Lockstep;
     const auto n = static_cast<std::size_t>(bothWays);
-    EXPECT_EQ(routed(r), std::make_tuple(n, 64 - n, std::size_t{0}, std::uint64_t(n),
-                                         std::uint64_t{0}));
+    EXPECT_EQ(routed(r),
+              std::make_tuple(n, 64 - n, std::size_t{0}, std::uint64_t(n), std::uint64_t{0}));
     r.path = device::Path::March;
-    EXPECT_EQ(routed(r), std::make_tuple(n, std::size_t{0}, 64 - n, std::uint64_t(n),
-                                         std::uint64_t{0}));
+    EXPECT_EQ(routed(r),
+              std::make_tuple(n, std::size_t{0}, 64 - n, std::uint64_t(n), std::uint64_t{0}));
     r.sideCap = 1;  // no window fits: march tiles fall back to lockstep
-    EXPECT_EQ(routed(r), std::make_tuple(n, 64 - n, std::size_t{0}, std::uint64_t{64},
-                                         std::uint64_t{0}));
+    EXPECT_EQ(routed(r),
+              std::make_tuple(n, 64 - n, std::size_t{0}, std::uint64_t{64}, std::uint64_t{0}));
     r.sideCap = 1000;
     r.wideTilesDirect = true;
     r.wideWindow = 0;  // every window is wide: march tiles go to direct

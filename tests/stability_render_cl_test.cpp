@@ -2,7 +2,7 @@
 // infinite against the analytic slab, convergence as the step shrinks (order measured),
 // Catmull-Rom overshoot next to an edge, NaN / Inf / denormal / 1e38 voxels under the voxel
 // policy (filters/voxel_policy.h), transfer functions with zero and infinite extinction.
-#include "device/expm1_shared.h"
+#include "base/expm1_shared.h"
 #include "device/opencl.h"
 #include "filters/filter.h"
 #include "filters/voxel_policy.h"

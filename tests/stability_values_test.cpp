@@ -3,7 +3,7 @@
 // with zero and infinite extinction, Catmull-Rom overshoot against the clamped lookup, and the
 // accepted --step range. Each check states the expected value, not only "no crash".
 #include "brick/brick.h"
-#include "device/expm1_shared.h"
+#include "base/expm1_shared.h"
 #include "filters/filter.h"
 #include "filters/voxel_policy.h"
 #include "io/errors.h"
@@ -295,7 +295,7 @@ UlpSweep sweepNegativeFloats(
     return sweep;
 }
 
-// The compositing's expm1 (device/expm1_shared.h) against double expm1: floats of [-20, 0],
+// The compositing's expm1 (base/expm1_shared.h) against double expm1: floats of [-20, 0],
 // the boundaries of the argument reduction (k = -1 .. -26), and the special values. (An
 // exhaustive run over every float found 0.88 ulp at worst for x <= 0.)
 TEST(Expm1, WithinAnUlpOfDoubleExpm1AndExactAtTheLimits) {
@@ -318,7 +318,7 @@ TEST(Expm1, WithinAnUlpOfDoubleExpm1AndExactAtTheLimits) {
         EXPECT_LE(ulpsOff(mc_expm1f(x), std::expm1(static_cast<double>(x))), 1.5) << x;
 }
 
-// The compositing's transmittance exp (device/expm1_shared.h) against double exp: floats of
+// The compositing's transmittance exp (base/expm1_shared.h) against double exp: floats of
 // [-87, 0], both sides of the reduction's switch points (k = -1 .. -125), and the limits of
 // its range. (An exhaustive run over every float of [-87, 0] found 0.99 ulp at worst.)
 TEST(Exp, WithinAnUlpOfDoubleExpAndExactAtTheLimits) {

@@ -7,15 +7,17 @@
  * at most one writer per launch; and launches run in layer order, so along a ray the bricks are
  * composited front to back. */
 
-/* Asks for no contraction into fma, the shared headers included, which a compiler might apply
- * in one place and not another. PoCL's code generator fuses regardless, so the sums that must
- * agree between differently shaped code (the separable filters and the plane sums of the
- * march path) are written as explicit fma (filters/separable_shared.h). */
-#pragma OPENCL FP_CONTRACT OFF
-
-#include "device/cl_compat.h"
+#include "base/cl_compat.h"
 #include "device/frame_shared.h"
 #include "filters/all_filters_shared.h"
+
+/* Asks for no contraction into fma in the kernels below, which a compiler might apply in one
+ * place and not another. It follows the shared headers, which are compiled with the
+ * implementation's default (the program has always been built so, and moving the pragma above
+ * them changes the images). PoCL's code generator fuses regardless, so the sums that must agree
+ * between differently shaped code (the separable filters and the plane sums of the march path)
+ * are written as explicit fma (filters/separable_shared.h). */
+#pragma OPENCL FP_CONTRACT OFF
 
 #define MC_TAPS (MC_FILTER_N * MC_FILTER_N * MC_FILTER_N)
 
@@ -1496,7 +1498,7 @@ __kernel void mc_probe_classify(__global const float* restrict vox,
     out[i] = (float4)(rgbs[0], rgbs[1], rgbs[2], rgbs[3]);
 }
 
-/* Test probe: the compositing's expm1 and exp (device/expm1_shared.h) of each argument, to
+/* Test probe: the compositing's expm1 and exp (base/expm1_shared.h) of each argument, to
  * compare with the C++ build of the same source: out[2 i] expm1, out[2 i + 1] exp. */
 __kernel void mc_probe_exp(__global const float* restrict x, __global float* restrict out) {
     const int i = (int)get_global_id(0);
