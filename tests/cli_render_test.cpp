@@ -538,15 +538,18 @@ TEST(CliInfo, BadFilesAreUsageErrors) {
 }
 
 TEST(CliInfo, DevicesListsTheDevice) {
+    MC_REQUIRE_OPENCL();
     const test::CommandResult r = test::runVdbmarch("info --devices");
-    if (!test::openclContext()) {
-        EXPECT_EQ(r.exitCode, kNoDevice) << r.output;
-        return;
-    }
     EXPECT_EQ(r.exitCode, kOk) << r.output;
     EXPECT_NE(r.output.find("OpenCL devices"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("[0]"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find(test::openclContext()->info().name), std::string::npos) << r.output;
+    // With no platform (an empty folder of ICD files) it says so and exits 3.
+    test::TempDir noVendors;
+    const test::CommandResult none =
+        test::runVdbmarch("info --devices", "OCL_ICD_VENDORS='" + noVendors.path() + "'");
+    EXPECT_EQ(none.exitCode, kNoDevice) << none.output;
+    EXPECT_NE(none.output.find("no OpenCL device found"), std::string::npos) << none.output;
 }
 
 }  // namespace

@@ -116,11 +116,10 @@ TEST(CliVersion, ReportsVersionCommitAndLibraries) {
     // One line per platform: "name: version", and the version is OpenCL's own.
     const std::string opencl = field(report, "OpenCL");
     ASSERT_FALSE(opencl.empty()) << report;
-    if (test::openclContext()) {
-        const std::string& platform = test::openclContext()->info().platform;
-        EXPECT_NE(report.find(platform + ": OpenCL "), std::string::npos) << platform << " in\n"
-                                                                          << report;
-    }
+    MC_REQUIRE_OPENCL();
+    const std::string& platform = test::openclContext()->info().platform;
+    EXPECT_NE(report.find(platform + ": OpenCL "), std::string::npos) << platform << " in\n"
+                                                                      << report;
 }
 
 TEST(CliVersion, AMachineWithoutAnOpenClPlatformSaysSo) {
