@@ -1,6 +1,6 @@
 /* Portability layer between OpenCL C 1.2 and C++17 for the headers that both compilers read
  * (filters/ *_shared.h, device/frame_shared.h). It is the only file that knows which compiler is
- * reading. Shared headers use: MC_FN on functions, MC_GLOBAL / MC_LOCAL on pointers, mc_real for
+ * reading. Shared headers use: MC_FN on functions, MC_GLOBAL / MC_CONST on pointers, mc_real for
  * the arithmetic type of filter math (float on the device; float or double in C++, chosen by
  * the includer), and the mc_* maths wrappers below. */
 #ifndef MC_CL_COMPAT_H
@@ -14,9 +14,7 @@
 #define MC_FN static inline __attribute__((always_inline))
 #define MC_UNROLL _Pragma("unroll")
 #define MC_GLOBAL __global
-#define MC_LOCAL __local
 #define MC_CONST __constant
-#define MC_PRIVATE __private
 typedef int mc_i32;
 typedef uint mc_u32;
 typedef float mc_real;
@@ -38,9 +36,7 @@ typedef float mc_real;
 #define MC_FN inline
 #define MC_UNROLL
 #define MC_GLOBAL
-#define MC_LOCAL
 #define MC_CONST
-#define MC_PRIVATE
 typedef std::int32_t mc_i32;
 typedef std::uint32_t mc_u32;
 #define mc_floor std::floor

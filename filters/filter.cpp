@@ -22,21 +22,14 @@ static_assert(kMaxOcclusionRadius == MC_AO_MAX_RADIUS, "keep filter.h in step");
 
 const std::vector<FilterInfo>& allFilters() {
     static const std::vector<FilterInfo> table = {
-        {FilterKind::Trilinear, "trilinear", MC_TRILINEAR_LO, MC_TRILINEAR_HI,
-         "linear interpolation of the cell's 8 corners"},
-        {FilterKind::CatmullRom, "catmull-rom", MC_CATMULL_ROM_LO, MC_CATMULL_ROM_HI,
-         "tricubic interpolating spline (C1), 4^3 taps"},
-        {FilterKind::BSpline, "bspline", MC_BSPLINE_LO, MC_BSPLINE_HI,
-         "tricubic approximating B-spline (C2, smooths), 4^3 taps"},
-        {FilterKind::Gradient, "gradient", MC_GRADIENT_LO, MC_GRADIENT_HI,
-         "trilinear values, shaded with central-difference gradients"},
+        {FilterKind::Trilinear, "trilinear", MC_TRILINEAR_LO, MC_TRILINEAR_HI},
+        {FilterKind::CatmullRom, "catmull-rom", MC_CATMULL_ROM_LO, MC_CATMULL_ROM_HI},
+        {FilterKind::BSpline, "bspline", MC_BSPLINE_LO, MC_BSPLINE_HI},
+        {FilterKind::Gradient, "gradient", MC_GRADIENT_LO, MC_GRADIENT_HI},
         {FilterKind::FilteredGradient, "filtered-gradient", MC_FILTERED_GRADIENT_LO,
-         MC_FILTERED_GRADIENT_HI,
-         "trilinear values, shaded with gradients of the 3^3-smoothed field"},
-        {FilterKind::Bilateral, "bilateral", MC_BILATERAL_LO, MC_BILATERAL_HI,
-         "edge-preserving 3^3 bilateral smoothing, interpolated"},
-        {FilterKind::AmbientOcclusion, "ambient-occlusion", 2, 3,
-         "trilinear values with an ambient-occlusion term (radius --ao-radius, default 2)"},
+         MC_FILTERED_GRADIENT_HI},
+        {FilterKind::Bilateral, "bilateral", MC_BILATERAL_LO, MC_BILATERAL_HI},
+        {FilterKind::AmbientOcclusion, "ambient-occlusion", 2, 3},
     };
     return table;
 }

@@ -26,10 +26,9 @@ enum class FilterKind {
 
 struct FilterInfo {
     FilterKind kind;
-    const char* name;     ///< the --filter value
-    int lo;               ///< taps before the sample's cell along each axis
-    int hi;               ///< taps after the cell's base voxel
-    const char* summary;  ///< one line for --help
+    const char* name;  ///< the --filter value
+    int lo;            ///< taps before the sample's cell along each axis
+    int hi;            ///< taps after the cell's base voxel
     int taps() const { return lo + hi + 1; }
 };
 

@@ -73,11 +73,8 @@ struct RenderSettings {
 
 /// Where local memory is ordinary RAM, `auto`'s march sends a tile to direct when its ring
 /// window (voxels a slice, render/frame.h marchWindow) exceeds this many per ray of the tile:
-/// the loads and plane sums then cost more than the taps they save. On PoCL, with row copies
-/// (device::MarchCopies), Catmull-Rom's march beat direct up to about 2.2 voxels a pixel, was
-/// level at 3.1 and lost at 6.2 (ML 512^3, docs/BENCHMARKS.md). The windows (which span the
-/// four planes that use a slice) exceed 12 voxels a ray in 3 % of the tiles at 2.2, 41 % at
-/// 2.65 and 89 % at 3.1.
+/// the loads and plane sums then cost more than the taps they save. The threshold comes from
+/// PoCL with row copies (device::MarchCopies): docs/BENCHMARKS.md, "The wide-window threshold".
 inline constexpr double kMarchWindowPerRay = 12.0;
 
 /// The path `auto` picks where no measurement is stored for the device and program (the
