@@ -299,6 +299,8 @@ int runRender(int argc, char** argv) {
         cameras = render::orbitCameras(s.camera, source.grid(), frames, orbit);
 
     device::Context context(deviceSel);
+    for (const std::string& warning : render::deviceWarnings(s, context.info()))
+        std::cerr << "vdbmarch render: warning: " << warning << "\n";
     device::ProgramCache programs(context);
     render::Renderer renderer(context, programs);
     for (int i = 0; i < frames; ++i) {

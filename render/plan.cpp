@@ -286,6 +286,29 @@ PathChoice choosePath(const RenderSettings& s,
     return PathChoice{autoPath(), "device", true};
 }
 
+std::uint64_t deviceMemoryBudget(std::uint64_t requested, const device::DeviceInfo& info) {
+    const std::uint64_t fallback = info.globalMemoryBytes / 4 * 3;
+    if (requested == 0 || (info.globalMemoryBytes > 0 && requested > info.globalMemoryBytes))
+        return fallback;
+    return requested;
+}
+
+std::vector<std::string> deviceWarnings(const RenderSettings& s, const device::DeviceInfo& info) {
+    std::vector<std::string> out;
+    if (s.deviceMemory > 0 && deviceMemoryBudget(s.deviceMemory, info) != s.deviceMemory) {
+        auto gib = [](std::uint64_t bytes) {
+            std::ostringstream m;
+            m.precision(1);
+            m << std::fixed << static_cast<double>(bytes) / (1ull << 30) << " GiB";
+            return m.str();
+        };
+        out.push_back("--device-memory " + gib(s.deviceMemory) + " is more than the memory of '" +
+                      info.name + "' (" + gib(info.globalMemoryBytes) + "): using " +
+                      gib(deviceMemoryBudget(s.deviceMemory, info)) + ", three quarters of it");
+    }
+    return out;
+}
+
 McFrame deviceFrame(const FramePlan& plan, int tile, int brickDim) {
     const FrameGeometry& g = plan.geometry;
     McFrame frame = toDeviceFrame(g, tile, static_cast<float>(plan.tauMax));

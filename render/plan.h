@@ -141,6 +141,15 @@ PathChoice choosePath(const RenderSettings& settings,
                       const device::DeviceInfo& info,
                       const filters::FilterConfig& filters);
 
+/// The device memory a frame may use: --device-memory (`requested`), or three quarters of the
+/// device's memory when it is not given (0) or is more than the device has.
+std::uint64_t deviceMemoryBudget(std::uint64_t requested, const device::DeviceInfo& info);
+
+/// Settings the device cannot honour as given, one line each, for the CLI to print: a
+/// --device-memory larger than the device's memory, and what is used instead.
+std::vector<std::string> deviceWarnings(const RenderSettings& settings,
+                                        const device::DeviceInfo& info);
+
 /// The McFrame the device renders the plan with: the frame geometry, the transfer function's
 /// lookup, the mode, the shading and the brick block edge, in one place.
 McFrame deviceFrame(const FramePlan& plan, int tile, int brickDim);

@@ -65,7 +65,7 @@ DeviceBudget planDeviceBudget(std::uint64_t deviceMemory,
     b.slotBytes = layout.voxels() * sizeof(float);
     b.frameBytes = device::frameDeviceBytes(width, height, tile, tfFloats);
     b.workReserveBytes = workListBytes(width, height, tile);
-    b.budgetBytes = deviceMemory > 0 ? deviceMemory : info.globalMemoryBytes / 4 * 3;
+    b.budgetBytes = deviceMemoryBudget(deviceMemory, info);
     const std::uint64_t perSlot = b.slotBytes + sizeof(McBrick);
     const std::uint64_t minimum = b.frameBytes + b.workReserveBytes + perSlot;
     if (b.budgetBytes < minimum) {

@@ -59,7 +59,7 @@ struct DeviceBudget {
 std::uint64_t frameReserveBytes(int width, int height, int tile, std::size_t tfFloats);
 
 /// Throws InputError when the budget cannot hold the frame and one brick, or a brick is larger
-/// than the device's largest buffer. `deviceMemory` 0: three quarters of the device's memory.
+/// than the device's largest buffer. `deviceMemory`: as deviceMemoryBudget takes it.
 DeviceBudget planDeviceBudget(std::uint64_t deviceMemory,
                               const device::DeviceInfo& info,
                               int width,

@@ -46,6 +46,37 @@ TEST(CliBudget, BadSizesAndTooSmallBudgetsAreRefused) {
     }
 }
 
+// A device budget larger than the device is not taken at its word: a warning names the device
+// and what is used instead (three quarters of its memory, as without the option).
+TEST(CliBudget, ADeviceBudgetLargerThanTheDeviceWarnsAndUsesTheDefault) {
+    test::TempDir dir;
+    const std::string out = dir.file("out.exr"), json = dir.file("stats.json");
+    const test::CommandResult plain = test::runVdbmarch(
+        "render --scene sphere --res 24x16 -q --stats-json " + quote(json) + " -o " + quote(out));
+    ASSERT_EQ(plain.exitCode, kOk) << plain.output;
+    std::ifstream in(json);
+    const std::uint64_t fallback = nlohmann::json::parse(in)["device_budget_bytes"];
+    ASSERT_GT(fallback, 0u);
+    const test::CommandResult huge = test::runVdbmarch(
+        "render --scene sphere --res 24x16 -q --device-memory 1000000T "
+        "--stats-json " +
+        quote(json) + " -o " + quote(out));
+    ASSERT_EQ(huge.exitCode, kOk) << huge.output;
+    EXPECT_NE(huge.output.find("warning: --device-memory"), std::string::npos) << huge.output;
+    EXPECT_NE(huge.output.find("three quarters of it"), std::string::npos) << huge.output;
+    std::ifstream again(json);
+    EXPECT_EQ(nlohmann::json::parse(again)["device_budget_bytes"], fallback);
+    // A budget the device has is used as given, without a word.
+    const test::CommandResult fits = test::runVdbmarch(
+        "render --scene sphere --res 24x16 -q --device-memory 64M "
+        "--stats-json " +
+        quote(json) + " -o " + quote(out));
+    ASSERT_EQ(fits.exitCode, kOk) << fits.output;
+    EXPECT_EQ(fits.output.find("warning"), std::string::npos) << fits.output;
+    std::ifstream third(json);
+    EXPECT_EQ(nlohmann::json::parse(third)["device_budget_bytes"], 64ull << 20);
+}
+
 TEST(CliBudget, AFileRendersUnderAHostBudgetSmallerThanIt) {
     test::TempDir dir;
     const std::string vdb = dir.file("ml.vdb");
