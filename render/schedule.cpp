@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 namespace vdbmarch::render {
 
@@ -29,28 +30,35 @@ std::uint64_t frameReserveBytes(int width, int height, int tile, std::size_t tfF
            workListBytes(width, height, tile);
 }
 
-BrickSelection selectBricks(const openvdb::FloatGrid& grid,
-                            const brick::BrickLayout& layout,
+BrickSelection selectBricks(brick::BrickSet set,
+                            const openvdb::math::Transform& transform,
                             const Camera& camera,
                             const FrameGeometry& geometry) {
     BrickSelection sel;
-    sel.set = brick::coverActiveTopology(grid, layout);
-    const openvdb::math::Transform& xform = grid.transform();
+    sel.set = std::move(set);
     for (std::uint32_t i = 0; i < sel.set.keys.size(); ++i) {
         const PixelRect r =
-            brickPixels(camera, xform, geometry, sel.set.ownedCells(sel.set.keys[i]));
+            brickPixels(camera, transform, geometry, sel.set.ownedCells(sel.set.keys[i]));
         if (r.empty())
             continue;
         sel.visible.push_back(i);
         sel.rects.push_back(r);
     }
-    sel.visibleSet.layout = layout;
+    sel.visibleSet.layout = sel.set.layout;
     for (std::uint32_t i : sel.visible) {
         sel.visibleSet.keys.push_back(sel.set.keys[i]);
         sel.visibleSet.keyBounds.expand(sel.set.keys[i]);
     }
     sel.layers = frameLayers(geometry, sel.visibleSet);
     return sel;
+}
+
+BrickSelection selectBricks(const openvdb::FloatGrid& grid,
+                            const brick::BrickLayout& layout,
+                            const Camera& camera,
+                            const FrameGeometry& geometry) {
+    return selectBricks(brick::coverActiveTopology(grid, layout), grid.transform(), camera,
+                        geometry);
 }
 
 DeviceBudget planDeviceBudget(std::uint64_t deviceMemory,

@@ -36,8 +36,13 @@ struct BrickSelection {
     brick::Layers layers;                ///< indices into `visible`, front to back
 };
 
-/// Covers the grid's active topology with bricks of `layout`, drops those no ray of the frame
-/// samples (brickPixels) and orders the rest in layers (frameLayers).
+/// Drops the bricks of `set` that no ray of the frame samples (brickPixels) and orders the rest
+/// in layers (frameLayers).
+BrickSelection selectBricks(brick::BrickSet set,
+                            const openvdb::math::Transform& transform,
+                            const Camera& camera,
+                            const FrameGeometry& geometry);
+/// selectBricks of the bricks of `layout` that cover the grid's active topology.
 BrickSelection selectBricks(const openvdb::FloatGrid& grid,
                             const brick::BrickLayout& layout,
                             const Camera& camera,

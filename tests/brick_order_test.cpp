@@ -9,6 +9,7 @@
 #include "brick/order.h"
 #include "render/camera.h"
 #include "render/frame.h"
+#include "render/schedule.h"
 
 #include <gtest/gtest.h>
 #include <openvdb/openvdb.h>
@@ -303,30 +304,16 @@ Trial randomTrial(std::mt19937& rng,
     return t;
 }
 
-// The visible bricks (non-empty screen rectangle) and the frame's layers over them, as the
-// renderer computes them, as brick indices into the whole set.
+// The frame's visible bricks and their layers as the renderer selects them
+// (render::selectBricks), as brick indices into the whole set.
 Layers frameLayers(const Trial& t) {
     const Scene& s = t.scene;
     const render::FrameGeometry g = render::makeFrameGeometry(t.camera, *s.xform, s.origin, t.step);
-    BrickSet visible;
-    visible.layout = s.set.layout;
-    visible.sampledCells = s.set.sampledCells;
-    std::vector<std::uint32_t> which;
-    for (std::uint32_t i = 0; i < s.set.keys.size(); ++i) {
-        const openvdb::CoordBBox own = s.set.ownedCells(s.set.keys[i]);
-        if (own.empty())
-            continue;
-        const render::PixelRect r = render::brickPixels(t.camera, *s.xform, g, own);
-        if (r.empty())
-            continue;
-        which.push_back(i);
-        visible.keys.push_back(s.set.keys[i]);
-        visible.keyBounds.expand(s.set.keys[i]);
-    }
-    Layers layers = render::frameLayers(g, visible);
+    const render::BrickSelection sel = render::selectBricks(s.set, *s.xform, t.camera, g);
+    Layers layers = sel.layers;
     for (auto& l : layers)
         for (auto& b : l)
-            b = which[b];
+            b = sel.visible[b];
     return layers;
 }
 

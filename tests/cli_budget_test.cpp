@@ -51,30 +51,26 @@ TEST(CliBudget, BadSizesAndTooSmallBudgetsAreRefused) {
 TEST(CliBudget, ADeviceBudgetLargerThanTheDeviceWarnsAndUsesTheDefault) {
     test::TempDir dir;
     const std::string out = dir.file("out.exr"), json = dir.file("stats.json");
-    const test::CommandResult plain = test::runVdbmarch(
-        "render --scene sphere --res 24x16 -q --stats-json " + quote(json) + " -o " + quote(out));
-    ASSERT_EQ(plain.exitCode, kOk) << plain.output;
-    std::ifstream in(json);
-    const std::uint64_t fallback = nlohmann::json::parse(in)["device_budget_bytes"];
-    ASSERT_GT(fallback, 0u);
-    const test::CommandResult huge = test::runVdbmarch(
-        "render --scene sphere --res 24x16 -q --device-memory 1000000T "
-        "--stats-json " +
-        quote(json) + " -o " + quote(out));
-    ASSERT_EQ(huge.exitCode, kOk) << huge.output;
-    EXPECT_NE(huge.output.find("warning: --device-memory"), std::string::npos) << huge.output;
-    EXPECT_NE(huge.output.find("three quarters of it"), std::string::npos) << huge.output;
-    std::ifstream again(json);
-    EXPECT_EQ(nlohmann::json::parse(again)["device_budget_bytes"], fallback);
+    // Renders a small frame with `options`; its output and the device budget it used.
+    auto render = [&](const std::string& options) {
+        const test::CommandResult r =
+            test::runVdbmarch("render --scene sphere --res 24x16 -q " + options + " --stats-json " +
+                              quote(json) + " -o " + quote(out));
+        EXPECT_EQ(r.exitCode, kOk) << options << "\n" << r.output;
+        std::ifstream in(json);
+        const std::uint64_t budget = nlohmann::json::parse(in)["device_budget_bytes"];
+        return std::make_pair(r.output, budget);
+    };
+    const auto [plainOutput, fallback] = render("");
+    ASSERT_GT(fallback, 0u) << plainOutput;
+    const auto [hugeOutput, hugeBudget] = render("--device-memory 1000000T");
+    EXPECT_NE(hugeOutput.find("warning: --device-memory"), std::string::npos) << hugeOutput;
+    EXPECT_NE(hugeOutput.find("three quarters of it"), std::string::npos) << hugeOutput;
+    EXPECT_EQ(hugeBudget, fallback);
     // A budget the device has is used as given, without a word.
-    const test::CommandResult fits = test::runVdbmarch(
-        "render --scene sphere --res 24x16 -q --device-memory 64M "
-        "--stats-json " +
-        quote(json) + " -o " + quote(out));
-    ASSERT_EQ(fits.exitCode, kOk) << fits.output;
-    EXPECT_EQ(fits.output.find("warning"), std::string::npos) << fits.output;
-    std::ifstream third(json);
-    EXPECT_EQ(nlohmann::json::parse(third)["device_budget_bytes"], 64ull << 20);
+    const auto [fitsOutput, fitsBudget] = render("--device-memory 64M");
+    EXPECT_EQ(fitsOutput.find("warning"), std::string::npos) << fitsOutput;
+    EXPECT_EQ(fitsBudget, 64ull << 20);
 }
 
 TEST(CliBudget, AFileRendersUnderAHostBudgetSmallerThanIt) {

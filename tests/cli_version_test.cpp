@@ -10,12 +10,9 @@
 #include <openvdb/version.h>
 
 #include <algorithm>
-#include <array>
-#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 #include <vector>
 
 using namespace vdbmarch;
@@ -24,21 +21,6 @@ namespace {
 
 constexpr int kOk = 0;
 constexpr int kUsage = 2;
-
-// Runs a shell command; stdout and stderr together, and the exit status.
-test::CommandResult shell(const std::string& command) {
-    test::CommandResult r;
-    FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
-    if (!pipe)
-        return r;
-    std::array<char, 4096> buf;
-    std::size_t n;
-    while ((n = std::fread(buf.data(), 1, buf.size(), pipe)) > 0)
-        r.output.append(buf.data(), n);
-    const int status = ::pclose(pipe);
-    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    return r;
-}
 
 std::string trimmed(std::string s) {
     while (!s.empty() && (s.back() == '\n' || s.back() == ' '))
@@ -65,13 +47,13 @@ std::string field(const std::string& report, const std::string& label) {
 }
 
 bool haveTool(const char* tool) {
-    return shell(std::string("command -v ") + tool + " >/dev/null").exitCode == 0;
+    return test::runShell(std::string("command -v ") + tool + " >/dev/null").exitCode == 0;
 }
 
 // What cmake/VdbmarchVersion.cmake finds for a folder, run as a script.
 std::string commitOf(const std::string& dir) {
-    return trimmed(shell("cmake -DMC_COMMIT_OF='" + dir +
-                         "' -P '" MC_SOURCE_DIR "/cmake/VdbmarchVersion.cmake'")
+    return trimmed(test::runShell("cmake -DMC_COMMIT_OF='" + dir +
+                                  "' -P '" MC_SOURCE_DIR "/cmake/VdbmarchVersion.cmake'")
                        .output);
 }
 
@@ -105,7 +87,7 @@ TEST(CliVersion, ReportsVersionCommitAndLibraries) {
         if (haveTool("git")) {
             // A commit of this repository (HEAD may have moved on since the build).
             const test::CommandResult known =
-                shell("git -C '" MC_SOURCE_DIR "' cat-file -e " + commit + "^{commit}");
+                test::runShell("git -C '" MC_SOURCE_DIR "' cat-file -e " + commit + "^{commit}");
             EXPECT_EQ(known.exitCode, 0) << commit << " is not a commit here: " << known.output;
         }
     }
@@ -155,15 +137,16 @@ TEST(CliVersion, TheCommitIsUnknownOutsideTheSourceTreesOwnCheckout) {
     // A checkout of its own gives its HEAD; a folder inside a checkout is not one.
     test::TempDir repo;
     const std::string git = "git -C '" + repo.path() + "' ";
-    ASSERT_EQ(shell(git + "init -q && " + git +
-                    "-c user.name=test -c user.email=test@example.org commit -q --allow-empty "
-                    "-m first")
-                  .exitCode,
-              0);
-    const std::string head = trimmed(shell(git + "rev-parse HEAD").output);
+    ASSERT_EQ(
+        test::runShell(git + "init -q && " + git +
+                       "-c user.name=test -c user.email=test@example.org commit -q --allow-empty "
+                       "-m first")
+            .exitCode,
+        0);
+    const std::string head = trimmed(test::runShell(git + "rev-parse HEAD").output);
     ASSERT_EQ(head.size(), 40u) << head;
     EXPECT_EQ(commitOf(repo.path()), head);
-    ASSERT_EQ(shell("mkdir '" + repo.file("sub") + "'").exitCode, 0);
+    ASSERT_EQ(test::runShell("mkdir '" + repo.file("sub") + "'").exitCode, 0);
     EXPECT_EQ(commitOf(repo.file("sub")), "unknown");
 }
 

@@ -12,15 +12,12 @@
 #include <iostream>
 #include <random>
 #include <set>
+#include <tuple>
 
 using namespace vdbmarch;
 using render::PixelRect;
 
 namespace {
-
-render::FramePlan planFor(const openvdb::FloatGrid& grid, render::RenderSettings s) {
-    return render::planFrame(grid, s);
-}
 
 TEST(Schedule, SelectsTheBricksInViewInLayersThatCoverEachOnce) {
     const openvdb::FloatGrid::Ptr grid = samples::makeFogSphere(30.0);
@@ -34,7 +31,7 @@ TEST(Schedule, SelectsTheBricksInViewInLayersThatCoverEachOnce) {
             s.camera.lookat = openvdb::Vec3d(25, 0, 0);
             s.camera.fovDegrees = 20;
         }
-        const render::FramePlan plan = planFor(*grid, s);
+        const render::FramePlan plan = render::planFrame(*grid, s);
         const brick::BrickLayout layout = brick::anchoredLayout(*grid, 16, 0, 1);
         const render::BrickSelection sel =
             render::selectBricks(*grid, layout, plan.camera, plan.geometry);
@@ -235,7 +232,7 @@ TEST(Schedule, TilesAreRoutedToThePathsTheirRaysAndWindowsAllow) {
     s.camera.height = 64;
     s.camera.translate = openvdb::Vec3d(0, 0, 30);
     s.camera.lookat = openvdb::Vec3d(0, 0, 0);
-    const render::FramePlan plan = planFor(*grid, s);
+    const render::FramePlan plan = render::planFrame(*grid, s);
     // Sampling along x for every tile: the rays of the tiles around the image's centre column
     // (x = 30) run both ways along x.
     render::FrameGeometry g = plan.geometry;

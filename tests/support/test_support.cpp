@@ -117,10 +117,9 @@ std::string realDataFile(const std::string& name) {
     return std::string();
 }
 
-CommandResult runVdbmarch(const std::string& args, const std::string& env) {
+CommandResult runShell(const std::string& command) {
     CommandResult r;
-    const std::string cmd = env + " \"" + MC_VDBMARCH_EXE + "\" " + args + " 2>&1";
-    FILE* pipe = ::popen(cmd.c_str(), "r");
+    FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
     if (!pipe)
         return r;
     std::array<char, 4096> buf;
@@ -130,6 +129,10 @@ CommandResult runVdbmarch(const std::string& args, const std::string& env) {
     const int status = ::pclose(pipe);
     r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     return r;
+}
+
+CommandResult runVdbmarch(const std::string& args, const std::string& env) {
+    return runShell(env + " \"" + MC_VDBMARCH_EXE + "\" " + args);
 }
 
 std::string deviceFailure(const CommandResult& r) {

@@ -80,6 +80,9 @@ struct CommandResult {
 /// Runs `vdbmarch <args>` through the shell; args are passed as written. `env` are shell
 /// assignments for the command; by default no tuned paths file (render/tuned_paths.h) is read,
 /// so a user's stored measurements do not change what the tests run.
+/// Runs a shell command; stdout and stderr together, and the exit status (128 + the signal when
+/// it was killed).
+CommandResult runShell(const std::string& command);
 CommandResult runVdbmarch(const std::string& args,
                           const std::string& env = "VDBMARCH_TUNED_PATHS=");
 
