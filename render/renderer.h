@@ -11,6 +11,7 @@
 #include "io/image.h"
 #include "render/plan.h"
 #include "render/schedule.h"
+#include "render/stats.h"
 
 #include <openvdb/openvdb.h>
 
@@ -23,59 +24,6 @@
 #include <vector>
 
 namespace vdbmarch::render {
-
-struct RenderStats {
-    std::string device;
-    std::string path;
-    std::string pathSource;    ///< "option", "tuned" (a stored measurement) or "device" (autoPath)
-    std::string marchCopies;   ///< "rows" or "elements" (device::MarchCopies)
-    int marchRaysPerItem = 1;  ///< rays a march work-item marches (device::marchRaysPerItem)
-    std::string filter;
-    int brickSize = 0;
-    int haloLo = 0, haloHi = 0;
-    double brickSeconds = 0.0;  ///< covering the topology and extracting voxels
-    double buildSeconds = 0.0;  ///< OpenCL program builds
-    double uploadSeconds = 0.0;
-    double kernelSeconds = 0.0;
-    double readSeconds = 0.0;
-    double renderSeconds = 0.0;  ///< wall time of the whole frame
-    /// Seconds of host bricking and device kernels that overlapped (their sum past the wall
-    /// time of the frame).
-    double overlapSeconds = 0.0;
-    std::uint64_t samples = 0;      ///< counted on the device
-    std::uint64_t bricksTotal = 0;  ///< bricks covering the active topology
-    /// Bricks of the topology's bounding lattice box that cover no active topology.
-    std::uint64_t bricksCulledEmpty = 0;
-    std::uint64_t bricksCulledFrustum = 0;
-    std::uint64_t bricksCulledTransparent = 0;  ///< value range classifies as transparent
-    std::uint64_t bricksCulledOccluded = 0;     ///< every ray through the brick had stopped
-    std::uint64_t bricksRendered = 0;
-    std::uint64_t bricksExtracted = 0;  ///< dense blocks copied out of the grid
-    std::uint64_t bricksUploaded = 0;   ///< bricks copied into the device pool
-    std::uint64_t bricksReused = 0;     ///< rendered from the pool without an upload
-    std::uint64_t batches = 0;          ///< groups of bricks that fit the pool at once
-    std::uint64_t poolSlots = 0;        ///< bricks the device pool holds
-    std::uint64_t peakPoolBytes = 0;    ///< most pool bytes holding bricks at once
-    std::uint64_t deviceBudgetBytes = 0;
-    std::uint64_t deviceReserveBytes = 0;  ///< of the budget: frame buffers and work lists
-    std::uint64_t hostBudgetBytes = 0;     ///< 0: no limit
-    /// Most host bytes of voxels at once: the grid as loaded (OpenVDB's count) plus staging.
-    std::uint64_t peakHostBytes = 0;
-    std::uint64_t peakRssBytes = 0;  ///< the process's peak resident set size so far
-    std::uint64_t gridReleases = 0;  ///< times a delayed-loading grid dropped its loaded voxels
-    std::uint64_t controlBytesUploaded = 0;  ///< frame constants, TF, descriptors, work lists
-    std::uint64_t layers = 0;
-    std::uint64_t launches = 0;
-    std::uint64_t workGroups = 0;
-    std::uint64_t bytesUploaded = 0;     ///< brick voxels copied to the device
-    std::uint64_t globalVoxelReads = 0;  ///< counted on the device
-    std::uint64_t tiles = 0;             ///< work-groups (a screen tile inside a brick)
-    std::uint64_t tilesFallback = 0;     ///< tiles the chosen path could not take
-    /// Tiles `auto` sent from march to direct: window wider than kMarchWindowPerRay a ray.
-    std::uint64_t tilesWideDirect = 0;
-    std::uint64_t localBytesPerGroup = 0;
-    double haloOverhead = 0.0;  ///< dense voxels per core voxel, minus one
-};
 
 /// Renders the frame with the C++ reference renderer (double precision, no bricks).
 io::Image renderReferenceFrame(const openvdb::FloatGrid& grid, const RenderSettings& settings);

@@ -1,129 +1,147 @@
 #include "render/stats.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <nlohmann/json.hpp>
-#include <sstream>
+#include <type_traits>
 
 namespace vdbmarch::render {
 
 namespace {
-nlohmann::ordered_json toJson(const RenderStats& s, const OuterTimes& o) {
-    nlohmann::ordered_json j;
-    j["device"] = s.device;
-    j["path"] = s.path;
-    j["path_source"] = s.pathSource;
-    j["filter"] = s.filter;
-    j["brick_size"] = s.brickSize;
-    j["halo_lo"] = s.haloLo;
-    j["halo_hi"] = s.haloHi;
-    j["open_seconds"] = o.openSeconds;
-    j["brick_seconds"] = s.brickSeconds;
-    j["build_seconds"] = s.buildSeconds;
-    j["upload_seconds"] = s.uploadSeconds;
-    j["kernel_seconds"] = s.kernelSeconds;
-    j["read_seconds"] = s.readSeconds;
-    j["render_seconds"] = s.renderSeconds;
-    j["overlap_seconds"] = s.overlapSeconds;
-    j["write_seconds"] = o.writeSeconds;
-    j["total_seconds"] = o.totalSeconds;
-    j["samples"] = s.samples;
-    j["bricks_total"] = s.bricksTotal;
-    j["bricks_culled_empty"] = s.bricksCulledEmpty;
-    j["bricks_culled_frustum"] = s.bricksCulledFrustum;
-    j["bricks_culled_transparent"] = s.bricksCulledTransparent;
-    j["bricks_culled_occluded"] = s.bricksCulledOccluded;
-    j["bricks_rendered"] = s.bricksRendered;
-    j["bricks_extracted"] = s.bricksExtracted;
-    j["bricks_uploaded"] = s.bricksUploaded;
-    j["bricks_reused"] = s.bricksReused;
-    j["batches"] = s.batches;
-    j["pool_slots"] = s.poolSlots;
-    j["peak_pool_bytes"] = s.peakPoolBytes;
-    j["device_budget_bytes"] = s.deviceBudgetBytes;
-    j["device_reserve_bytes"] = s.deviceReserveBytes;
-    j["host_budget_bytes"] = s.hostBudgetBytes;
-    j["peak_host_bytes"] = s.peakHostBytes;
-    j["peak_rss_bytes"] = s.peakRssBytes;
-    j["grid_releases"] = s.gridReleases;
-    j["layers"] = s.layers;
-    j["launches"] = s.launches;
-    j["work_groups"] = s.workGroups;
-    j["bytes_uploaded"] = s.bytesUploaded;
-    j["control_bytes_uploaded"] = s.controlBytesUploaded;
-    j["global_voxel_reads"] = s.globalVoxelReads;
-    j["tiles"] = s.tiles;
-    j["tiles_fallback"] = s.tilesFallback;
-    j["tiles_wide_direct"] = s.tilesWideDirect;
-    j["local_bytes_per_group"] = s.localBytesPerGroup;
-    j["march_copies"] = s.marchCopies;
-    j["march_rays_per_item"] = s.marchRaysPerItem;
-    j["halo_overhead"] = s.haloOverhead;
-    return j;
+
+constexpr double kMib = 1048576.0;
+
+std::string printed(const char* format, double value) {
+    char text[64];
+    std::snprintf(text, sizeof text, format, value);
+    return text;
 }
+
+// The words --stats shows for RenderStats::pathSource.
+std::string pathSourceWords(const std::string& source) {
+    if (source == "option")
+        return "--path";
+    if (source == "tuned")
+        return "auto: measured by tune --store";
+    return "auto: device rule";
+}
+
+template <typename T>
+std::string formatValue(const T& value, StatUnit unit, bool cell) {
+    if constexpr (std::is_same_v<T, std::string>) {
+        return unit == StatUnit::PathSource && !cell ? pathSourceWords(value) : value;
+    } else {
+        const double v = static_cast<double>(value);
+        switch (unit) {
+            case StatUnit::Seconds:
+                return printed(cell ? "%.4f" : "%.3f s", v);
+            case StatUnit::MibOrNone:
+                if (value == 0)
+                    return cell ? "-" : "none";
+                [[fallthrough]];
+            case StatUnit::Mib:
+                return printed(cell ? "%.2f" : "%.1f MiB", v / kMib);
+            case StatUnit::Bytes:
+                return std::to_string(value) + (cell ? "" : " B");
+            case StatUnit::Fraction:
+                return printed(cell ? "%.1f" : "%.1f %%", 100.0 * v);
+            case StatUnit::Name:
+            case StatUnit::PathSource:
+            case StatUnit::Count:
+                break;
+        }
+        if constexpr (std::is_floating_point_v<T>)
+            return printed("%g", v);
+        else
+            return std::to_string(value);
+    }
+}
+
+template <typename T>
+void mergeValue(T& total, const T& frame, StatMerge merge) {
+    if constexpr (std::is_arithmetic_v<T>) {
+        if (merge == StatMerge::Sum) {
+            total += frame;
+            return;
+        }
+        if (merge == StatMerge::Max) {
+            total = std::max(total, frame);
+            return;
+        }
+    }
+    total = frame;
+}
+
+const char* lineLabel(StatLine line) {
+    switch (line) {
+        case StatLine::Device:
+            return "device";
+        case StatLine::Path:
+            return "path";
+        case StatLine::Time:
+            return "time";
+        case StatLine::Bricks:
+            return "bricks";
+        case StatLine::Pool:
+            return "pool";
+        case StatLine::Host:
+            return "host";
+        case StatLine::Work:
+            return "work";
+        case StatLine::Reads:
+            return "reads";
+    }
+    return "?";
+}
+
 }  // namespace
 
-std::string statsJson(const RenderStats& s, const OuterTimes& o) {
-    return toJson(s, o).dump(2) + "\n";
+void mergeStats(RenderStats& total, const RenderStats& frame) {
+#define MC_STAT_MERGE_Frame(member, merge) mergeValue(total.member, frame.member, StatMerge::merge);
+#define MC_STAT_MERGE_Outer(member, merge)
+#define MC_STAT_MERGE(owner, type, member, init, key, unit, merge, ...) \
+    MC_STAT_MERGE_##owner(member, merge)
+    MC_RENDER_STATS(MC_STAT_MERGE)
+#undef MC_STAT_MERGE
+#undef MC_STAT_MERGE_Frame
+#undef MC_STAT_MERGE_Outer
 }
 
-std::string statsText(const RenderStats& s, const OuterTimes& o) {
-    std::ostringstream out;
-    char line[256];
-    out << "device   " << s.device << "\n";
-    const std::string source = s.pathSource == "option"  ? "--path"
-                               : s.pathSource == "tuned" ? "auto: measured by tune --store"
-                                                         : "auto: device rule";
-    out << "path     " << s.path << " (" << source << "), filter " << s.filter << ", bricks "
-        << s.brickSize << "^3 + halo " << s.haloLo << "/" << s.haloHi << "\n";
-    std::snprintf(line, sizeof line,
-                  "time     open %.3f s, bricks %.3f s, build %.3f s, upload %.3f s, kernels "
-                  "%.3f s, read %.3f s, write %.3f s, total %.3f s (%.3f s of bricking and "
-                  "kernels overlapped)\n",
-                  o.openSeconds, s.brickSeconds, s.buildSeconds, s.uploadSeconds, s.kernelSeconds,
-                  s.readSeconds, o.writeSeconds, o.totalSeconds, s.overlapSeconds);
-    out << line;
-    out << "bricks   " << s.bricksTotal << " total (" << s.bricksCulledEmpty << " empty left out), "
-        << s.bricksCulledFrustum << " outside the view, " << s.bricksCulledTransparent
-        << " transparent, " << s.bricksCulledOccluded << " occluded, " << s.bricksRendered
-        << " rendered in " << s.layers << " layers\n";
-    const double mibf = 1048576.0;
-    std::snprintf(line, sizeof line,
-                  "pool     %llu slots (%.1f MiB peak of a %.1f MiB device budget), %llu batches, "
-                  "%llu extracted, %llu uploaded, %llu reused\n",
-                  static_cast<unsigned long long>(s.poolSlots), s.peakPoolBytes / mibf,
-                  s.deviceBudgetBytes / mibf, static_cast<unsigned long long>(s.batches),
-                  static_cast<unsigned long long>(s.bricksExtracted),
-                  static_cast<unsigned long long>(s.bricksUploaded),
-                  static_cast<unsigned long long>(s.bricksReused));
-    out << line;
-    std::snprintf(line, sizeof line,
-                  "host     %.1f MiB peak voxels and staging%s, peak RSS %.1f MiB, %llu grid "
-                  "releases\n",
-                  s.peakHostBytes / mibf,
-                  s.hostBudgetBytes
-                      ? (" (budget " + std::to_string(s.hostBudgetBytes >> 20) + " MiB)").c_str()
-                      : "",
-                  s.peakRssBytes / mibf, static_cast<unsigned long long>(s.gridReleases));
-    out << line;
-    std::snprintf(line, sizeof line,
-                  "work     %llu samples, %llu work-groups, %.1f MiB of bricks uploaded, "
-                  "halo overhead %.1f %%\n",
-                  static_cast<unsigned long long>(s.samples),
-                  static_cast<unsigned long long>(s.workGroups), s.bytesUploaded / 1048576.0,
-                  100.0 * s.haloOverhead);
-    out << line;
-    std::snprintf(
-        line, sizeof line,
-        "reads    %llu global voxel reads (%.2f a sample), %llu tiles, %llu fallback, "
-        "%llu wide to direct, %llu B local a group, copies by %s, rays a march item: %d\n",
-        static_cast<unsigned long long>(s.globalVoxelReads),
-        s.samples ? static_cast<double>(s.globalVoxelReads) / s.samples : 0.0,
-        static_cast<unsigned long long>(s.tiles), static_cast<unsigned long long>(s.tilesFallback),
-        static_cast<unsigned long long>(s.tilesWideDirect),
-        static_cast<unsigned long long>(s.localBytesPerGroup), s.marchCopies.c_str(),
-        s.marchRaysPerItem);
-    out << line;
-    return out.str();
+std::string formatStat(const RenderStats& stats, const OuterTimes& outer, Stat id, bool cell) {
+    std::string text;
+    visitStat(stats, outer, id,
+              [&](const auto& value) { text = formatValue(value, statInfo(id).unit, cell); });
+    return text;
+}
+
+std::string statsJson(const RenderStats& stats, const OuterTimes& outer) {
+    nlohmann::ordered_json j;
+    for (const StatInfo& info : kStats)
+        visitStat(stats, outer, info.id, [&](const auto& value) { j[info.key] = value; });
+    return j.dump(2) + "\n";
+}
+
+std::string statsText(const RenderStats& stats, const OuterTimes& outer) {
+    std::string out;
+    for (int line = 0; line <= static_cast<int>(StatLine::Reads); ++line) {
+        std::string parts;
+        for (const StatInfo& info : kStats) {
+            if (static_cast<int>(info.line) != line)
+                continue;
+            const std::string value = formatStat(stats, outer, info.id, false);
+            std::string part = info.text;
+            const std::size_t slot = part.find("{}");
+            if (slot != std::string::npos)
+                part.replace(slot, 2, value);
+            parts += part;
+        }
+        // The line's first part loses the separator that joins it to a part before it.
+        const std::size_t start = parts.rfind(", ", 0) == 0 ? 2 : parts.rfind(" ", 0) == 0 ? 1 : 0;
+        std::string label = lineLabel(static_cast<StatLine>(line));
+        label.resize(std::max<std::size_t>(label.size() + 1, 9), ' ');
+        out += label + parts.substr(start) + "\n";
+    }
+    return out;
 }
 
 }  // namespace vdbmarch::render

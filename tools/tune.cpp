@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -44,21 +45,13 @@ const char* outcomeName(TuneOutcome o) {
     return "?";
 }
 
-// Adds one view's statistics to a configuration's counts.
-void copyCounts(const render::RenderStats& s, TuneCounts& c) {
-    c.bytesUploaded += s.bytesUploaded;
-    c.haloOverhead = s.haloOverhead;  // a property of the layout: equal for every view
-    c.bricksTotal += s.bricksTotal;
-    c.bricksCulledFrustum += s.bricksCulledFrustum;
-    c.bricksCulledTransparent += s.bricksCulledTransparent;
-    c.bricksRendered += s.bricksRendered;
-    c.localBytesPerGroup = std::max(c.localBytesPerGroup, s.localBytesPerGroup);
-    c.tiles += s.tiles;
-    c.tilesFallback += s.tilesFallback;
-    c.bricksCulledOccluded += s.bricksCulledOccluded;
-    c.bricksUploaded += s.bricksUploaded;
-    c.batches += s.batches;
-    c.peakPoolBytes = std::max(c.peakPoolBytes, s.peakPoolBytes);
+// A table column of a statistic: at least as wide as its header.
+int columnWidth(render::Stat id) {
+    return std::max(8, static_cast<int>(std::strlen(render::statInfo(id).header)));
+}
+
+std::string statCell(const render::RenderStats& counts, render::Stat id) {
+    return render::formatStat(counts, render::OuterTimes{}, id, true);
 }
 
 // The shortest text that reads back as the same double (config files must round-trip).
@@ -166,7 +159,7 @@ TuneReport runTune(const openvdb::FloatGrid& grid,
     report.earlyStopFactor = o.earlyStopFactor;
 
     // One frame per view; returns its wall time without program builds.
-    auto renderOnce = [&](const TuneConfig& c, TuneCounts* counts) {
+    auto renderOnce = [&](const TuneConfig& c, render::RenderStats* counts) {
         render::RenderSettings s = o.base;
         s.brickSize = c.brickSize;
         s.tile = c.tile;
@@ -179,7 +172,7 @@ TuneReport runTune(const openvdb::FloatGrid& grid,
             render::renderFrame(grid, s, context, programs, stats);
             seconds += stats.renderSeconds - stats.buildSeconds;
             if (counts)
-                copyCounts(stats, *counts);
+                render::mergeStats(*counts, stats);
         }
         return seconds;
     };
@@ -204,7 +197,7 @@ TuneReport runTune(const openvdb::FloatGrid& grid,
         r.config = c;
         try {
             for (int rep = 0; rep < o.repeats; ++rep) {
-                TuneCounts counts;
+                render::RenderStats counts;
                 r.times.push_back(renderOnce(c, &counts));
                 r.counts = counts;
                 if (rep == 0 && haveBest && o.earlyStopFactor > 0.0 && o.repeats > 1 &&
@@ -222,7 +215,7 @@ TuneReport runTune(const openvdb::FloatGrid& grid,
         }
         if (r.outcome == TuneOutcome::Skipped) {
             r.times.clear();
-            r.counts = TuneCounts{};
+            r.counts = render::RenderStats{};
         } else {
             r.median = median(r.times);
             r.minimum = *std::min_element(r.times.begin(), r.times.end());
@@ -263,10 +256,14 @@ std::string tuneTable(const TuneReport& report) {
     if (report.earlyStopFactor > 0.0)
         out << ", early stop above " << report.earlyStopFactor << "x the best median";
     out << "\n";
-    std::snprintf(line, sizeof line,
-                  "%-5s %-8s %5s %4s %5s %10s %10s %10s %11s %8s %6s %16s %10s %7s  %s\n", "rank",
-                  "path", "brick", "tile", "step", "median s", "min s", "max s", "uploaded MB",
-                  "pool MB", "halo", "culled fr/tr/oc", "local B", "fallbk", "note");
+    std::snprintf(line, sizeof line, "%-5s %-8s %5s %4s %5s %10s %10s %10s", "rank", "path",
+                  "brick", "tile", "step", "median s", "min s", "max s");
+    out << line;
+    for (render::Stat id : kTuneTableStats) {
+        std::snprintf(line, sizeof line, " %*s", columnWidth(id), render::statInfo(id).header);
+        out << line;
+    }
+    std::snprintf(line, sizeof line, "  %s\n", "note");
     out << line;
     int rankNo = 0;
     for (const TuneResult& r : report.results) {
@@ -279,18 +276,17 @@ std::string tuneTable(const TuneReport& report) {
             out << line;
             continue;
         }
-        const TuneCounts& n = r.counts;
-        const std::string culled = std::to_string(n.bricksCulledFrustum) + "/" +
-                                   std::to_string(n.bricksCulledTransparent) + "/" +
-                                   std::to_string(n.bricksCulledOccluded);
-        std::snprintf(
-            line, sizeof line,
-            "%-5d %-8s %5d %4d %5s %10.4f %10.4f %10.4f %11.2f %8.2f %6.3f %16s %10llu %7llu  %s\n",
-            rankNo, configPathName(c), c.brickSize, c.tile, stepText(c.step).c_str(), r.median,
-            r.minimum, r.maximum, n.bytesUploaded / 1e6, n.peakPoolBytes / 1e6, n.haloOverhead,
-            culled.c_str(), static_cast<unsigned long long>(n.localBytesPerGroup),
-            static_cast<unsigned long long>(n.tilesFallback),
-            r.outcome == TuneOutcome::StoppedEarly ? "stopped early (1 run)" : "");
+        std::snprintf(line, sizeof line, "%-5d %-8s %5d %4d %5s %10.4f %10.4f %10.4f", rankNo,
+                      configPathName(c), c.brickSize, c.tile, stepText(c.step).c_str(), r.median,
+                      r.minimum, r.maximum);
+        out << line;
+        for (render::Stat id : kTuneTableStats) {
+            std::snprintf(line, sizeof line, " %*s", columnWidth(id),
+                          statCell(r.counts, id).c_str());
+            out << line;
+        }
+        std::snprintf(line, sizeof line, "  %s\n",
+                      r.outcome == TuneOutcome::StoppedEarly ? "stopped early (1 run)" : "");
         out << line;
     }
     if (report.best) {
@@ -308,24 +304,22 @@ std::string tuneTable(const TuneReport& report) {
 
 std::string tuneCsv(const TuneReport& report) {
     std::ostringstream out;
-    out << "rank,path,brick,tile,step,outcome,median_s,min_s,max_s,runs,bytes_uploaded,"
-           "halo_overhead,bricks_total,bricks_culled_frustum,bricks_culled_transparent,"
-           "bricks_rendered,local_bytes_per_group,tiles,tiles_fallback,bricks_culled_occluded,"
-           "bricks_uploaded,batches,peak_pool_bytes,reason\n";
+    out << "rank,path,brick,tile,step,outcome,median_s,min_s,max_s,runs";
+    for (render::Stat id : kTuneCountStats)
+        out << "," << render::statInfo(id).key;
+    out << ",reason\n";
     int rankNo = 0;
     for (const TuneResult& r : report.results) {
         ++rankNo;
-        const TuneCounts& n = r.counts;
         std::string reason = r.reason;
         std::replace(reason.begin(), reason.end(), '"', '\'');
         out << rankNo << "," << configPathName(r.config) << "," << r.config.brickSize << ","
             << r.config.tile << "," << stepText(r.config.step) << "," << outcomeName(r.outcome)
-            << "," << r.median << "," << r.minimum << "," << r.maximum << "," << r.times.size()
-            << "," << n.bytesUploaded << "," << n.haloOverhead << "," << n.bricksTotal << ","
-            << n.bricksCulledFrustum << "," << n.bricksCulledTransparent << "," << n.bricksRendered
-            << "," << n.localBytesPerGroup << "," << n.tiles << "," << n.tilesFallback << ","
-            << n.bricksCulledOccluded << "," << n.bricksUploaded << "," << n.batches << ","
-            << n.peakPoolBytes << ",\"" << reason << "\"\n";
+            << "," << r.median << "," << r.minimum << "," << r.maximum << "," << r.times.size();
+        for (render::Stat id : kTuneCountStats)
+            render::visitStat(r.counts, render::OuterTimes{}, id,
+                              [&](const auto& value) { out << "," << value; });
+        out << ",\"" << reason << "\"\n";
     }
     return out.str();
 }
@@ -351,20 +345,9 @@ std::string tuneJson(const TuneReport& report) {
             e["median_s"] = r.median;
             e["min_s"] = r.minimum;
             e["max_s"] = r.maximum;
-            const TuneCounts& n = r.counts;
-            e["bytes_uploaded"] = n.bytesUploaded;
-            e["halo_overhead"] = n.haloOverhead;
-            e["bricks_total"] = n.bricksTotal;
-            e["bricks_culled_frustum"] = n.bricksCulledFrustum;
-            e["bricks_culled_transparent"] = n.bricksCulledTransparent;
-            e["bricks_rendered"] = n.bricksRendered;
-            e["local_bytes_per_group"] = n.localBytesPerGroup;
-            e["tiles"] = n.tiles;
-            e["tiles_fallback"] = n.tilesFallback;
-            e["bricks_culled_occluded"] = n.bricksCulledOccluded;
-            e["bricks_uploaded"] = n.bricksUploaded;
-            e["batches"] = n.batches;
-            e["peak_pool_bytes"] = n.peakPoolBytes;
+            for (render::Stat id : kTuneCountStats)
+                render::visitStat(r.counts, render::OuterTimes{}, id,
+                                  [&](const auto& value) { e[render::statInfo(id).key] = value; });
         }
         list.push_back(e);
     }

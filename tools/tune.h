@@ -41,22 +41,30 @@ struct TuneConfig {
 /// The path's name, or "auto" for a configuration that left the path to the renderer.
 const char* configPathName(const TuneConfig& config);
 
-/// Statistics of one configuration, from its last render (summed over the orbit's views).
-struct TuneCounts {
-    std::uint64_t bytesUploaded = 0;
-    double haloOverhead = 0.0;
-    std::uint64_t bricksTotal = 0;
-    std::uint64_t bricksCulledFrustum = 0;
-    std::uint64_t bricksCulledTransparent = 0;
-    std::uint64_t bricksRendered = 0;
-    std::uint64_t localBytesPerGroup = 0;  ///< largest over the views
-    std::uint64_t tiles = 0;
-    std::uint64_t tilesFallback = 0;
-    std::uint64_t bricksCulledOccluded = 0;
-    std::uint64_t bricksUploaded = 0;
-    std::uint64_t batches = 0;
-    std::uint64_t peakPoolBytes = 0;  ///< largest over the views
-};
+/// The statistics of a configuration that its CSV and JSON rows report, in their order
+/// (render/stats.h names each; the keys are those of --stats-json).
+inline constexpr render::Stat kTuneCountStats[] = {render::Stat::bytesUploaded,
+                                                   render::Stat::haloOverhead,
+                                                   render::Stat::bricksTotal,
+                                                   render::Stat::bricksCulledFrustum,
+                                                   render::Stat::bricksCulledTransparent,
+                                                   render::Stat::bricksRendered,
+                                                   render::Stat::localBytesPerGroup,
+                                                   render::Stat::tiles,
+                                                   render::Stat::tilesFallback,
+                                                   render::Stat::bricksCulledOccluded,
+                                                   render::Stat::bricksUploaded,
+                                                   render::Stat::batches,
+                                                   render::Stat::peakPoolBytes};
+/// The statistics the readable table shows, after the times.
+inline constexpr render::Stat kTuneTableStats[] = {render::Stat::bytesUploaded,
+                                                   render::Stat::peakPoolBytes,
+                                                   render::Stat::haloOverhead,
+                                                   render::Stat::bricksCulledFrustum,
+                                                   render::Stat::bricksCulledTransparent,
+                                                   render::Stat::bricksCulledOccluded,
+                                                   render::Stat::localBytesPerGroup,
+                                                   render::Stat::tilesFallback};
 
 enum class TuneOutcome { Measured, StoppedEarly, Skipped };
 
@@ -66,7 +74,8 @@ struct TuneResult {
     std::string reason;         ///< why it was skipped
     std::vector<double> times;  ///< seconds per repeat: wall time of the frame(s)
     double median = 0.0, minimum = 0.0, maximum = 0.0;
-    TuneCounts counts;
+    /// Statistics of its last render, merged over the orbit's views (render::mergeStats).
+    render::RenderStats counts;
 };
 
 struct TuneProgress {
