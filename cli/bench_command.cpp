@@ -22,7 +22,9 @@ namespace po = boost::program_options;
 namespace vdbmarch::cli {
 
 int runBench(int argc, char** argv) {
-    SceneOptions scene;
+    SceneOptions scene(
+        {"256x256", 0.0,
+         "; every configuration renders within it, and those it cannot hold are skipped"});
     std::string filterList, pathList, stepList, reference, csv, json, figure;
     double referenceStep{}, figureStep{}, gain{};
     int repeats{}, supersample{}, brick{}, tile{};
@@ -40,7 +42,7 @@ int runBench(int argc, char** argv) {
         "count is printed before the run starts (unless -q); progress shows on a terminal "
         "only.\n\nOptions");
     opts.add_options()("help,h", "print this help and exit");
-    scene.add(opts, "256x256", 0.0);
+    scene.add(opts);
     // clang-format off
     opts.add_options()
         ("filters", po::value(&filterList)->default_value("trilinear,catmull-rom,bspline"),
@@ -98,7 +100,7 @@ int runBench(int argc, char** argv) {
     if (reference == "analytic" || (reference == "auto" && scene.isMarschnerLobb())) {
         if (!scene.isMarschnerLobb())
             MC_THROW(InputError, "--reference analytic needs --scene marschner-lobb and no FILE");
-        o.analytic = tools::marschnerLobbField(scene.mlSize);
+        o.analytic = tools::marschnerLobbField(scene.mlSize());
     } else if (reference != "grid" && reference != "auto") {
         MC_THROW(InputError, "--reference '", reference,
                  "' is not known (accepted: auto, analytic, grid)");
@@ -122,7 +124,7 @@ int runBench(int argc, char** argv) {
         };
 
     const openvdb::FloatGrid::Ptr grid = scene.load();
-    device::Context context(scene.device);
+    device::Context context(scene.device());
     device::ProgramCache programs(context);
     const tools::BenchReport report = tools::runBench(*grid, o, context, programs);
     if (o.progress)

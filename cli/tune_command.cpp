@@ -23,7 +23,9 @@ namespace po = boost::program_options;
 namespace vdbmarch::cli {
 
 int runTune(int argc, char** argv) {
-    SceneOptions scene;
+    SceneOptions scene(
+        {"1920x1080", 1e-3,
+         "; every configuration renders within it, and those it cannot hold are skipped"});
     std::string filter, bricks, tiles, steps, paths, csv, json, configOut;
     double step = 1.0, earlyStop = 2.0;
     int views = 1, repeats = 3;
@@ -41,7 +43,7 @@ int runTune(int argc, char** argv) {
         "renders. The count is printed before the sweep starts (unless -q); progress shows on "
         "a terminal only.\n\nOptions");
     opts.add_options()("help,h", "print this help and exit");
-    scene.add(opts, "1920x1080", 1e-3);
+    scene.add(opts);
     // clang-format off
     opts.add_options()
         ("filter", po::value(&filter)->default_value("trilinear"),
@@ -136,7 +138,7 @@ int runTune(int argc, char** argv) {
     }
 
     const openvdb::FloatGrid::Ptr grid = scene.load();
-    device::Context context(scene.device);
+    device::Context context(scene.device());
     device::ProgramCache programs(context);
     const tools::TuneReport report = tools::runTune(*grid, o, context, programs);
 
