@@ -1,9 +1,11 @@
-// vdbmarch render: options -> render::RenderSettings -> render::renderFrame -> io::writeImage.
+// vdbmarch render: options -> render::RenderSettings -> render::Renderer::render (each frame of
+// a turntable on one renderer) -> io::writeImage.
 #include "brick/brick.h"
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
 #include "cli/options.h"
 #include "cli/progress_bar.h"
+#include "cli/scene_options.h"
 #include "device/context.h"
 #include "filters/filter.h"
 #include "io/atomic_file.h"
@@ -15,7 +17,6 @@
 #include "render/renderer.h"
 #include "render/stats.h"
 #include "render/turntable.h"
-#include "samples/synthetic.h"
 
 #include <boost/program_options.hpp>
 
@@ -34,34 +35,20 @@ double secondsSince(Clock::time_point t) {
     return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
-const char* kScenes = "cloud, sphere, marschner-lobb, sparse, levelset";
-
 // A dark grey (sRGB 89 of 255): white smoke and dark, dense volumes both show on it, where
 // straight alpha showed white smoke as nothing on a white page.
 const char* kDefaultBackground = "0.1,0.1,0.1";
 
-openvdb::FloatGrid::Ptr builtinScene(const std::string& name) {
-    if (name == "cloud")
-        return samples::makeNoiseCloud(128, 7);
-    if (name == "sphere")
-        return samples::makeFogSphere(48.0, 1.0);
-    if (name == "marschner-lobb")
-        return samples::makeMarschnerLobb(41);
-    if (name == "sparse")
-        return samples::makeSparseScene(512, 60, 3);
-    if (name == "levelset")
-        return samples::makeLevelSetSphere(40.0);
-    MC_THROW(InputError, "unknown --scene '", name, "' (accepted: ", kScenes, ")");
-}
 }  // namespace
 
 int runRender(int argc, char** argv) {
-    std::string input, output, grid, filter, transfer, tfRange, res, camera, translate, rotate,
-        lookat, up, deviceSel, path, scene, statsJson, shading, light, deviceMemory, hostMemory,
-        config, mode, shader, background;
-    double densityScale{}, step{}, fov{}, frame{}, nearDepth{}, farDepth{}, cutoff{}, aoStrength{},
-        ambient{}, diffuse{}, specular{}, shininess{}, bilateralSigma{}, orbit{}, isovalue{},
-        depthOpacity{};
+    SceneOptions scene({"1920x1080", 1e-3,
+                        "; bricks stream through the pool in batches and stay resident while it "
+                        "has room"});
+    std::string output, filter, path, statsJson, shading, light, hostMemory, config, mode, shader,
+        background;
+    double step{}, aoStrength{}, ambient{}, diffuse{}, specular{}, shininess{}, bilateralSigma{},
+        orbit{}, isovalue{}, depthOpacity{};
     int brick{}, tile{}, aoRadius{}, frames{};
     po::options_description opts(
         "vdbmarch render [FILE.vdb] [options]\n\n"
@@ -79,10 +66,11 @@ int runRender(int argc, char** argv) {
             "(colour + (1 - alpha) * background: opaque; the default is a dark grey, sRGB "
             "89/255), or none: .png keeps its alpha, .ppm is over black; .exr keeps alpha and "
             "ignores it")
-        ("half", "write EXR colour channels as 16-bit half floats (default: 32-bit float)")
-        ("grid", po::value(&grid), "name of the grid to render (default: the first float grid)")
-        ("scene", po::value(&scene)->default_value("cloud"),
-            (std::string("built-in scene rendered when no FILE is given: ") + kScenes).c_str())
+        ("half", "write EXR colour channels as 16-bit half floats (default: 32-bit float)");
+    // clang-format on
+    scene.addInput(opts);
+    // clang-format off
+    opts.add_options()
         ("mode", po::value(&mode),
             "dvr (emission-absorption), mip (maximum intensity projection) or iso (first "
             "crossing of --isovalue, shaded by --shader) (default: iso for level-set grids, dvr "
@@ -119,45 +107,25 @@ int runRender(int argc, char** argv) {
         ("specular", po::value(&specular)->default_value(0.3, "0.3"), "shading: specular weight (no unit)")
         ("shininess", po::value(&shininess)->default_value(24.0, "24"), "shading: specular exponent (no unit)")
         ("bilateral-sigma", po::value(&bilateralSigma)->default_value(0.1, "0.1"),
-            "bilateral filter range sigma, as a fraction of the transfer function range")
-        ("transfer,t", po::value(&transfer)->default_value("density"),
-            "transfer function: a preset (density, heat, ct, mri) or a file "
-            "(lines 'value r g b sigma')")
-        ("tf-range", po::value(&tfRange),
-            "LO,HI value range of the transfer function (default: the grid's value range "
-            "[min(0, min), max])")
-        ("density-scale", po::value(&densityScale)->default_value(0.1, "0.1"),
-            "extinction per voxel of path length per unit of value (presets; multiplies file "
-            "sigmas)")
-        ("step", po::value(&step)->default_value(1.0, "1"), "distance between sample planes, in voxels")
-        ("cutoff", po::value(&cutoff)->default_value(1e-3, "0.001"),
-            "transmittance below which a ray stops (0: never)")
-        ("res", po::value(&res)->default_value("1920x1080"), "image size WxH in pixels")
-        ("camera", po::value(&camera)->default_value("persp"), "persp[ective] or ortho[graphic]")
-        ("translate", po::value(&translate),
-            "X,Y,Z camera position in world units (default: framing the volume)")
-        ("rotate", po::value(&rotate),
-            "X,Y,Z camera rotation in degrees, applied about x, then y, then z (default: look "
-            "at the centre of the volume); without --translate the camera frames the volume "
-            "along the rotated view direction (-z), looking at its centre from the default "
-            "camera's distance")
-        ("lookat", po::value(&lookat), "X,Y,Z world point the camera looks at (default: none; see --rotate)")
-        ("up", po::value(&up)->default_value("0,1,0"), "X,Y,Z up vector used with --lookat")
-        ("fov", po::value(&fov)->default_value(44.8, "44.8"),
-            "horizontal field of view of the perspective camera, in degrees")
-        ("frame", po::value(&frame)->default_value(0.0, "0"),
-            "width of the orthographic camera's frame in world units (0: frame the volume)")
-        ("near", po::value(&nearDepth)->default_value(1e-3, "0.001"),
-            "near clipping depth along the view axis, world units")
-        ("far", po::value(&farDepth)->default_value(3.4e38, "3.4e38"),
-            "far clipping depth along the view axis, world units")
+            "bilateral filter range sigma, as a fraction of the transfer function range");
+    // clang-format on
+    scene.addTransfer(opts);
+    // clang-format off
+    opts.add_options()
+        ("step", po::value(&step)->default_value(1.0, "1"), "distance between sample planes, in voxels");
+    // clang-format on
+    scene.addCutoff(opts);
+    scene.addCamera(opts);
+    // clang-format off
+    opts.add_options()
         ("brick", po::value(&brick)->default_value(brick::kDefaultBrickSize),
             "brick core edge in voxels (a multiple of 8, 8 to 512)")
         ("tile", po::value(&tile)->default_value(8),
-            "work-group tile edge in pixels (1, 2, 4, 8 or 16)")
-        ("device", po::value(&deviceSel)->default_value(""),
-            "OpenCL device: index or name substring (default: first GPU, else first device; "
-            "see 'vdbmarch info --devices')")
+            "work-group tile edge in pixels (1, 2, 4, 8 or 16)");
+    // clang-format on
+    scene.addDevice(opts);
+    // clang-format off
+    opts.add_options()
         ("path", po::value(&path)->default_value("auto"),
             "kernel path: direct (a work-item per ray), lockstep (tile marches plane by plane), "
             "march (lockstep + marching cache in local memory), auto (the path 'vdbmarch tune "
@@ -169,10 +137,6 @@ int runRender(int argc, char** argv) {
         ("orbit", po::value(&orbit)->default_value(360.0, "360"),
             "turntable: degrees the camera turns over all frames, about its up axis through "
             "the --lookat point (default: the volume's centre)")
-        ("device-memory", po::value(&deviceMemory),
-            "device memory for the brick pool, frame buffers and work lists, e.g. 512M or 2G "
-            "(default: 3/4 of the device's global memory); bricks stream through the pool in "
-            "batches and stay resident while it has room")
         ("host-memory", po::value(&hostMemory),
             "host memory for voxels, e.g. 1G (default: no limit); a FILE is then opened with "
             "delayed loading and its voxels read as bricks need them")
@@ -183,7 +147,7 @@ int runRender(int argc, char** argv) {
             "read options from this file ('key = value' lines with these options' names, e.g. "
             "written by 'vdbmarch tune --write-config'); the command line wins");
     // clang-format on
-    po::variables_map vm = parseWithInput(argc, argv, opts, input);
+    po::variables_map vm = parseWithInput(argc, argv, opts, scene.input);
     if (vm.count("config") && !vm.count("help"))
         storeConfigFile(vm["config"].as<std::string>(), opts, vm);
     if (vm.count("help")) {
@@ -216,10 +180,7 @@ int runRender(int argc, char** argv) {
     s.specular = specular;
     s.shininess = shininess;
     s.bilateralSigma = bilateralSigma;
-    s.transfer = transfer;
-    if (vm.count("tf-range"))
-        s.tfRange = parseRange("tf-range", tfRange);
-    s.densityScale = densityScale;
+    scene.apply(vm, s);
     if (vm.count("mode"))
         s.mode = render::parseMode(mode);
     if (vm.count("isovalue"))
@@ -227,36 +188,11 @@ int runRender(int argc, char** argv) {
     s.shader = render::parseShader(shader);
     s.depthOpacity = depthOpacity;
     s.step = step;
-    s.cutoff = cutoff;
     s.brickSize = brick;
     s.tile = tile;
-    const auto [w, h] = parseResolution("res", res);
-    s.camera.width = w;
-    s.camera.height = h;
-    if (camera == "persp" || camera == "perspective") {
-        s.camera.orthographic = false;
-    } else if (camera == "ortho" || camera == "orthographic") {
-        s.camera.orthographic = true;
-    } else {
-        MC_THROW(InputError, "--camera '", camera,
-                 "' is not known (accepted: persp, perspective, ortho, orthographic)");
-    }
-    if (vm.count("translate"))
-        s.camera.translate = parseVec3("translate", translate);
-    if (vm.count("rotate"))
-        s.camera.rotate = parseVec3("rotate", rotate);
-    if (vm.count("lookat"))
-        s.camera.lookat = parseVec3("lookat", lookat);
-    s.camera.up = parseVec3("up", up);
-    s.camera.fovDegrees = fov;
-    s.camera.frame = frame;
-    s.camera.nearDepth = nearDepth;
-    s.camera.farDepth = farDepth;
     if (path != "auto")
         s.path = device::parsePath(path);
     s.tunedPaths = tunedPathsFile();
-    if (vm.count("device-memory"))
-        s.deviceMemory = parseSize("device-memory", deviceMemory);
     if (vm.count("host-memory"))
         s.hostMemory = parseSize("host-memory", hostMemory);
     io::WriteOptions writeOptions;
@@ -289,16 +225,18 @@ int runRender(int argc, char** argv) {
     render::OuterTimes outer;
     const auto openStart = Clock::now();
     // Under a host budget a file is opened with delayed loading: voxels are read as needed.
-    io::GridSource source = input.empty()      ? io::GridSource(builtinScene(scene))
-                            : s.hostMemory > 0 ? io::GridSource::openDelayed(input, grid)
-                                               : io::GridSource(io::readFloatGrid(input, grid));
+    const std::string& input = scene.input;
+    io::GridSource source =
+        input.empty()      ? io::GridSource(makeBuiltinScene(scene.scene(), scene.mlSize()))
+        : s.hostMemory > 0 ? io::GridSource::openDelayed(input, scene.grid())
+                           : io::GridSource(io::readFloatGrid(input, scene.grid()));
     outer.openSeconds = secondsSince(openStart);
 
     std::vector<render::CameraSettings> cameras{s.camera};
     if (frames > 1)
         cameras = render::orbitCameras(s.camera, source.grid(), frames, orbit);
 
-    device::Context context(deviceSel);
+    device::Context context(scene.device());
     for (const std::string& warning : render::deviceWarnings(s, context.info()))
         std::cerr << "vdbmarch render: warning: " << warning << "\n";
     device::ProgramCache programs(context);
@@ -317,7 +255,8 @@ int runRender(int argc, char** argv) {
         io::Image image = renderer.render(source, s, stats,
                                           [&](const render::RenderProgress& p) { bar.update(p); });
         bar.done();
-        image.attributes["vdbmarch:input"] = input.empty() ? "built-in scene " + scene : input;
+        image.attributes["vdbmarch:input"] =
+            input.empty() ? "built-in scene " + scene.scene() : input;
 
         const std::string out = outputOf(output, i);
         const auto writeStart = Clock::now();
@@ -329,8 +268,9 @@ int runRender(int argc, char** argv) {
         if (vm.count("stats-json"))
             io::writeTextAtomically(outputOf(statsJson, i), render::statsJson(stats, outer));
         if (!quiet && !vm.count("stats")) {
-            std::cerr << "vdbmarch render: wrote " << out << " (" << w << "x" << h << ", "
-                      << stats.samples << " samples, " << outer.totalSeconds << " s)\n";
+            std::cerr << "vdbmarch render: wrote " << out << " (" << s.camera.width << "x"
+                      << s.camera.height << ", " << stats.samples << " samples, "
+                      << outer.totalSeconds << " s)\n";
         }
         outer.openSeconds = 0.0;  // the file was opened once, for the first frame
     }
