@@ -3,6 +3,7 @@
 add_library(mc_io STATIC
     errors.cpp
     vdb_reader.cpp
+    vdb_precheck.cpp
     image.cpp
     atomic_file.cpp
     grid_source.cpp)

@@ -5,6 +5,7 @@
 // sanitizer report, a hang, another exception type) is a finding.
 #include "brick/brick.h"
 #include "io/errors.h"
+#include "io/vdb_precheck.h"
 #include "io/vdb_reader.h"
 
 #include <cstdint>
