@@ -136,7 +136,7 @@ std::string statsText(const RenderStats& stats, const OuterTimes& outer) {
             parts += part;
         }
         // The line's first part loses the separator that joins it to a part before it.
-        const std::size_t start = parts.rfind(", ", 0) == 0 ? 2 : parts.rfind(" ", 0) == 0 ? 1 : 0;
+        const std::size_t start = parts.rfind(", ", 0) == 0 ? 2 : parts.rfind(' ', 0) == 0 ? 1 : 0;
         std::string label = lineLabel(static_cast<StatLine>(line));
         label.resize(std::max<std::size_t>(label.size() + 1, 9), ' ');
         out += label + parts.substr(start) + "\n";

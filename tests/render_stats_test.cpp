@@ -4,8 +4,8 @@
 #include "render/stats.h"
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <string>
