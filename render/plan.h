@@ -17,12 +17,15 @@
 #include <openvdb/openvdb.h>
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
 namespace vdbmarch::render {
+
+struct FramePlan;
 
 struct RenderSettings {
     CameraSettings camera;
@@ -69,6 +72,10 @@ struct RenderSettings {
     std::optional<double> isovalue;
     SurfaceShader shader = SurfaceShader::Phong;  ///< iso: how hits are shaded
     double depthOpacity = kDefaultDepthOpacity;   ///< dvr: opacity at which the depth is taken
+    /// Sort-last rendering over several processes (distributed/): removes from `set` (every
+    /// brick of the frame's topology) the bricks this process does not render. Empty: every
+    /// brick, as one process renders.
+    std::function<void(brick::BrickSet& set, const FramePlan& plan)> brickDomain;
 };
 
 /// Where local memory is ordinary RAM, `auto`'s march sends a tile to direct when its ring

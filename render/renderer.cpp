@@ -113,7 +113,8 @@ io::Image renderFrame(const openvdb::FloatGrid& grid,
 io::Image Renderer::render(io::GridSource& source,
                            const RenderSettings& settings,
                            RenderStats& stats,
-                           const ProgressCallback& progress) {
+                           const ProgressCallback& progress,
+                           FrameAccumulators* accumulators) {
     const auto frameStart = Clock::now();
     State& st = *mState;
     const device::DeviceInfo& info = mContext.info();
@@ -138,7 +139,11 @@ io::Image Renderer::render(io::GridSource& source,
     const openvdb::math::Transform xform = source.grid().transform();
     const brick::BrickLayout layout =
         brick::anchoredLayout(source.grid(), s.brickSize, plan.filters.lo, plan.filters.hi);
-    const BrickSelection bricks = selectBricks(source.grid(), layout, plan.camera, plan.geometry);
+    brick::BrickSet topology = brick::coverActiveTopology(source.grid(), layout);
+    if (s.brickDomain)
+        s.brickDomain(topology, plan);
+    const BrickSelection bricks =
+        selectBricks(std::move(topology), xform, plan.camera, plan.geometry);
     stats.bricksTotal = bricks.set.keys.size();
     stats.bricksCulledEmpty = latticeVolume(bricks.set.keyBounds) - bricks.set.keys.size();
     stats.bricksCulledFrustum = bricks.set.keys.size() - bricks.visible.size();
@@ -180,10 +185,15 @@ io::Image Renderer::render(io::GridSource& source,
     executeFrame(schedule, source, st.residency, raycaster, stats, brickSeconds, progress,
                  frameStart);
     std::vector<float> aux;
-    const std::vector<float> accum = raycaster.finish(&aux);
+    std::vector<float> accum = raycaster.finish(&aux);
     stats.brickSeconds = brickSeconds;
     finishStats(stats, raycaster, source, frameStart);
-    return frameImage(accum, aux, plan, s, stats);
+    io::Image image = frameImage(accum, aux, plan, s, stats);
+    if (accumulators) {
+        accumulators->acc = std::move(accum);
+        accumulators->aux = std::move(aux);
+    }
+    return image;
 }
 
 }  // namespace vdbmarch::render

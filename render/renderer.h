@@ -89,6 +89,12 @@ struct RenderProgress {
 };
 using ProgressCallback = std::function<void(const RenderProgress&)>;
 
+/// A frame's per-pixel accumulators before they become an image (device/frame_shared.h: acc and
+/// aux, 4 floats each, in pixel order), for compositing the parts of a frame.
+struct FrameAccumulators {
+    std::vector<float> acc, aux;
+};
+
 /// Renders frames on one device, keeping bricks resident in the device pool between frames of
 /// the same source (least recently used bricks make room first), so that a second frame of
 /// the same view uploads nothing.
@@ -101,11 +107,13 @@ class Renderer {
 
     /// Renders one frame of `source` (a delayed-loading source may drop its loaded voxels to
     /// stay within the host budget). Throws InputError for bad settings or budgets,
-    /// DeviceError / NoDeviceError for device failures.
+    /// DeviceError / NoDeviceError for device failures. With `accumulators`, the frame's
+    /// accumulators are moved there too.
     io::Image render(io::GridSource& source,
                      const RenderSettings& settings,
                      RenderStats& stats,
-                     const ProgressCallback& progress = {});
+                     const ProgressCallback& progress = {},
+                     FrameAccumulators* accumulators = nullptr);
 
   private:
     struct State;
