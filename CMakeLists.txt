@@ -4,6 +4,7 @@ project(vdbmarch VERSION 0.1.0 LANGUAGES CXX)
 # Volume ray-casting of OpenVDB grids with an explicit marching cache (Joensson et al. 2012).
 # Libraries follow the folders; dependencies point one way:
 #   cli -> tools -> render -> device -> (brick, filters) -> io -> base
+#   cli -> distributed -> render (sort-last rendering over MPI)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
     set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -38,6 +39,14 @@ find_package(PNG REQUIRED)
 find_package(Boost REQUIRED COMPONENTS program_options)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
+# Open MPI (Debian libopenmpi-dev) for `mpirun -n N vdbmarch render`: on when it is found.
+# Only MPI's C interface is used: no C++ bindings.
+set(MPI_CXX_SKIP_MPICXX ON)
+find_package(MPI COMPONENTS CXX)
+option(MC_MPI "Build sort-last rendering over MPI (distributed/)" ${MPI_CXX_FOUND})
+if(MC_MPI AND NOT MPI_CXX_FOUND)
+    message(FATAL_ERROR "MC_MPI is on but MPI was not found (Debian: libopenmpi-dev openmpi-bin)")
+endif()
 
 include(Warnings)
 include(Sanitizers)
@@ -50,6 +59,7 @@ add_subdirectory(device)
 add_subdirectory(render)
 add_subdirectory(samples)
 add_subdirectory(tools)
+add_subdirectory(distributed)
 add_subdirectory(cli)
 
 # The folders' include rules, checked at build time (cmake/CheckIncludes.cmake): base/ is the
@@ -64,11 +74,13 @@ mc_check_includes(TARGET mc_include_rules RULES
     samples=base,io
     device=base,io,filters,brick
     render=base,io,filters,brick,device
-    tools=base,io,filters,brick,device,render,samples)
+    tools=base,io,filters,brick,device,render,samples
+    distributed=base,io,filters,brick,device,render)
 
 # Everything a test or tool may link.
 add_library(mc_all INTERFACE)
-target_link_libraries(mc_all INTERFACE mc_render mc_device mc_brick mc_filters mc_io mc_samples mc_tools)
+target_link_libraries(mc_all INTERFACE mc_render mc_device mc_brick mc_filters mc_io mc_samples mc_tools
+    mc_distributed)
 
 if(MC_BUILD_TESTS)
     enable_testing()

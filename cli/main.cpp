@@ -1,6 +1,7 @@
 // vdbmarch: one executable, one subcommand per job. Maps errors to the documented exit codes.
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
+#include "distributed/session.h"
 #include "io/errors.h"
 
 #include <boost/program_options/errors.hpp>
@@ -61,25 +62,25 @@ int main(int argc, char** argv) {
         try {
             return c.run(argc - 1, argv + 1);
         } catch (const boost::program_options::error& e) {
-            std::cerr << prefix << e.what() << hint;
+            vdbmarch::distributed::errorStream() << prefix << e.what() << hint;
             return kExitUsage;
         } catch (const vdbmarch::InputError& e) {
-            std::cerr << prefix << e.what() << hint;
+            vdbmarch::distributed::errorStream() << prefix << e.what() << hint;
             return kExitUsage;
         } catch (const vdbmarch::NoDeviceError& e) {
-            std::cerr << prefix << e.what() << "\n";
+            vdbmarch::distributed::errorStream() << prefix << e.what() << "\n";
             return kExitNoDevice;
         } catch (const vdbmarch::IoError& e) {
-            std::cerr << prefix << e.what() << "\n";
+            vdbmarch::distributed::errorStream() << prefix << e.what() << "\n";
             return kExitRuntime;
         } catch (const vdbmarch::DeviceError& e) {
-            std::cerr << prefix << e.what() << "\n";
+            vdbmarch::distributed::errorStream() << prefix << e.what() << "\n";
             return kExitRuntime;
         } catch (const std::bad_alloc&) {
-            std::cerr << prefix << "out of host memory\n";
+            vdbmarch::distributed::errorStream() << prefix << "out of host memory\n";
             return kExitRuntime;
         } catch (const std::exception& e) {
-            std::cerr << prefix << e.what() << "\n";
+            vdbmarch::distributed::errorStream() << prefix << e.what() << "\n";
             return kExitRuntime;
         }
     }

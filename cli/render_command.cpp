@@ -5,6 +5,7 @@
 #include "cli/options.h"
 #include "cli/progress_bar.h"
 #include "device/context.h"
+#include "distributed/session.h"
 #include "filters/filter.h"
 #include "io/atomic_file.h"
 #include "io/errors.h"
@@ -23,6 +24,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
+#include <optional>
 
 namespace po = boost::program_options;
 
@@ -56,6 +59,9 @@ openvdb::FloatGrid::Ptr builtinScene(const std::string& name) {
 }  // namespace
 
 int runRender(int argc, char** argv) {
+    // Under mpirun with several processes each renders its part of every frame and rank 0
+    // writes (distributed/); otherwise the session does nothing.
+    distributed::Session& session = distributed::Session::get();
     std::string input, output, grid, filter, transfer, tfRange, res, camera, translate, rotate,
         lookat, up, deviceSel, path, scene, statsJson, shading, light, deviceMemory, hostMemory,
         config, mode, shader, background;
@@ -192,7 +198,7 @@ int runRender(int argc, char** argv) {
     }
     po::notify(vm);
     const auto start = Clock::now();
-    const bool quiet = vm.count("quiet") > 0;
+    const bool quiet = vm.count("quiet") > 0 || !session.writes();
 
     render::RenderSettings s;
     s.filter = filters::parseFilter(filter).kind;
@@ -264,8 +270,10 @@ int runRender(int argc, char** argv) {
     if (background != "none")
         writeOptions.background = parseColour("background", background, "none");
     render::validateSettings(s);
-    for (const std::string& warning : render::settingsWarnings(s))
-        std::cerr << "vdbmarch render: warning: " << warning << "\n";
+    for (const std::string& warning : render::settingsWarnings(s)) {
+        if (session.writes())
+            std::cerr << "vdbmarch render: warning: " << warning << "\n";
+    }
 
     if (frames < 1)
         MC_THROW(InputError, "--frames ", frames, " must be at least 1");
@@ -280,33 +288,47 @@ int runRender(int argc, char** argv) {
     };
 
     // Fail on an unwritable output before the work, not after it.
-    for (int i = 0; i < frames; ++i) {
-        io::checkWritable(outputOf(output, i));
-        if (vm.count("stats-json"))
-            io::checkCanCreate(outputOf(statsJson, i));
-    }
+    session.collective([&] {
+        for (int i = 0; session.writes() && i < frames; ++i) {
+            io::checkWritable(outputOf(output, i));
+            if (vm.count("stats-json"))
+                io::checkCanCreate(outputOf(statsJson, i));
+        }
+    });
 
     render::OuterTimes outer;
     const auto openStart = Clock::now();
     // Under a host budget a file is opened with delayed loading: voxels are read as needed.
-    io::GridSource source = input.empty()      ? io::GridSource(builtinScene(scene))
-                            : s.hostMemory > 0 ? io::GridSource::openDelayed(input, grid)
-                                               : io::GridSource(io::readFloatGrid(input, grid));
+    // So it is under mpirun, where each process reads only what its bricks touch.
+    std::optional<io::GridSource> opened;
+    session.collective([&] {
+        opened.emplace(input.empty() ? io::GridSource(builtinScene(scene))
+                       : s.hostMemory > 0 || session.active()
+                           ? io::GridSource::openDelayed(input, grid)
+                           : io::GridSource(io::readFloatGrid(input, grid)));
+    });
+    io::GridSource& source = *opened;
     outer.openSeconds = secondsSince(openStart);
 
     std::vector<render::CameraSettings> cameras{s.camera};
     if (frames > 1)
         cameras = render::orbitCameras(s.camera, source.grid(), frames, orbit);
 
-    device::Context context(deviceSel);
-    for (const std::string& warning : render::deviceWarnings(s, context.info()))
-        std::cerr << "vdbmarch render: warning: " << warning << "\n";
+    std::unique_ptr<device::Context> contextOwner;
+    session.collective([&] {
+        contextOwner = std::make_unique<device::Context>(session.deviceSelector(deviceSel));
+    });
+    device::Context& context = *contextOwner;
+    for (const std::string& warning : render::deviceWarnings(s, context.info())) {
+        if (session.writes())
+            std::cerr << "vdbmarch render: warning: " << warning << "\n";
+    }
     device::ProgramCache programs(context);
     render::Renderer renderer(context, programs);
     for (int i = 0; i < frames; ++i) {
         const auto frameStart = Clock::now();
         s.camera = cameras[i];
-        if (vm.count("print-camera")) {
+        if (vm.count("print-camera") && session.writes()) {
             const openvdb::FloatGrid& g = source.grid();
             const openvdb::BBoxd bounds =
                 render::worldBounds(g.transform(), g.evalActiveVoxelBoundingBox());
@@ -314,20 +336,28 @@ int runRender(int argc, char** argv) {
         }
         render::RenderStats stats;
         ProgressBar bar(!quiet);
-        io::Image image = renderer.render(source, s, stats,
-                                          [&](const render::RenderProgress& p) { bar.update(p); });
+        io::Image image = session.render(renderer, source, s, stats,
+                                         [&](const render::RenderProgress& p) { bar.update(p); });
         bar.done();
         image.attributes["vdbmarch:input"] = input.empty() ? "built-in scene " + scene : input;
 
         const std::string out = outputOf(output, i);
         const auto writeStart = Clock::now();
-        io::writeImage(out, image, writeOptions);
+        session.collective([&] {
+            if (session.writes())
+                io::writeImage(out, image, writeOptions);
+        });
         outer.writeSeconds = secondsSince(writeStart);
         outer.totalSeconds = secondsSince(i == 0 ? start : frameStart);
         if (vm.count("stats"))
-            std::cerr << render::statsText(stats, outer);
-        if (vm.count("stats-json"))
-            io::writeTextAtomically(outputOf(statsJson, i), render::statsJson(stats, outer));
+            std::cerr << session.statsText(stats, outer);
+        if (vm.count("stats-json")) {
+            const std::string json = session.statsJson(stats, outer);
+            session.collective([&] {
+                if (session.writes())
+                    io::writeTextAtomically(outputOf(statsJson, i), json);
+            });
+        }
         if (!quiet && !vm.count("stats")) {
             std::cerr << "vdbmarch render: wrote " << out << " (" << w << "x" << h << ", "
                       << stats.samples << " samples, " << outer.totalSeconds << " s)\n";

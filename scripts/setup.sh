@@ -10,6 +10,7 @@ packages=(
     libopenexr-dev libboost-program-options-dev libgtest-dev
     nlohmann-json3-dev libpng-dev
     libopenvdb-tools
+    libopenmpi-dev openmpi-bin
     clang libclang-rt-dev
     clang-15 libclc-15
     python3-matplotlib
