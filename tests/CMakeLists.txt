@@ -27,3 +27,8 @@ foreach(src ${MC_TEST_SOURCES})
     endif()
     gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# The MPI tests run `mpirun` (found with MPI at configure time) and fail, never skip, when the
+# build has no MPI or mpirun is missing.
+target_compile_definitions(cli_mpi_test PRIVATE MC_TEST_HAVE_MPI=$<BOOL:${MC_MPI}>
+    MC_MPIEXEC="${MPIEXEC_EXECUTABLE}")
