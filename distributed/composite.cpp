@@ -11,7 +11,15 @@ void compositeOver(const CompositeRule& rule, const float* front, float* back, s
         const float *fAcc = f, *fAux = f + 4;
         float *bAcc = b, *bAux = b + 4;
         if (rule.mode == render::RenderMode::Dvr) {
-            if (!(fAcc[3] <= rule.tauMax)) {
+            // Most pixels of a partial are empty (the domain covers part of the screen): an
+            // empty side leaves the other as it is, which the sums below would give too.
+            const bool frontEmpty = fAcc[0] == 0.0f && fAcc[1] == 0.0f && fAcc[2] == 0.0f &&
+                                    fAcc[3] == 0.0f && fAux[2] == 0.0f;
+            if (frontEmpty)
+                continue;
+            const bool backEmpty = bAcc[0] == 0.0f && bAcc[1] == 0.0f && bAcc[2] == 0.0f &&
+                                   bAcc[3] == 0.0f && bAux[2] == 0.0f;
+            if (backEmpty || !(fAcc[3] <= rule.tauMax)) {
                 for (int c = 0; c < kPixelFloats; ++c)
                     b[c] = f[c];
                 continue;

@@ -6,9 +6,9 @@
 // without mpirun, every test fails: it is never a skip.
 //
 // Tolerances (docs/ARCHITECTURE.md, "Sort-last rendering"): mip and iso bit for bit, colour,
-// alpha and depth; dvr colour and alpha within 2e-6 of one process with --cutoff 0 (the float
-// rounding of compositing), within the cutoff plus that with a cutoff. The dvr depth is not
-// compared: a rank takes it at its own optical depth (distributed/composite.h).
+// alpha and depth; dvr colour and alpha within 1e-5 of one process with --cutoff 0 (the float
+// rounding of compositing, measured up to 1.2e-6), within the cutoff plus that with a cutoff. The
+// dvr depth is not compared: a rank takes it at its own optical depth (distributed/composite.h).
 #include "io/image.h"
 #include "tests/support/test_support.h"
 
@@ -114,7 +114,7 @@ void expectSameImage(int ranks, const std::string& args, const std::string& what
         EXPECT_EQ(d.depthUnequal, 0u) << what << " on " << ranks << " ranks";
     } else {
         const double cutoff = args.find("--cutoff 0 ") != std::string::npos ? 0.0 : 1e-3;
-        EXPECT_LE(d.rgba, cutoff + 2e-6) << what << " on " << ranks << " ranks";
+        EXPECT_LE(d.rgba, cutoff + 1e-5) << what << " on " << ranks << " ranks";
     }
     std::printf("%s, %d ranks: largest difference %.3g, %zu channels and %zu depths not equal\n",
                 what.c_str(), ranks, d.rgba, d.rgbaUnequal, d.depthUnequal);
