@@ -3,7 +3,7 @@ project(vdbmarch VERSION 0.1.0 LANGUAGES CXX)
 
 # Volume ray-casting of OpenVDB grids with an explicit marching cache (Joensson et al. 2012).
 # Libraries follow the folders; dependencies point one way:
-#   cli -> tools -> render -> device -> (brick, filters) -> io -> base
+#   cli -> (tools, viewer) -> render -> device -> (brick, filters) -> io -> base
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
     set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -50,6 +50,7 @@ add_subdirectory(device)
 add_subdirectory(render)
 add_subdirectory(samples)
 add_subdirectory(tools)
+add_subdirectory(viewer)
 add_subdirectory(cli)
 
 # The folders' include rules, checked at build time (cmake/CheckIncludes.cmake): base/ is the
@@ -64,7 +65,8 @@ mc_check_includes(TARGET mc_include_rules RULES
     samples=base,io
     device=base,io,filters,brick
     render=base,io,filters,brick,device
-    tools=base,io,filters,brick,device,render,samples)
+    tools=base,io,filters,brick,device,render,samples
+    viewer=base,io,filters,brick,device,render)
 
 # Everything a test or tool may link.
 add_library(mc_all INTERFACE)

@@ -8,4 +8,5 @@ int runInfo(int argc, char** argv);
 int runTune(int argc, char** argv);
 int runBench(int argc, char** argv);
 int runVersion(int argc, char** argv);
+int runView(int argc, char** argv);
 }  // namespace vdbmarch::cli

@@ -22,6 +22,7 @@ const Command kCommands[] = {
     {"render", vdbmarch::cli::runRender, "render a VDB grid (or a built-in scene) to an image"},
     {"info", vdbmarch::cli::runInfo, "list the grids of a VDB file, or the OpenCL devices"},
     {"tune", vdbmarch::cli::runTune, "find the fastest brick size, tile size and path for a scene"},
+    {"view", vdbmarch::cli::runView, "explore a VDB grid interactively in a web browser"},
     {"bench", vdbmarch::cli::runBench, "error against run time of each filter, path and step"},
     {"version", vdbmarch::cli::runVersion,
      "the version, commit and library versions (also: vdbmarch --version)"},

@@ -13,6 +13,7 @@ packages=(
     clang libclang-rt-dev
     clang-15 libclc-15
     python3-matplotlib
+    libcpp-httplib-dev chromium chromium-driver python3-selenium
     git util-linux
 )
 

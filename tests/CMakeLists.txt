@@ -25,5 +25,20 @@ foreach(src ${MC_TEST_SOURCES})
         set(label cli)
         add_dependencies(${name} vdbmarch)
     endif()
+    if(name MATCHES "^viewer_")
+        target_link_libraries(${name} PRIVATE mc_viewer)
+    endif()
     gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# `vdbmarch view` in a real browser: Debian's chromium, headless, driven by python3-selenium.
+# Debian installs selenium for its own interpreter, which a python3 earlier on PATH (a virtual
+# environment's, pyenv's) does not see. The test fails, never skips, when either is missing.
+find_program(MC_SYSTEM_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT MC_SYSTEM_PYTHON3)
+    set(MC_SYSTEM_PYTHON3 python3)
+endif()
+add_test(NAME viewer_browser
+    COMMAND ${MC_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/viewer_browser_test.py
+        --vdbmarch $<TARGET_FILE:vdbmarch> --source-dir ${PROJECT_SOURCE_DIR})
+set_tests_properties(viewer_browser PROPERTIES LABELS cli TIMEOUT 600)
