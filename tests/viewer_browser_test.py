@@ -14,6 +14,7 @@ usage: viewer_browser_test.py --vdbmarch EXE --source-dir DIR [--file VDB] [--sc
 """
 import argparse
 import hashlib
+import json
 import os
 import shlex
 import shutil
@@ -346,6 +347,36 @@ def main():
             fail("the token in the header was refused")
     finally:
         guarded.stop(signal.SIGTERM)
+    # A device pool smaller than the volume: the bricks stream through it frame after frame,
+    # and the image is still the one the command renders with the whole pool.
+    small_dir = os.path.join(work, "small")
+    os.mkdir(small_dir)
+    small = Server(args.vdbmarch, [vdb, "--port", "0", "--device-memory", "6M", "--save-dir",
+                                   small_dir])
+    try:
+        view = "res=320x180&eye=150,40,200&lookat=0,0,0&filter=catmull-rom&transfer=heat"
+        for k in range(2):
+            req = urllib.request.Request(small.base + "render?" + view)
+            with urllib.request.urlopen(req, timeout=TIMEOUT) as r:
+                stats = json.loads(r.headers["X-Vdbmarch-Stats"])
+            if not stats["bricksRendered"] > stats["poolSlots"] or stats["bricksUploaded"] == 0:
+                fail("frame %d with --device-memory 6M did not stream its bricks: %s" % (k, stats))
+        status, body = http(small.base + "save?" + view, method="POST")
+        if status != 200:
+            fail("Save with --device-memory 6M: %d %r" % (status, body))
+        saved = json.loads(body)
+        words = shlex.split(saved["command"])
+        words[0] = args.vdbmarch
+        again = os.path.join(work, "small_again.exr")
+        words[words.index("-o") + 1] = again
+        r = subprocess.run(words + ["--quiet"], capture_output=True, text=True)
+        with open(saved["exr"], "rb") as a, open(again, "rb") as b:
+            if r.returncode != 0 or a.read() != b.read():
+                fail("with --device-memory 6M the saved command does not reproduce the image: "
+                     "%s" % r.stderr)
+    finally:
+        small.stop(signal.SIGTERM)
+    shutil.rmtree(work)
     print("viewer browser test passed")
 
 
