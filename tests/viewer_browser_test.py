@@ -168,7 +168,9 @@ def main():
     with open(keep, "wb") as f:
         f.write(b"not an image of the viewer")
 
-    server = Server(args.vdbmarch, [vdb, "--port", "0", "--save-dir", save_dir])
+    tf_file = os.path.join(args.source_dir, "samples", "tf_isoband.txt")
+    server = Server(args.vdbmarch, [vdb, "--port", "0", "--save-dir", save_dir,
+                                    "--transfer-file", tf_file])
     drivers = []
     try:
         d1 = browser(chromium, driver_exe)
@@ -284,9 +286,13 @@ def main():
         if status != 403:
             fail("a request for a non-loopback host name got %d, not 403" % status)
 
-        # Save: view_0002 (view_0001.png exists), and the command reproduces both files.
-        before = canvas_state(d1)
+        # Save: view_0002 (view_0001.png exists), and the command reproduces both files, with
+        # a transfer file of the command line and another filter chosen on the page.
         wait_until("the first client is idle", lambda: canvas_state(d1)[0] == "idle")
+        for control, value in (("transfer", "tf_isoband.txt"), ("filter", "catmull-rom")):
+            before = canvas_state(d1)
+            Select(d1.find_element(By.ID, control)).select_by_visible_text(value)
+            wait_frame(d1, before[1], "the image with %s %s arrives" % (control, value))
         d1.find_element(By.ID, "save").click()
         command = wait_until("Save shows the command",
                              lambda: d1.find_element(By.ID, "command").text.strip() or None)
@@ -303,6 +309,10 @@ def main():
         words = shlex.split(command)
         if words[:2] != ["vdbmarch", "render"] or "-o" not in words:
             fail("not a render command: " + command)
+        for option, value in (("--transfer", os.path.abspath(tf_file)),
+                              ("--filter", "catmull-rom"), ("--tf-range", "0.35,0.8")):
+            if option not in words or words[words.index(option) + 1] != value:
+                fail("the command does not hold %s %s: %s" % (option, value, command))
         if words[words.index("-o") + 1] != exr:
             fail("the command writes %s, not the saved %s" % (words[words.index("-o") + 1], exr))
         for saved in (exr, png):
@@ -345,6 +355,17 @@ def main():
             fail("the token in the query was refused")
         if http(local + "render?res=64x36", headers={"X-Vdbmarch-Token": "s3cret-token"})[0] != 200:
             fail("the token in the header was refused")
+        if http(local + "viewer.js", headers={"Cookie": "a=1; vdbmarch_token=wrong"})[0] != 403:
+            fail("a wrong token in the cookie was accepted")
+        # The page opened with the token works: what it loads carries the cookie it set.
+        d3 = browser(chromium, driver_exe)
+        try:
+            d3.get(local + "?token=s3cret-token")
+            wait_until("the first image with a token arrives",
+                       lambda: canvas_state(d3)[1] >= 1 or None)
+            no_console_errors(d3, "client with a token")
+        finally:
+            d3.quit()
     finally:
         guarded.stop(signal.SIGTERM)
     # A device pool smaller than the volume: the bricks stream through it frame after frame,

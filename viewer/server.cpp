@@ -100,6 +100,25 @@ class Viewer {
     FrameQueue mQueue;
 };
 
+constexpr const char* kTokenCookie = "vdbmarch_token";
+
+// The value of the token cookie in a Cookie header ("a=1; vdbmarch_token=T"), or "".
+std::string cookieToken(const std::string& header) {
+    std::size_t start = 0;
+    while (start < header.size()) {
+        std::size_t end = header.find(';', start);
+        if (end == std::string::npos)
+            end = header.size();
+        std::string item = header.substr(start, end - start);
+        item.erase(0, item.find_first_not_of(' '));
+        const std::string prefix = std::string(kTokenCookie) + "=";
+        if (item.compare(0, prefix.size(), prefix) == 0)
+            return item.substr(prefix.size());
+        start = end + 1;
+    }
+    return "";
+}
+
 void sendText(httplib::Response& res, int status, const std::string& text) {
     res.status = status;
     res.set_content(text + "\n", "text/plain; charset=utf-8");
@@ -136,9 +155,13 @@ LoadedGrid& Viewer::grid(const std::string& name) {
 
 bool Viewer::authorised(const httplib::Request& req, httplib::Response& res) const {
     if (!mOptions.token.empty()) {
+        // The page's own requests carry the header; what the browser loads by itself (the
+        // script, the style sheet) carries the cookie set with the page.
         std::string given = req.get_header_value("X-Vdbmarch-Token");
         if (given.empty())
             given = req.get_param_value("token");
+        if (given.empty())
+            given = cookieToken(req.get_header_value("Cookie"));
         if (!tokensEqual(given, mOptions.token)) {
             sendText(res, 403, "missing or wrong token (add ?token=... to the address)");
             return false;
@@ -349,8 +372,14 @@ void Viewer::install(httplib::Server& server) {
     });
     for (std::size_t i = 0; i < kPageFileCount; ++i) {
         const PageFile& f = kPageFiles[i];
-        auto serveFile = [f](const httplib::Request&, httplib::Response& res) {
+        auto serveFile = [f, this](const httplib::Request&, httplib::Response& res) {
             res.set_content(f.text, contentType(f.path));
+            // Only after the token check: the browser sends it back with what the page loads,
+            // and never with a request another site makes (SameSite=Strict).
+            if (!mOptions.token.empty()) {
+                res.set_header("Set-Cookie", std::string(kTokenCookie) + "=" + mOptions.token +
+                                                 "; Path=/; HttpOnly; SameSite=Strict");
+            }
         };
         server.Get("/" + std::string(f.path), serveFile);
         if (std::string(f.path) == "index.html")

@@ -9,7 +9,7 @@
 //   POST /save        renders the full image, writes view_NNNN.exr and .png into the save
 //                     folder, JSON with the names and the `vdbmarch render` command
 // A bad parameter gets 400 with a message. With a token, every request must carry it
-// (`token=` in the query or the X-Vdbmarch-Token header), else 403.
+// (`token=` in the query, the X-Vdbmarch-Token header, or the cookie the page sets), else 403.
 #pragma once
 
 #include <cstdint>

@@ -108,7 +108,6 @@ function query(div) {
   if ($('mode').value !== 'auto') q.set('mode', $('mode').value);
   if ($('isovalue').value !== '') q.set('isovalue', $('isovalue').value);
   q.set('step', $('step').value);
-  if (token) q.set('token', token);
   return q;
 }
 
