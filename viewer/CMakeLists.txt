@@ -1,7 +1,8 @@
 # mc_viewer: `vdbmarch view`, an HTTP server (Debian's cpp-httplib) with one embedded page that
 # renders a volume interactively on one Renderer.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# GLOBAL: the tests talk to the viewer with the library's client.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 
 # The page's files, embedded under their paths relative to viewer/page.
 file(GLOB MC_VIEWER_PAGE CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/page/*)
