@@ -22,7 +22,8 @@ int runView(int argc, char** argv) {
         "Serves a page that renders a float grid of FILE.vdb interactively: open the printed "
         "address in a browser (from another machine: ssh -L 8080:localhost:8080 HOST). Drag "
         "to orbit, shift-drag to pan, the wheel to zoom; R resets the view, X, Y and Z look "
-        "along an axis (with shift: the opposite way). The page sets the transfer function, "
+        "along an axis (with shift: the opposite way), the arrows orbit in steps, W/S, A/D and "
+        "Q/E step the camera along its axes. The page sets the transfer function, "
         "range, density scale, filter, mode, isovalue, step and shading; Save writes the view "
         "as EXR and PNG into --save-dir and shows the 'vdbmarch render' command that "
         "reproduces it bit for bit. Ctrl-C (SIGINT) or SIGTERM stops it.\n\nOptions");

@@ -209,6 +209,7 @@ def main():
                 ("the wheel", lambda: ActionChains(d1).scroll_from_origin(
                     ScrollOrigin.from_element(canvas), 0, 200).perform()),
                 ("the key X", lambda: canvas.send_keys("x")),
+                ("the key W", lambda: canvas.send_keys("w")),
                 ("the key R", lambda: canvas.send_keys("r"))):
             before = canvas_state(d1)
             act()

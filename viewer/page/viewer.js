@@ -81,6 +81,16 @@ function lookAlong(axis, sign) {
   view.lookat = home.lookat.slice();
   view.eye = add(view.lookat, mul(dir, dist));
 }
+// W/S, A/D, Q/E: camera and point looked at step forward/back, left/right, down/up along the
+// camera's axes, a tenth of the distance between them a press.
+function move(key) {
+  const a = axes();
+  const step = 0.1 * len(sub(view.eye, view.lookat));
+  const dir = {w: a.forward, s: mul(a.forward, -1), a: mul(a.right, -1), d: a.right,
+               q: mul(a.up, -1), e: a.up}[key];
+  view.eye = add(view.eye, mul(dir, step));
+  view.lookat = add(view.lookat, mul(dir, step));
+}
 function fov() {
   return Number($('fov').value) || 44.8;
 }
@@ -295,6 +305,7 @@ canvas.addEventListener('keydown', (e) => {
   else if (e.key === 'ArrowRight') orbit(step, 0);
   else if (e.key === 'ArrowUp') orbit(0, step);
   else if (e.key === 'ArrowDown') orbit(0, -step);
+  else if ('wasdqe'.includes(k) && k.length === 1) move(k);
   else if (k === '+' || k === '=') zoom(1 / 1.25);
   else if (k === '-') zoom(1.25);
   else return;
