@@ -39,7 +39,7 @@ io::Image supersampledReference(const openvdb::FloatGrid& grid,
     s.step = step;
     s.camera.width = w * S;
     s.camera.height = h * S;
-    const io::Image fine = render::renderReferenceFrame(grid, s);
+    io::Image fine = render::renderReferenceFrame(grid, s);  // not const: returned by move
     if (S == 1)
         return fine;
     io::Image out;
@@ -104,17 +104,18 @@ std::string describeEstimate(const BenchEstimate& e) {
            std::to_string(e.supersample) + "x" + std::to_string(e.supersample) + " rays a pixel)";
 }
 
-ImageError compareImages(const io::Image& a, const io::Image& ref) {
-    if (a.width != ref.width || a.height != ref.height || a.rgba.size() != ref.rgba.size()) {
-        MC_THROW(InputError, "image ", a.width, "x", a.height, " and reference ", ref.width, "x",
-                 ref.height, " differ in size");
+ImageError compareImages(const io::Image& image, const io::Image& reference) {
+    if (image.width != reference.width || image.height != reference.height ||
+        image.rgba.size() != reference.rgba.size()) {
+        MC_THROW(InputError, "image ", image.width, "x", image.height, " and reference ",
+                 reference.width, "x", reference.height, " differ in size");
     }
     ImageError e;
     double sum = 0.0, sumAlpha = 0.0;
-    const std::size_t pixels = a.rgba.size() / 4;
+    const std::size_t pixels = image.rgba.size() / 4;
     for (std::size_t p = 0; p < pixels; ++p) {
         for (int c = 0; c < 4; ++c) {
-            const double d = static_cast<double>(a.rgba[4 * p + c]) - ref.rgba[4 * p + c];
+            const double d = static_cast<double>(image.rgba[4 * p + c]) - reference.rgba[4 * p + c];
             if (c < 3) {
                 sum += d * d;
                 e.maxAbs = std::max(e.maxAbs, std::abs(d));
