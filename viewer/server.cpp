@@ -30,6 +30,7 @@
 #include <nlohmann/json.hpp>
 #include <pthread.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <thread>
 #include <unistd.h>
 
@@ -468,6 +469,13 @@ void serve(const ServeOptions& options) {
 
     httplib::Server server;
     server.new_task_queue = [] { return new httplib::ThreadPool(kHandlerThreads); };
+    // The library's default adds SO_REUSEPORT, with which a second viewer on the same port
+    // would share it with the first (the kernel spreading the connections over both) instead
+    // of failing. SO_REUSEADDR alone lets a restarted viewer take its port back at once.
+    server.set_socket_options([](socket_t sock) {
+        int yes = 1;
+        setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    });
     server.set_read_timeout(10, 0);
     server.set_write_timeout(10, 0);
     server.set_payload_max_length(64 * 1024);
