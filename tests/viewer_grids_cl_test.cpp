@@ -10,10 +10,10 @@
 #include <openvdb/openvdb.h>
 
 #include <chrono>
+#include <csignal>
 #include <fstream>
 #include <httplib.h>
 #include <nlohmann/json.hpp>
-#include <signal.h>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -87,7 +87,7 @@ TEST(ViewerGrids, EachGridOfTheFileHasItsViewAndItsCommand) {
     client.set_read_timeout(120, 0);
 
     auto info = [&](const std::string& query) {
-        auto r = client.Get(("/info" + query).c_str());
+        auto r = client.Get("/info" + query);
         EXPECT_TRUE(r);
         EXPECT_EQ(r->status, 200) << r->body;
         return json::parse(r->body);
@@ -106,7 +106,7 @@ TEST(ViewerGrids, EachGridOfTheFileHasItsViewAndItsCommand) {
     EXPECT_NE(bad->body.find("velocity"), std::string::npos) << bad->body;
 
     auto frame = [&](const std::string& grid) {
-        auto r = client.Get(("/render?res=64x48&grid=" + grid).c_str());
+        auto r = client.Get("/render?res=64x48&grid=" + grid);
         EXPECT_TRUE(r);
         EXPECT_EQ(r->status, 200) << r->body;
         return r->body;

@@ -21,6 +21,7 @@
 #include <atomic>
 #include <cctype>
 #include <chrono>
+#include <csignal>
 #include <filesystem>
 #include <httplib.h>
 #include <iostream>
@@ -29,7 +30,6 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <pthread.h>
-#include <signal.h>
 #include <sys/socket.h>
 #include <thread>
 #include <unistd.h>
@@ -277,7 +277,7 @@ void Viewer::renderView(const httplib::Request& req, httplib::Response& res) {
                         {"peakPoolBytes", stats.peakPoolBytes},
                         {"deviceBudgetBytes", stats.deviceBudgetBytes}};
         res.set_header("X-Vdbmarch-Stats", j.dump());
-        res.set_content(std::move(png), "image/png");
+        res.set_content(png, "image/png");
     });
 }
 
@@ -390,8 +390,10 @@ void Viewer::install(httplib::Server& server) {
     server.Get("/render",
                [this](const httplib::Request& q, httplib::Response& r) { renderView(q, r); });
     server.Post("/save", [this](const httplib::Request& q, httplib::Response& r) { save(q, r); });
-    server.set_exception_handler([](const httplib::Request&, httplib::Response& res,
-                                    std::exception_ptr) { sendText(res, 500, "internal error"); });
+    server.set_exception_handler(
+        [](const httplib::Request&, httplib::Response& res, const std::exception_ptr&) {
+            sendText(res, 500, "internal error");
+        });
 }
 
 Session checkOptions(const ServeOptions& o) {
@@ -451,10 +453,12 @@ Session checkOptions(const ServeOptions& o) {
 void serve(const ServeOptions& options) {
     // SIGINT and SIGTERM go to one thread that stops the server: blocked here, before any
     // thread (the device's, the server's) starts, so that every thread inherits the mask.
+    // SIGUSR1 wakes that thread when the server stopped by itself.
     sigset_t stopSignals, previous;
     sigemptyset(&stopSignals);
     sigaddset(&stopSignals, SIGINT);
     sigaddset(&stopSignals, SIGTERM);
+    sigaddset(&stopSignals, SIGUSR1);
     pthread_sigmask(SIG_BLOCK, &stopSignals, &previous);
     struct RestoreMask {
         sigset_t mask;
@@ -498,7 +502,12 @@ void serve(const ServeOptions& options) {
     std::atomic<bool> signalled{false};
     std::thread stopper([&] {
         int sig = 0;
-        sigwait(&stopSignals, &sig);
+        // A SIGUSR1 from elsewhere while the server runs is not a request to stop.
+        do {
+            sigwait(&stopSignals, &sig);
+        } while (sig == SIGUSR1 && listening);
+        if (sig == SIGUSR1)
+            return;
         signalled = true;
         viewer.queue().stop();
         // stop() closes the listening socket only once listen has started.
@@ -509,7 +518,7 @@ void serve(const ServeOptions& options) {
     const bool ok = server.listen_after_bind();
     listening = false;
     if (!signalled)
-        pthread_kill(stopper.native_handle(), SIGTERM);  // blocked: wakes its sigwait
+        pthread_kill(stopper.native_handle(), SIGUSR1);  // blocked: wakes its sigwait
     stopper.join();
     if (!o.quiet)
         std::cerr << "vdbmarch view: stopped\n";
