@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <limits>
 #include <new>
 #include <nlohmann/json.hpp>
 #include <numeric>
@@ -201,12 +202,33 @@ io::Image Session::render(render::Renderer& renderer,
                               : 0;
         keepDomain(set, tree, mRank, order, shell);
     };
+    // A transfer preset over a delayed-loading file needs the grid's value range: each rank
+    // reads its part of the leaves once, instead of every rank reading them all.
+    if (render::streamsValueRange(s, source)) {
+        if (!mRange || mRangeSource != source.identity()) {
+            std::optional<std::pair<double, double>> part;
+            collective([&] {
+                part = render::streamedValueRange(source, s.hostMemory,
+                                                  static_cast<std::size_t>(mRank),
+                                                  static_cast<std::size_t>(mSize));
+            });
+            double lo = part ? part->first : std::numeric_limits<double>::infinity();
+            double hi = part ? part->second : -std::numeric_limits<double>::infinity();
+            MPI_Allreduce(MPI_IN_PLACE, &lo, 1, MPI_DOUBLE, MPI_MIN, MPI_COMM_WORLD);
+            MPI_Allreduce(MPI_IN_PLACE, &hi, 1, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD);
+            mRange = lo <= hi ? render::presetRange(lo, hi) : std::pair<double, double>{0.0, 1.0};
+            mRangeSource = source.identity();
+        }
+        s.tfRange = mRange;
+    }
     io::Image image;
     render::FrameAccumulators partial;
     collective([&] { image = renderer.render(source, s, stats, progress, &partial); });
 
     // Pixels of 8 floats, acc then aux.
     const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+    partial.acc.resize(4 * pixels, 0.0f);
+    partial.aux.resize(4 * pixels, 0.0f);
     std::vector<float> buffer(pixels * kPixelFloats);
     for (std::size_t i = 0; i < pixels; ++i) {
         std::copy_n(&partial.acc[4 * i], 4, &buffer[kPixelFloats * i]);

@@ -10,8 +10,11 @@
 #include "render/renderer.h"
 #include "render/stats.h"
 
+#include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
+#include <utility>
 
 namespace vdbmarch::distributed {
 
@@ -71,6 +74,9 @@ class Session {
 
     int mRank = 0, mSize = 1;
     CompositeStats mComposite;
+    /// A transfer preset's range over a delayed-loading source, read by the ranks in parts.
+    std::optional<std::pair<double, double>> mRange;
+    std::uint64_t mRangeSource = 0;
 };
 
 /// Where a command's error message goes: std::cerr on rank 0 (or the only process), nowhere

@@ -17,8 +17,6 @@
 
 namespace vdbmarch::render {
 
-namespace {
-/// A preset's value range from the grid's: [min(0, min), max], made finite and non-empty.
 std::pair<double, double> presetRange(double min, double max) {
     double lo = std::min(0.0, min), hi = max;
     if (!std::isfinite(lo))
@@ -27,6 +25,8 @@ std::pair<double, double> presetRange(double min, double max) {
         hi = lo + 1.0;
     return {lo, hi};
 }
+
+namespace {
 
 // Range of the active values as the voxel policy maps them (filters/voxel_policy.h), ignoring
 // NaN and infinities: a single Inf voxel must not stretch the preset over [0, limit] and make
@@ -184,6 +184,13 @@ bool isTransferFile(const std::string& transfer) {
 
 std::optional<std::pair<double, double>> streamedValueRange(io::GridSource& source,
                                                             std::uint64_t hostBytes) {
+    return streamedValueRange(source, hostBytes, 0, 1);
+}
+
+std::optional<std::pair<double, double>> streamedValueRange(io::GridSource& source,
+                                                            std::uint64_t hostBytes,
+                                                            std::size_t part,
+                                                            std::size_t parts) {
     using Leaf = openvdb::FloatTree::LeafNodeType;
     float lo = std::numeric_limits<float>::infinity(), hi = -lo;
     bool any = false;
@@ -207,13 +214,18 @@ std::optional<std::pair<double, double>> streamedValueRange(io::GridSource& sour
     const std::size_t piece = hostBytes > base + leafBytes
                                   ? static_cast<std::size_t>((hostBytes - base) / leafBytes)
                                   : std::numeric_limits<std::size_t>::max();
-    std::size_t done = 0;
-    while (true) {
+    std::size_t done = 0, last = 0;
+    for (bool first = true;; first = false) {
         std::vector<const Leaf*> leaves;
         source.grid().tree().getNodes(leaves);
-        if (done >= leaves.size())
+        // The part's leaves, in the tree's order (the same after a release re-reads it).
+        if (first) {
+            done = leaves.size() * part / parts;
+            last = leaves.size() * (part + 1) / parts;
+        }
+        if (done >= last)
             break;
-        const std::size_t end = std::min(leaves.size(), done + piece);
+        const std::size_t end = std::min(last, done + std::min(piece, last - done));
         using Range = std::pair<float, float>;
         const Range r = tbb::parallel_reduce(
             tbb::blocked_range<std::size_t>(done, end),
@@ -238,7 +250,7 @@ std::optional<std::pair<double, double>> streamedValueRange(io::GridSource& sour
             take(r.second);
         }
         done = end;
-        if (hostBytes > 0 && done < leaves.size()) {
+        if (hostBytes > 0 && done < last) {
             leaves.clear();
             source.releaseVoxels();
         }
@@ -259,11 +271,15 @@ std::vector<std::string> settingsWarnings(const RenderSettings& s) {
     return out;
 }
 
+bool streamsValueRange(const RenderSettings& s, const io::GridSource& source) {
+    return source.delayed() && !s.tfRange && !isTransferFile(s.transfer);
+}
+
 RenderSettings settingsForSource(const RenderSettings& settings,
                                  io::GridSource& source,
                                  std::optional<std::pair<double, double>>& streamedRange) {
     RenderSettings s = settings;
-    if (source.delayed() && !s.tfRange && !isTransferFile(s.transfer)) {
+    if (streamsValueRange(s, source)) {
         if (!streamedRange) {
             const auto range = streamedValueRange(source, s.hostMemory);
             streamedRange = range ? presetRange(range->first, range->second)

@@ -114,6 +114,21 @@ FramePlan planCheckedFrame(const openvdb::FloatGrid& grid, const RenderSettings&
 std::optional<std::pair<double, double>> streamedValueRange(io::GridSource& source,
                                                             std::uint64_t hostBytes);
 
+/// streamedValueRange of every active tile and of part `part` of `parts` of the leaves, in the
+/// tree's order: processes that each take a part read each leaf once between them.
+std::optional<std::pair<double, double>> streamedValueRange(io::GridSource& source,
+                                                            std::uint64_t hostBytes,
+                                                            std::size_t part,
+                                                            std::size_t parts);
+
+/// A transfer preset's range from the grid's value range [min, max]: [min(0, min), max], made
+/// finite and non-empty.
+std::pair<double, double> presetRange(double min, double max);
+
+/// Whether settingsForSource reads the grid's value range: a preset without --tf-range over a
+/// delayed-loading source.
+bool streamsValueRange(const RenderSettings& settings, const io::GridSource& source);
+
 /// Accepted --step range in voxels. Below kMinStep float sample positions and the kernels'
 /// 32-bit plane indices stop resolving the step; above kMaxStep the optical depth of a
 /// segment could overflow.

@@ -220,6 +220,15 @@ TEST(Mpi, RealFileWithAHostBudgetBelowItsSizeOnEveryRank) {
     }
 }
 
+TEST(Mpi, PresetRangeOfADelayedFileReadInPartsMatchesOneProcess) {
+    MC_REQUIRE_MPI();
+    MC_REQUIRE_REAL_FILE(mri, "mri_head_unc_brainsmall.vdb");
+    // No --tf-range: the density preset spans the grid's value range, which the ranks read in
+    // parts under a budget below the file's size (1 MiB, the file 1.1 MB) and combine.
+    expectSameImage(3, "\"" + mri + "\" --res 64x64 --brick 32 --cutoff 0 --host-memory 1M",
+                    "MRI head, preset range read in parts");
+}
+
 TEST(Mpi, TurntableFramesMatchOneProcess) {
     MC_REQUIRE_MPI();
     test::TempDir dir;
