@@ -48,9 +48,10 @@ const char* kEnv =
     "VDBMARCH_TUNED_PATHS= OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
     "OMPI_MCA_rmaps_base_oversubscribe=1";
 
-// `mpirun -n ranks vdbmarch render args`, ended after two minutes whatever happens.
+// `mpirun -n ranks vdbmarch render args`, ended after five minutes whatever happens (a cold kernel
+// cache on a loaded machine takes minutes).
 test::CommandResult mpiRender(int ranks, const std::string& args) {
-    return test::runShell(std::string(kEnv) + " timeout 120 \"" + MC_MPIEXEC +
+    return test::runShell(std::string(kEnv) + " timeout 300 \"" + MC_MPIEXEC +
                           "\" --oversubscribe -n " + std::to_string(ranks) + " \"" +
                           MC_VDBMARCH_EXE + "\" render " + args);
 }
@@ -256,7 +257,7 @@ TEST(Mpi, AFailingRankEndsEveryRankWithTheMessageOfOneProcess) {
     const std::string good = "--scene cloud --res 64x48 -q -o " + out;
     const auto start = std::chrono::steady_clock::now();
     const test::CommandResult r = test::runShell(
-        std::string(kEnv) + " timeout 120 \"" + MC_MPIEXEC + "\" --oversubscribe -n 1 \"" +
+        std::string(kEnv) + " timeout 300 \"" + MC_MPIEXEC + "\" --oversubscribe -n 1 \"" +
         MC_VDBMARCH_EXE + "\" render " + good + " : -n 1 \"" + MC_VDBMARCH_EXE + "\" render \"" +
         missing + "\" -q -o " + out + " : -n 1 \"" + MC_VDBMARCH_EXE + "\" render " + good);
     const double seconds =
@@ -282,7 +283,7 @@ TEST(Mpi, ABudgetTooSmallOnOneRankEndsEveryRankAndWritesNothing) {
     const test::CommandResult single = oneRender(common + " --host-memory 1K");
     ASSERT_EQ(single.exitCode, 2) << single.output;
     const test::CommandResult r = test::runShell(
-        std::string(kEnv) + " timeout 120 \"" + MC_MPIEXEC + "\" --oversubscribe -n 2 \"" +
+        std::string(kEnv) + " timeout 300 \"" + MC_MPIEXEC + "\" --oversubscribe -n 2 \"" +
         MC_VDBMARCH_EXE + "\" render " + common + " : -n 1 \"" + MC_VDBMARCH_EXE + "\" render " +
         common + " --host-memory 1K");
     EXPECT_EQ(r.exitCode, 2) << r.output;
