@@ -48,9 +48,10 @@ const char* kEnv =
     "VDBMARCH_TUNED_PATHS= OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 "
     "OMPI_MCA_rmaps_base_oversubscribe=1";
 
-// `mpirun -n ranks vdbmarch render args`, ended after two minutes whatever happens.
+// `mpirun -n ranks vdbmarch render args`, ended after five minutes whatever happens (a cold kernel
+// cache on a loaded machine takes minutes).
 test::CommandResult mpiRender(int ranks, const std::string& args) {
-    return test::runShell(std::string(kEnv) + " timeout 120 \"" + MC_MPIEXEC +
+    return test::runShell(std::string(kEnv) + " timeout 300 \"" + MC_MPIEXEC +
                           "\" --oversubscribe -n " + std::to_string(ranks) + " \"" +
                           MC_VDBMARCH_EXE + "\" render " + args);
 }
@@ -220,6 +221,15 @@ TEST(Mpi, RealFileWithAHostBudgetBelowItsSizeOnEveryRank) {
     }
 }
 
+TEST(Mpi, PresetRangeOfADelayedFileReadInPartsMatchesOneProcess) {
+    MC_REQUIRE_MPI();
+    MC_REQUIRE_REAL_FILE(mri, "mri_head_unc_brainsmall.vdb");
+    // No --tf-range: the density preset spans the grid's value range, which the ranks read in
+    // parts under a budget below the file's size (1 MiB, the file 1.1 MB) and combine.
+    expectSameImage(3, "\"" + mri + "\" --res 64x64 --brick 32 --cutoff 0 --host-memory 1M",
+                    "MRI head, preset range read in parts");
+}
+
 TEST(Mpi, TurntableFramesMatchOneProcess) {
     MC_REQUIRE_MPI();
     test::TempDir dir;
@@ -247,7 +257,7 @@ TEST(Mpi, AFailingRankEndsEveryRankWithTheMessageOfOneProcess) {
     const std::string good = "--scene cloud --res 64x48 -q -o " + out;
     const auto start = std::chrono::steady_clock::now();
     const test::CommandResult r = test::runShell(
-        std::string(kEnv) + " timeout 120 \"" + MC_MPIEXEC + "\" --oversubscribe -n 1 \"" +
+        std::string(kEnv) + " timeout 300 \"" + MC_MPIEXEC + "\" --oversubscribe -n 1 \"" +
         MC_VDBMARCH_EXE + "\" render " + good + " : -n 1 \"" + MC_VDBMARCH_EXE + "\" render \"" +
         missing + "\" -q -o " + out + " : -n 1 \"" + MC_VDBMARCH_EXE + "\" render " + good);
     const double seconds =
@@ -273,7 +283,7 @@ TEST(Mpi, ABudgetTooSmallOnOneRankEndsEveryRankAndWritesNothing) {
     const test::CommandResult single = oneRender(common + " --host-memory 1K");
     ASSERT_EQ(single.exitCode, 2) << single.output;
     const test::CommandResult r = test::runShell(
-        std::string(kEnv) + " timeout 120 \"" + MC_MPIEXEC + "\" --oversubscribe -n 2 \"" +
+        std::string(kEnv) + " timeout 300 \"" + MC_MPIEXEC + "\" --oversubscribe -n 2 \"" +
         MC_VDBMARCH_EXE + "\" render " + common + " : -n 1 \"" + MC_VDBMARCH_EXE + "\" render " +
         common + " --host-memory 1K");
     EXPECT_EQ(r.exitCode, 2) << r.output;
