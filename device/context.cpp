@@ -91,15 +91,19 @@ std::vector<Found> findDevices() {
             i.platform = p.getInfo<CL_PLATFORM_NAME>();
             i.name = d.getInfo<CL_DEVICE_NAME>();
             i.version = d.getInfo<CL_DEVICE_VERSION>();
+            i.driverVersion = d.getInfo<CL_DRIVER_VERSION>();
+            i.platformVersion = p.getInfo<CL_PLATFORM_VERSION>();
             i.type = typeName(d.getInfo<CL_DEVICE_TYPE>());
             i.localMemoryOnChip = d.getInfo<CL_DEVICE_LOCAL_MEM_TYPE>() == CL_LOCAL;
+            i.hostUnifiedMemory = d.getInfo<CL_DEVICE_HOST_UNIFIED_MEMORY>() == CL_TRUE;
             i.localMemoryBytes = d.getInfo<CL_DEVICE_LOCAL_MEM_SIZE>();
             i.globalMemoryBytes = d.getInfo<CL_DEVICE_GLOBAL_MEM_SIZE>();
             i.maxAllocBytes = d.getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>();
             i.computeUnits = d.getInfo<CL_DEVICE_MAX_COMPUTE_UNITS>();
             i.maxWorkGroupSize = d.getInfo<CL_DEVICE_MAX_WORK_GROUP_SIZE>();
             // The C strings OpenCL returns may carry a trailing NUL.
-            for (std::string* s : {&i.platform, &i.name, &i.version}) {
+            for (std::string* s :
+                 {&i.platform, &i.name, &i.version, &i.driverVersion, &i.platformVersion}) {
                 while (!s->empty() && s->back() == '\0')
                     s->pop_back();
             }

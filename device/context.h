@@ -15,8 +15,11 @@ struct DeviceInfo {
     std::string platform;
     std::string name;
     std::string version;             ///< CL_DEVICE_VERSION
+    std::string driverVersion;       ///< CL_DRIVER_VERSION
+    std::string platformVersion;     ///< CL_PLATFORM_VERSION
     std::string type;                ///< "cpu", "gpu", "accelerator", "other"
     bool localMemoryOnChip = false;  ///< CL_DEVICE_LOCAL_MEM_TYPE is CL_LOCAL
+    bool hostUnifiedMemory = false;  ///< CL_DEVICE_HOST_UNIFIED_MEMORY
     std::uint64_t localMemoryBytes = 0;
     std::uint64_t globalMemoryBytes = 0;
     std::uint64_t maxAllocBytes = 0;

@@ -25,5 +25,8 @@ foreach(src ${MC_TEST_SOURCES})
         set(label cli)
         add_dependencies(${name} vdbmarch)
     endif()
-    gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+    # The program binary cache (device::ProgramCache) of the vdbmarch runs goes to the build
+    # folder, never to the user's cache.
+    gtest_discover_tests(${name} PROPERTIES LABELS ${label}
+        ENVIRONMENT "XDG_CACHE_HOME=${CMAKE_CURRENT_BINARY_DIR}/xdg-cache" DISCOVERY_TIMEOUT 60)
 endforeach()

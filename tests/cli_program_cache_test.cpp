@@ -1,0 +1,62 @@
+// vdbmarch render and its program cache: stored under $XDG_CACHE_HOME/vdbmarch/programs, the
+// statistics say hit or miss, --no-program-cache neither reads nor writes it.
+#include "tests/support/test_support.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+using namespace vdbmarch;
+namespace fs = std::filesystem;
+
+namespace {
+std::string quote(const std::string& s) {
+    return "'" + s + "'";
+}
+
+nlohmann::json renderStats(const test::TempDir& dir,
+                           const std::string& extra,
+                           const std::string& always = "always") {
+    const std::string json = dir.file("stats.json");
+    const test::CommandResult r =
+        test::runVdbmarch("render --scene sphere --res 24x16 -q -o " + quote(dir.file("out.exr")) +
+                              " --stats-json " + quote(json) + " " + extra,
+                          "VDBMARCH_TUNED_PATHS= VDBMARCH_PROGRAM_CACHE=" + always +
+                              " XDG_CACHE_HOME=" + quote(dir.file("cache")));
+    EXPECT_EQ(test::deviceFailure(r), "");
+    EXPECT_EQ(r.exitCode, 0) << r.output;
+    std::ifstream in(json);
+    return in ? nlohmann::json::parse(in) : nlohmann::json::object();
+}
+
+std::size_t entryCount(const std::string& folder) {
+    if (!fs::exists(folder))
+        return 0;
+    return static_cast<std::size_t>(std::distance(fs::directory_iterator(folder), {}));
+}
+}  // namespace
+
+TEST(CliProgramCache, MissThenHitUnderXdgCacheHome) {
+    test::TempDir dir;
+    const std::string folder = dir.file("cache") + "/vdbmarch/programs";
+    EXPECT_EQ(renderStats(dir, "--no-program-cache").value("program_cache", ""), "off");
+    EXPECT_EQ(entryCount(folder), 0u) << "--no-program-cache stored a program";
+    EXPECT_EQ(renderStats(dir, "").value("program_cache", ""), "miss");
+    EXPECT_EQ(entryCount(folder), 1u);
+    EXPECT_EQ(renderStats(dir, "").value("program_cache", ""), "hit");
+    EXPECT_EQ(renderStats(dir, "--no-program-cache").value("program_cache", ""), "off");
+    EXPECT_EQ(entryCount(folder), 1u);
+}
+
+TEST(CliProgramCache, PoclUsesItsOwnCacheByDefault) {
+    test::TempDir dir;
+    const nlohmann::json j = renderStats(dir, "", "");
+    const std::string device = j.value("device", "");
+    const std::string want =
+        test::openclContext() && device::driverCachesPrograms(test::openclContext()->info())
+            ? "driver"
+            : "miss";
+    EXPECT_EQ(j.value("program_cache", ""), want) << device;
+}
