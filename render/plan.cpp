@@ -11,9 +11,11 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <sstream>
 #include <tuple>
+#include <unistd.h>
 
 namespace vdbmarch::render {
 
@@ -291,6 +293,39 @@ std::uint64_t deviceMemoryBudget(std::uint64_t requested, const device::DeviceIn
     if (requested == 0 || (info.globalMemoryBytes > 0 && requested > info.globalMemoryBytes))
         return fallback;
     return requested;
+}
+
+bool deviceMemoryIsHostMemory(const device::DeviceInfo& info) {
+    return info.type == "cpu" || info.hostUnifiedMemory;
+}
+
+std::uint64_t defaultDeviceMemory(const device::DeviceInfo& info,
+                                  std::uint64_t needBytes,
+                                  std::uint64_t minimumBytes,
+                                  std::uint64_t hostAvailableBytes) {
+    const std::uint64_t share = deviceMemoryBudget(0, info);
+    if (!deviceMemoryIsHostMemory(info))
+        return share;
+    std::uint64_t cap = kHostPoolCapBytes;
+    if (hostAvailableBytes > 0)
+        cap = std::min(cap, hostAvailableBytes / kHostPoolShareDivisor);
+    if (share > 0)
+        cap = std::min(cap, share);
+    return std::max(minimumBytes, std::min(needBytes, cap));
+}
+
+std::uint64_t availableHostMemory() {
+    std::ifstream in("/proc/meminfo");
+    std::string key;
+    std::uint64_t kib = 0;
+    std::string unit;
+    while (in >> key >> kib) {
+        std::getline(in, unit);
+        if (key == "MemAvailable:")
+            return kib * 1024;
+    }
+    const long pages = ::sysconf(_SC_AVPHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+    return pages > 0 && page > 0 ? static_cast<std::uint64_t>(pages) * page : 0;
 }
 
 std::vector<std::string> deviceWarnings(const RenderSettings& s, const device::DeviceInfo& info) {

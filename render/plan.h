@@ -55,7 +55,8 @@ struct RenderSettings {
     /// image is the same either way (set only to compare them).
     std::optional<device::MarchCopies> marchCopies;
     /// Device memory the frame may use (brick pool, frame buffers, work lists), bytes;
-    /// 0: three quarters of the device's global memory.
+    /// 0: defaultDeviceMemory (three quarters of a GPU's memory; on a device whose memory is
+    /// host memory, what the frame needs, capped).
     std::uint64_t deviceMemory = 0;
     /// Host memory for voxels: the loaded part of a delayed-loading grid plus brick staging,
     /// bytes; 0: no limit.
@@ -63,6 +64,9 @@ struct RenderSettings {
     /// Skip the tiles, bricks and launches behind screen tiles whose rays have all stopped
     /// (off only to compare images).
     bool cullOccluded = true;
+    /// Render bricks whose voxels are all one value from a pool slot shared by that value,
+    /// neither extracted nor uploaded (off only to compare images and costs).
+    bool constantBricks = true;
     /// Render mode; empty: iso for level sets, dvr otherwise (render/modes.h).
     std::optional<RenderMode> mode;
     /// iso: the surface's value; empty: 0 for level sets, the middle of the TF range for fog.
@@ -144,6 +148,32 @@ PathChoice choosePath(const RenderSettings& settings,
 /// The device memory a frame may use: --device-memory (`requested`), or three quarters of the
 /// device's memory when it is not given (0) or is more than the device has.
 std::uint64_t deviceMemoryBudget(std::uint64_t requested, const device::DeviceInfo& info);
+
+/// Whether the device's global memory is the host's RAM: a CPU device, or one that reports
+/// CL_DEVICE_HOST_UNIFIED_MEMORY (an integrated GPU).
+bool deviceMemoryIsHostMemory(const device::DeviceInfo& info);
+
+/// Of the host memory available, the share a default pool on a device whose memory is host
+/// memory may take, and the most it takes whatever is available (docs/BENCHMARKS.md, "Memory
+/// defaults on CPU devices").
+inline constexpr std::uint64_t kHostPoolShareDivisor = 4;
+inline constexpr std::uint64_t kHostPoolCapBytes = 512ull << 20;
+
+/// The device memory of a frame without --device-memory. On a device whose memory is host
+/// memory (deviceMemoryIsHostMemory): what the frame needs (`needBytes`: its frame buffers and
+/// work lists and a slot for every brick it can render), capped by a quarter of the host memory
+/// available (`hostAvailableBytes`, 0: unknown) and kHostPoolCapBytes, and never less than
+/// `minimumBytes` (the frame and one brick): there every byte of the pool is a page of RAM that
+/// its first upload faults in, and bricks that do not fit stream through the pool in batches
+/// while the next batch is extracted. On other devices three quarters of the device's memory,
+/// as deviceMemoryBudget(0, info).
+std::uint64_t defaultDeviceMemory(const device::DeviceInfo& info,
+                                  std::uint64_t needBytes,
+                                  std::uint64_t minimumBytes,
+                                  std::uint64_t hostAvailableBytes);
+
+/// The host memory available now (Linux: MemAvailable of /proc/meminfo); 0 when unknown.
+std::uint64_t availableHostMemory();
 
 /// Settings the device cannot honour as given, one line each, for the CLI to print: a
 /// --device-memory larger than the device's memory, and what is used instead.

@@ -68,14 +68,20 @@ DeviceBudget planDeviceBudget(std::uint64_t deviceMemory,
                               int tile,
                               std::size_t tfFloats,
                               const brick::BrickLayout& layout,
-                              std::size_t bricks) {
+                              std::size_t bricks,
+                              std::uint64_t hostAvailable) {
     DeviceBudget b;
     b.slotBytes = layout.voxels() * sizeof(float);
     b.frameBytes = device::frameDeviceBytes(width, height, tile, tfFloats);
     b.workReserveBytes = workListBytes(width, height, tile);
-    b.budgetBytes = deviceMemoryBudget(deviceMemory, info);
     const std::uint64_t perSlot = b.slotBytes + sizeof(McBrick);
     const std::uint64_t minimum = b.frameBytes + b.workReserveBytes + perSlot;
+    b.budgetBytes = deviceMemory > 0
+                        ? deviceMemoryBudget(deviceMemory, info)
+                        : defaultDeviceMemory(info,
+                                              b.frameBytes + b.workReserveBytes +
+                                                  perSlot * std::max<std::uint64_t>(bricks, 1),
+                                              minimum, hostAvailable);
     if (b.budgetBytes < minimum) {
         MC_THROW(InputError, deviceMemory > 0 ? "--device-memory " : "the device's memory ",
                  mib(b.budgetBytes), " is too small for this frame: it needs at least ",

@@ -51,7 +51,7 @@ BrickSelection selectBricks(const openvdb::FloatGrid& grid,
 /// Device memory of a frame: the frame buffers and work lists, and a pool of brick slots in
 /// what is left.
 struct DeviceBudget {
-    std::uint64_t budgetBytes = 0;       ///< --device-memory, or 3/4 of the device's memory
+    std::uint64_t budgetBytes = 0;       ///< --device-memory, or defaultDeviceMemory
     std::uint64_t frameBytes = 0;        ///< frame buffers (device::frameDeviceBytes)
     std::uint64_t workReserveBytes = 0;  ///< work lists of two batches in flight
     std::uint64_t slotBytes = 0;         ///< one brick's dense block
@@ -64,7 +64,9 @@ struct DeviceBudget {
 std::uint64_t frameReserveBytes(int width, int height, int tile, std::size_t tfFloats);
 
 /// Throws InputError when the budget cannot hold the frame and one brick, or a brick is larger
-/// than the device's largest buffer. `deviceMemory`: as deviceMemoryBudget takes it.
+/// than the device's largest buffer. `deviceMemory`: as deviceMemoryBudget takes it; without it
+/// (0) defaultDeviceMemory of what `bricks` need, with `hostAvailable` bytes of host memory
+/// available (0: unknown).
 DeviceBudget planDeviceBudget(std::uint64_t deviceMemory,
                               const device::DeviceInfo& info,
                               int width,
@@ -72,7 +74,8 @@ DeviceBudget planDeviceBudget(std::uint64_t deviceMemory,
                               int tile,
                               std::size_t tfFloats,
                               const brick::BrickLayout& layout,
-                              std::size_t bricks);
+                              std::size_t bricks,
+                              std::uint64_t hostAvailable = availableHostMemory());
 
 /// Bricks one batch may extract within a host budget (0: no limit) beside `baseBytes` (the grid
 /// as loaded, or its topology when it loads voxels on demand), each taking its slot's staging
