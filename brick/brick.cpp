@@ -9,7 +9,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <type_traits>
 
 namespace vdbmarch::brick {
 
@@ -179,6 +181,131 @@ BrickRange extractBrick(const openvdb::FloatGrid& grid,
         r.max = std::max(r.max, v);
     }
     r.cells = computeCellRanges(dst, layout);
+    return r;
+}
+
+namespace {
+// Walks the tree's nodes over a box, comparing every value it holds there with the first.
+class ConstantScan {
+  public:
+    explicit ConstantScan(bool leaves) : mLeaves(leaves) {}
+    bool have() const { return mHave; }
+    float value() const { return mValue; }
+
+    bool root(const openvdb::FloatTree::RootNodeType& root, const openvdb::CoordBBox& box) {
+        using Child = openvdb::FloatTree::RootNodeType::ChildNodeType;
+        return cells<Child>(box, [&](const openvdb::Coord& c, const openvdb::CoordBBox& part) {
+            if (const Child* child = root.probeConstNode<Child>(c))
+                return internal(*child, part);
+            return same(root.getValue(c));  // a root tile, or the background
+        });
+    }
+
+  private:
+    // Calls fn(origin, part) for every cell of NodeT's size that meets `box`, with the part of
+    // `box` in it, while fn returns true.
+    template <typename NodeT, typename Fn>
+    static bool cells(const openvdb::CoordBBox& box, Fn&& fn) {
+        constexpr int dim = static_cast<int>(NodeT::DIM);
+        const openvdb::Coord lo = box.min() & ~(dim - 1), hi = box.max() & ~(dim - 1);
+        for (int z = lo.z(); z <= hi.z(); z += dim) {
+            for (int y = lo.y(); y <= hi.y(); y += dim) {
+                for (int x = lo.x(); x <= hi.x(); x += dim) {
+                    const openvdb::Coord c(x, y, z);
+                    openvdb::CoordBBox part(c, c + openvdb::Coord(dim - 1));
+                    part.intersect(box);
+                    if (!fn(c, part))
+                        return false;
+                }
+            }
+        }
+        return true;
+    }
+
+    template <typename NodeT>
+    bool internal(const NodeT& node, const openvdb::CoordBBox& box) {
+        using Child = typename NodeT::ChildNodeType;
+        return cells<Child>(box, [&](const openvdb::Coord& c, const openvdb::CoordBBox& part) {
+            const openvdb::Index n = NodeT::coordToOffset(c);
+            if (!node.isChildMaskOn(n))
+                return same(node.getTable()[n].getValue());
+            if constexpr (std::is_same_v<Child, openvdb::FloatTree::LeafNodeType>) {
+                return mLeaves && leaf(*node.getTable()[n].getChild(), part);
+            } else {
+                return internal(*node.getTable()[n].getChild(), part);
+            }
+        });
+    }
+
+    bool leaf(const openvdb::FloatTree::LeafNodeType& leaf, const openvdb::CoordBBox& box) {
+        for (int z = box.min().z(); z <= box.max().z(); ++z) {
+            for (int y = box.min().y(); y <= box.max().y(); ++y) {
+                for (int x = box.min().x(); x <= box.max().x(); ++x) {
+                    if (!same(leaf.getValue(openvdb::Coord(x, y, z))))
+                        return false;
+                }
+            }
+        }
+        return true;
+    }
+
+    // Bit patterns, not values: -0 and 0 differ in a filter's result, NaNs are all unequal.
+    bool same(float v) {
+        std::uint32_t bits;
+        std::memcpy(&bits, &v, sizeof bits);
+        if (!mHave) {
+            mHave = true;
+            mValue = v;
+            mBits = bits;
+            return true;
+        }
+        return bits == mBits;
+    }
+
+    bool mLeaves;
+    bool mHave = false;
+    float mValue = 0.0f;
+    std::uint32_t mBits = 0;
+};
+}  // namespace
+
+std::optional<ConstantBlock> constantBlock(const openvdb::FloatGrid& grid,
+                                           const BrickLayout& layout,
+                                           const openvdb::Coord& key,
+                                           bool leaves) {
+    ConstantScan scan(leaves);
+    if (!scan.root(grid.tree().root(), layout.paddedBox(key)) || !scan.have())
+        return std::nullopt;
+    // The voxel policy, as extractBrick applies it to each voxel.
+    ConstantBlock block;
+    float v = scan.value();
+    if (filters::needsSanitizing(v)) {
+        block.nonFinite = !std::isfinite(v);
+        v = filters::sanitizeVoxel(v, filters::nanReplacement(grid.background()));
+    }
+    block.value = v;
+    return block;
+}
+
+std::vector<std::optional<ConstantBlock>> constantBlocks(const openvdb::FloatGrid& grid,
+                                                         const BrickSet& set,
+                                                         const std::vector<std::uint32_t>& indices,
+                                                         bool leaves) {
+    std::vector<std::optional<ConstantBlock>> out(indices.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, indices.size()),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t i = r.begin(); i != r.end(); ++i)
+                              out[i] =
+                                  constantBlock(grid, set.layout, set.keys[indices[i]], leaves);
+                      });
+    return out;
+}
+
+BrickRange constantRange(const ConstantBlock& block) {
+    BrickRange r;
+    r.min = r.max = block.value;
+    r.nonFinite = block.nonFinite;
+    r.constant = true;
     return r;
 }
 

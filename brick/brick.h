@@ -13,6 +13,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace vdbmarch::brick {
@@ -110,7 +111,36 @@ struct BrickRange {
     /// the replacements).
     bool nonFinite = false;
     CellRanges cells;
+    /// Every voxel of the block holds `min` (== `max`): the block was not extracted, and its
+    /// pool slot is one shared by the bricks of that value (constantBlock). No cell ranges.
+    bool constant = false;
 };
+
+/// A block whose voxels all hold one value: the value after the voxel policy, and whether the
+/// grid's was NaN or infinite.
+struct ConstantBlock {
+    float value = 0.0f;
+    bool nonFinite = false;
+};
+
+/// The one value of every voxel of brick `key`'s dense block (core and halo), when its voxels
+/// are one bit pattern in the grid (inside a tile, or over leaves holding that value there);
+/// nothing otherwise. Reads the tree's nodes, not a dense copy: a block inside a tile costs a
+/// few lookups, one over leaves stops at the first voxel that differs. With `leaves` false a
+/// block touching a leaf is not examined (a delayed-loading grid would read it from the file).
+std::optional<ConstantBlock> constantBlock(const openvdb::FloatGrid& grid,
+                                           const BrickLayout& layout,
+                                           const openvdb::Coord& key,
+                                           bool leaves = true);
+
+/// constantBlock of bricks keys[indices[i]], in parallel (oneTBB).
+std::vector<std::optional<ConstantBlock>> constantBlocks(const openvdb::FloatGrid& grid,
+                                                         const BrickSet& set,
+                                                         const std::vector<std::uint32_t>& indices,
+                                                         bool leaves = true);
+
+/// The range of a constant block (BrickRange::constant), as extractBrick would give it.
+BrickRange constantRange(const ConstantBlock& block);
 
 /// Copies the dense block of brick `key` into dst (layout.voxels() floats, x fastest, then y,
 /// then z, starting at paddedBox(key).min()), maps every value through the voxel policy

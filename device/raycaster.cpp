@@ -183,6 +183,18 @@ void Raycaster::uploadBrick(std::uint32_t slot,
     mStats.uploadSeconds += secondsSince(start);
 }
 
+void Raycaster::fillBrick(std::uint32_t slot, float value) {
+    MC_CHECK(slot < mPoolSlots);
+    const auto start = Clock::now();
+    const std::size_t bytes = mBrickVoxels * sizeof(float);
+    try {
+        mContext.queue().enqueueFillBuffer(mPool, value, slot * bytes, bytes);
+    } catch (const cl::Error& e) {
+        rethrow(e, "filling a constant brick's slot", bytes);
+    }
+    mStats.uploadSeconds += secondsSince(start);
+}
+
 void Raycaster::finishUploads() {
     try {
         for (auto& s : mStaging)

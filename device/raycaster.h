@@ -90,6 +90,10 @@ class Raycaster {
                      const std::shared_ptr<const std::vector<float>>& staging,
                      std::size_t offset);
 
+    /// Sets every voxel of a slot to `value` on the device (a constant brick's shared slot):
+    /// nothing is copied from the host.
+    void fillBrick(std::uint32_t slot, float value);
+
     /// The brick descriptors the following launches index (McWork::brick).
     void setBrickDescs(const std::vector<McBrick>& descs);
 

@@ -3,7 +3,10 @@
 #include "io/errors.h"
 
 #include <algorithm>
+#include <cstring>
+#include <limits>
 #include <memory>
+#include <optional>
 #include <utility>
 
 namespace vdbmarch::render {
@@ -49,9 +52,20 @@ class FrameRun {
     bool occluded(std::uint32_t b) const {
         return mSchedule.cullOccluded && mFlags.live(mSel.rects[b]) == 0;
     }
-    bool resident(std::uint32_t b) const {
-        return mRes.slots.find(mSel.visibleSet.keys[b]).has_value();
+    // A known constant brick's voxels are in its value's slot, if anywhere.
+    const brick::BrickRange* knownConstant(std::uint32_t b) const {
+        if (!mSchedule.constantBricks)
+            return nullptr;
+        const auto r = mRes.ranges.find(mSel.visibleSet.keys[b]);
+        return r != mRes.ranges.end() && r->second.constant ? &r->second : nullptr;
     }
+    openvdb::Coord slotKey(std::uint32_t b) const {
+        const brick::BrickRange* c = knownConstant(b);
+        return c ? Residency::constantKey(c->min) : mSel.visibleSet.keys[b];
+    }
+    bool resident(std::uint32_t b) const { return mRes.slots.find(slotKey(b)).has_value(); }
+    // Neither resident nor known to be constant: its voxels must be read from the grid.
+    bool needsExtraction(std::uint32_t b) const { return !knownConstant(b) && !resident(b); }
     void makeRoomOnHost(std::size_t bricks);
     void extract(const Batch& batch);
     std::vector<std::uint32_t> keep(const Batch& batch);
@@ -97,27 +111,45 @@ void FrameRun::makeRoomOnHost(std::size_t bricks) {
     }
 }
 
-// Extracts what the pool lacks (in parallel) into one staging buffer.
+// Extracts what the pool lacks (in parallel) into one staging buffer. Bricks whose voxels are
+// all one value are found first from the tree's nodes (a delayed-loading grid's leaves are not
+// read for it) and are not extracted: their value's shared slot is filled on the device.
 void FrameRun::extract(const Batch& batch) {
     const std::size_t voxels = mSchedule.bricks.set.layout.voxels();
-    mStaging = std::make_shared<std::vector<float>>(batch.toExtract.size() * voxels);
     mStagingOffset.clear();
     mFreshCells.clear();
-    if (batch.toExtract.empty())
+    std::vector<std::uint32_t> dense = batch.toExtract;
+    if (mSchedule.constantBricks && !dense.empty()) {
+        std::vector<std::uint32_t> keys;
+        for (std::uint32_t b : dense)
+            keys.push_back(mSel.visible[b]);
+        const std::vector<std::optional<brick::ConstantBlock>> constants =
+            brick::constantBlocks(mSource.grid(), mSel.set, keys, !mSource.delayed());
+        dense.clear();
+        for (std::size_t i = 0; i < keys.size(); ++i) {
+            const std::uint32_t b = batch.toExtract[i];
+            if (constants[i])
+                mRes.ranges[mSel.visibleSet.keys[b]] = brick::constantRange(*constants[i]);
+            else
+                dense.push_back(b);
+        }
+    }
+    mStaging = std::make_shared<std::vector<float>>(dense.size() * voxels);
+    if (dense.empty())
         return;
     std::vector<std::uint32_t> keys;
-    for (std::size_t i = 0; i < batch.toExtract.size(); ++i) {
-        keys.push_back(mSel.visible[batch.toExtract[i]]);
-        mStagingOffset[batch.toExtract[i]] = i * voxels;
+    for (std::size_t i = 0; i < dense.size(); ++i) {
+        keys.push_back(mSel.visible[dense[i]]);
+        mStagingOffset[dense[i]] = i * voxels;
     }
     std::vector<brick::BrickRange> ranges =
         brick::extractBricks(mSource.grid(), mSel.set, keys, mStaging->data());
-    for (std::size_t i = 0; i < batch.toExtract.size(); ++i) {
-        mFreshCells[batch.toExtract[i]] = std::exchange(ranges[i].cells, {});
-        mRes.ranges[mSel.visibleSet.keys[batch.toExtract[i]]] = std::move(ranges[i]);
+    for (std::size_t i = 0; i < dense.size(); ++i) {
+        mFreshCells[dense[i]] = std::exchange(ranges[i].cells, {});
+        mRes.ranges[mSel.visibleSet.keys[dense[i]]] = std::move(ranges[i]);
     }
-    mStats.bricksExtracted += batch.toExtract.size();
-    mLoadedEstimate += batch.toExtract.size() * mSchedule.leafBytesPerBrick;
+    mStats.bricksExtracted += dense.size();
+    mLoadedEstimate += dense.size() * mSchedule.leafBytesPerBrick;
     const std::uint64_t held = (mSource.delayed() ? mSource.memoryBytes() : mSource.baseBytes()) +
                                mRaycaster.stagingBytesInFlight() + mStaging->size() * sizeof(float);
     mStats.peakHostBytes = std::max(mStats.peakHostBytes, held);
@@ -162,9 +194,17 @@ void FrameRun::launch(const std::vector<std::uint32_t>& kept) {
     mWork.clearLists();
     for (std::uint32_t b : kept) {
         const openvdb::Coord& key = mSel.visibleSet.keys[b];
-        const auto lookup = mRes.slots.acquire(key);
+        const brick::BrickRange* constant = knownConstant(b);
+        const auto lookup = mRes.slots.acquire(slotKey(b));
         MC_CHECK(lookup.has_value());
-        if (lookup->resident) {
+        if (constant) {
+            // The slot of its value: filled once on the device, then shared.
+            if (!lookup->resident) {
+                mRaycaster.fillBrick(lookup->slot, constant->min);
+                mRes.slotCells[lookup->slot] = brick::CellRanges{};
+            }
+            ++mStats.bricksConstant;
+        } else if (lookup->resident) {
             ++mStats.bricksReused;
         } else {
             mRaycaster.uploadBrick(lookup->slot, mStaging, mStagingOffset.at(b));
@@ -222,7 +262,7 @@ bool FrameRun::layer(const std::vector<std::uint32_t>& layer,
     std::size_t next = 0;
     while (next < candidates.size()) {
         const Batch batch = nextBatch(
-            candidates, next, limits, [&](std::uint32_t b) { return resident(b); },
+            candidates, next, limits, [&](std::uint32_t b) { return !needsExtraction(b); },
             [&](std::uint32_t b) { return mFlags.live(mSel.rects[b]); });
         prog.bricksDone += batch.bricks.size();
         const auto extractStart = Clock::now();
@@ -246,6 +286,13 @@ bool FrameRun::layer(const std::vector<std::uint32_t>& layer,
     return launched;
 }
 }  // namespace
+
+openvdb::Coord Residency::constantKey(float value) {
+    std::int32_t bits;
+    std::memcpy(&bits, &value, sizeof bits);
+    const std::int32_t outside = std::numeric_limits<std::int32_t>::min();
+    return openvdb::Coord(outside, outside, bits);
+}
 
 void Residency::prepare(const io::GridSource& source,
                         const brick::BrickLayout& newLayout,

@@ -28,6 +28,10 @@ struct Residency {
     std::map<openvdb::Coord, brick::BrickRange> ranges;
     std::vector<brick::CellRanges> slotCells;
 
+    /// The SlotCache key of the slot shared by the constant bricks of `value` (by its bits):
+    /// outside any brick key (a key is a voxel coordinate divided by at least 8).
+    static openvdb::Coord constantKey(float value);
+
     /// Forgets everything unless `source` and `layout` are those of the resident bricks, and
     /// (re)sizes the pool to `poolSlots` of `layout`.
     void prepare(const io::GridSource& source,
@@ -50,6 +54,9 @@ struct FrameSchedule {
     BrickCulling culling;
     bool cullOccluded = false;
     TileRouting routing;
+    /// Bricks of one value share a slot and are neither extracted nor uploaded
+    /// (RenderSettings::constantBricks).
+    bool constantBricks = true;
 };
 
 /// Runs every layer of `schedule` on `raycaster` (whose frame has begun) and counts into `stats`

@@ -166,7 +166,8 @@ io::Image Renderer::render(io::GridSource& source,
         BrickCulling(plan.tf, plan.filters, s.cullTransparent && plan.mode.mode == RenderMode::Dvr),
         // Stopped rays take no further samples (mip's never stop).
         s.cullOccluded && std::isfinite(frame.tauMax),
-        tileRouting(path, info, s.localMemoryLimit, plan.filters, s.tile, layout)};
+        tileRouting(path, info, s.localMemoryLimit, plan.filters, s.tile, layout),
+        s.constantBricks};
 
     // Execute on the device.
     device::Raycaster& raycaster = st.raycaster;
@@ -176,6 +177,7 @@ io::Image Renderer::render(io::GridSource& source,
     raycaster.setProgram(plan.filters.programOptions(), plan.filters.marchSlices(),
                          stats.marchRaysPerItem, copies);
     stats.buildSeconds = mPrograms.buildSeconds() - buildBefore;
+    stats.programCache = device::programSourceName(mPrograms.lastSource());
     raycaster.beginFrame(frame, plan.tf.table);
     executeFrame(schedule, source, st.residency, raycaster, stats, brickSeconds, progress,
                  frameStart);

@@ -35,6 +35,10 @@ struct RenderStats {
     int haloLo = 0, haloHi = 0;
     double brickSeconds = 0.0;  ///< covering the topology and extracting voxels
     double buildSeconds = 0.0;  ///< OpenCL program builds
+    /// How the frame's program was obtained: "hit" (the disk cache), "miss" (built and stored),
+    /// "off" (built, no disk cache), "driver" (built; the driver caches programs itself, PoCL) or
+    /// "memory" (built earlier in this run).
+    std::string programCache;
     double uploadSeconds = 0.0;
     double kernelSeconds = 0.0;
     double readSeconds = 0.0;
@@ -51,6 +55,9 @@ struct RenderStats {
     std::uint64_t bricksCulledOccluded = 0;     ///< every ray through the brick had stopped
     std::uint64_t bricksRendered = 0;
     std::uint64_t bricksExtracted = 0;  ///< dense blocks copied out of the grid
+    /// Rendered bricks whose voxels are all one value: read from a slot shared by that value
+    /// (filled on the device once), neither extracted nor uploaded.
+    std::uint64_t bricksConstant = 0;
     std::uint64_t bricksUploaded = 0;   ///< bricks copied into the device pool
     std::uint64_t bricksReused = 0;     ///< rendered from the pool without an upload
     std::uint64_t batches = 0;          ///< groups of bricks that fit the pool at once

@@ -19,6 +19,7 @@ nlohmann::ordered_json toJson(const RenderStats& s, const OuterTimes& o) {
     j["open_seconds"] = o.openSeconds;
     j["brick_seconds"] = s.brickSeconds;
     j["build_seconds"] = s.buildSeconds;
+    j["program_cache"] = s.programCache;
     j["upload_seconds"] = s.uploadSeconds;
     j["kernel_seconds"] = s.kernelSeconds;
     j["read_seconds"] = s.readSeconds;
@@ -34,6 +35,7 @@ nlohmann::ordered_json toJson(const RenderStats& s, const OuterTimes& o) {
     j["bricks_culled_occluded"] = s.bricksCulledOccluded;
     j["bricks_rendered"] = s.bricksRendered;
     j["bricks_extracted"] = s.bricksExtracted;
+    j["bricks_constant"] = s.bricksConstant;
     j["bricks_uploaded"] = s.bricksUploaded;
     j["bricks_reused"] = s.bricksReused;
     j["batches"] = s.batches;
@@ -76,11 +78,13 @@ std::string statsText(const RenderStats& s, const OuterTimes& o) {
     out << "path     " << s.path << " (" << source << "), filter " << s.filter << ", bricks "
         << s.brickSize << "^3 + halo " << s.haloLo << "/" << s.haloHi << "\n";
     std::snprintf(line, sizeof line,
-                  "time     open %.3f s, bricks %.3f s, build %.3f s, upload %.3f s, kernels "
+                  "time     open %.3f s, bricks %.3f s, build %.3f s (program cache %s), upload "
+                  "%.3f s, kernels "
                   "%.3f s, read %.3f s, write %.3f s, total %.3f s (%.3f s of bricking and "
                   "kernels overlapped)\n",
-                  o.openSeconds, s.brickSeconds, s.buildSeconds, s.uploadSeconds, s.kernelSeconds,
-                  s.readSeconds, o.writeSeconds, o.totalSeconds, s.overlapSeconds);
+                  o.openSeconds, s.brickSeconds, s.buildSeconds, s.programCache.c_str(),
+                  s.uploadSeconds, s.kernelSeconds, s.readSeconds, o.writeSeconds, o.totalSeconds,
+                  s.overlapSeconds);
     out << line;
     out << "bricks   " << s.bricksTotal << " total (" << s.bricksCulledEmpty << " empty left out), "
         << s.bricksCulledFrustum << " outside the view, " << s.bricksCulledTransparent
@@ -89,12 +93,13 @@ std::string statsText(const RenderStats& s, const OuterTimes& o) {
     const double mibf = 1048576.0;
     std::snprintf(line, sizeof line,
                   "pool     %llu slots (%.1f MiB peak of a %.1f MiB device budget), %llu batches, "
-                  "%llu extracted, %llu uploaded, %llu reused\n",
+                  "%llu extracted, %llu uploaded, %llu reused, %llu constant\n",
                   static_cast<unsigned long long>(s.poolSlots), s.peakPoolBytes / mibf,
                   s.deviceBudgetBytes / mibf, static_cast<unsigned long long>(s.batches),
                   static_cast<unsigned long long>(s.bricksExtracted),
                   static_cast<unsigned long long>(s.bricksUploaded),
-                  static_cast<unsigned long long>(s.bricksReused));
+                  static_cast<unsigned long long>(s.bricksReused),
+                  static_cast<unsigned long long>(s.bricksConstant));
     out << line;
     std::snprintf(line, sizeof line,
                   "host     %.1f MiB peak voxels and staging%s, peak RSS %.1f MiB, %llu grid "
