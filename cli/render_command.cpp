@@ -23,6 +23,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <vector>
 
 namespace po = boost::program_options;
 
@@ -56,13 +57,14 @@ openvdb::FloatGrid::Ptr builtinScene(const std::string& name) {
 }  // namespace
 
 int runRender(int argc, char** argv) {
-    std::string input, output, grid, filter, transfer, tfRange, res, camera, translate, rotate,
-        lookat, up, deviceSel, path, scene, statsJson, shading, light, deviceMemory, hostMemory,
-        config, mode, shader, background;
+    std::vector<std::string> outputs;
+    std::string input, grid, filter, transfer, tfRange, res, camera, translate, rotate, lookat, up,
+        deviceSel, path, scene, statsJson, shading, light, deviceMemory, hostMemory, config, mode,
+        shader, background, exrCompression;
     double densityScale{}, step{}, fov{}, frame{}, nearDepth{}, farDepth{}, cutoff{}, aoStrength{},
         ambient{}, diffuse{}, specular{}, shininess{}, bilateralSigma{}, orbit{}, isovalue{},
         depthOpacity{};
-    int brick{}, tile{}, aoRadius{}, frames{};
+    int brick{}, tile{}, aoRadius{}, frames{}, zipLevel{};
     po::options_description opts(
         "vdbmarch render [FILE.vdb] [options]\n\n"
         "Renders a float grid of FILE.vdb (or, with no file, a built-in "
@@ -71,9 +73,20 @@ int runRender(int argc, char** argv) {
     // clang-format off
     opts.add_options()
         ("help,h", "print this help and exit")
-        ("output,o", po::value(&output)->default_value("vdbmarch.exr"),
+        ("output,o",
+            po::value(&outputs)->composing()->default_value({"vdbmarch.exr"}, "vdbmarch.exr"),
             "output image: .exr (RGBA float and depth Z, settings in the header), .png or .ppm "
-            "(8-bit sRGB previews over --background)")
+            "(8-bit sRGB previews over --background); give it more than once to write the one "
+            "render to several files (written at the same time)")
+        ("exr-compression", po::value(&exrCompression)->default_value(
+                                io::exrCompressionName(io::kDefaultExrCompression)),
+            ("EXR compression: " + io::exrCompressionNames() +
+             " (zip, deflate in blocks of 16 scan lines on OpenEXR's threads, is lossless and "
+             "fast at --zip-level 1; none, rle, zips and piz are lossless too, the others lossy)")
+                .c_str())
+        ("zip-level", po::value(&zipLevel)->default_value(io::kDefaultZipLevel),
+            "deflate level of EXR zip and zips and of PNG: 0 (store) to 9 (smallest); 1 is the "
+            "fastest that compresses")
         ("background", po::value(&background)->default_value(kDefaultBackground),
             "R,G,B linear colour, each 0 to 1, that .png and .ppm images are composited over "
             "(colour + (1 - alpha) * background: opaque; the default is a dark grey, sRGB "
@@ -171,11 +184,21 @@ int runRender(int argc, char** argv) {
             "the --lookat point (default: the volume's centre)")
         ("device-memory", po::value(&deviceMemory),
             "device memory for the brick pool, frame buffers and work lists, e.g. 512M or 2G "
-            "(default: 3/4 of the device's global memory); bricks stream through the pool in "
-            "batches and stay resident while it has room")
+            "(default: on a GPU 3/4 of its global memory; where the device's memory is host "
+            "memory, a CPU device, what the frame's bricks need, at most 512M and a quarter of "
+            "the free memory); bricks stream through the pool in batches and stay resident "
+            "while it has room")
         ("host-memory", po::value(&hostMemory),
             "host memory for voxels, e.g. 1G (default: no limit); a FILE is then opened with "
             "delayed loading and its voxels read as bricks need them")
+        ("no-constant-bricks",
+            "extract and upload every brick, also those whose voxels are all one value (by "
+            "default they share one pool slot per value; the image is the same)")
+        ("no-program-cache",
+            "build the OpenCL program from source, neither loading nor storing its binary in "
+            "the program cache ($XDG_CACHE_HOME/vdbmarch/programs, else "
+            "~/.cache/vdbmarch/programs; not used on PoCL, which keeps its own kernel cache, "
+            "unless VDBMARCH_PROGRAM_CACHE=always)")
         ("stats", "print timings and counts to stderr")
         ("stats-json", po::value(&statsJson), "write the statistics as JSON to this file")
         ("quiet,q", "print nothing but errors (and no progress bar)")
@@ -259,10 +282,15 @@ int runRender(int argc, char** argv) {
         s.deviceMemory = parseSize("device-memory", deviceMemory);
     if (vm.count("host-memory"))
         s.hostMemory = parseSize("host-memory", hostMemory);
+    s.constantBricks = vm.count("no-constant-bricks") == 0;
     io::WriteOptions writeOptions;
     writeOptions.exrType = vm.count("half") ? io::ExrPixelType::Half : io::ExrPixelType::Float;
     if (background != "none")
         writeOptions.background = parseColour("background", background, "none");
+    writeOptions.exrCompression = io::parseExrCompression(exrCompression);
+    if (zipLevel < 0 || zipLevel > 9)
+        MC_THROW(InputError, "--zip-level ", zipLevel, " is not 0 to 9");
+    writeOptions.zipLevel = zipLevel;
     render::validateSettings(s);
     for (const std::string& warning : render::settingsWarnings(s))
         std::cerr << "vdbmarch render: warning: " << warning << "\n";
@@ -281,7 +309,8 @@ int runRender(int argc, char** argv) {
 
     // Fail on an unwritable output before the work, not after it.
     for (int i = 0; i < frames; ++i) {
-        io::checkWritable(outputOf(output, i));
+        for (const std::string& output : outputs)
+            io::checkWritable(outputOf(output, i));
         if (vm.count("stats-json"))
             io::checkCanCreate(outputOf(statsJson, i));
     }
@@ -301,7 +330,8 @@ int runRender(int argc, char** argv) {
     device::Context context(deviceSel);
     for (const std::string& warning : render::deviceWarnings(s, context.info()))
         std::cerr << "vdbmarch render: warning: " << warning << "\n";
-    device::ProgramCache programs(context);
+    device::ProgramCache programs(context, vm.count("no-program-cache") ? "" : programCacheFolder(),
+                                  programCacheAlways());
     render::Renderer renderer(context, programs);
     for (int i = 0; i < frames; ++i) {
         const auto frameStart = Clock::now();
@@ -319,10 +349,15 @@ int runRender(int argc, char** argv) {
         bar.done();
         image.attributes["vdbmarch:input"] = input.empty() ? "built-in scene " + scene : input;
 
-        const std::string out = outputOf(output, i);
         const auto writeStart = Clock::now();
-        io::writeImage(out, image, writeOptions);
+        std::vector<std::string> files;
+        for (const std::string& o : outputs)
+            files.push_back(outputOf(o, i));
+        io::writeImages(files, image, writeOptions);
         outer.writeSeconds = secondsSince(writeStart);
+        std::string out;
+        for (const std::string& f : files)
+            out += (out.empty() ? "" : ", ") + f;
         outer.totalSeconds = secondsSince(i == 0 ? start : frameStart);
         if (vm.count("stats"))
             std::cerr << render::statsText(stats, outer);

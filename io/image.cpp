@@ -13,6 +13,7 @@
 #include <ImfOutputFile.h>
 #include <ImfStdIO.h>
 #include <ImfStringAttribute.h>
+#include <ImfThreading.h>
 #include <algorithm>
 #include <atomic>
 #include <cctype>
@@ -20,10 +21,13 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <fcntl.h>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <png.h>
+#include <thread>
 #include <unistd.h>
 
 namespace vdbmarch::io {
@@ -131,7 +135,50 @@ std::vector<std::uint8_t> toSrgb8(const Image& image,
     return out;
 }
 
-void writeExrFile(const std::string& tmp, const Image& image, ExrPixelType type) {
+Imf::Compression imfCompression(ExrCompression c) {
+    switch (c) {
+        case ExrCompression::None:
+            return Imf::NO_COMPRESSION;
+        case ExrCompression::Rle:
+            return Imf::RLE_COMPRESSION;
+        case ExrCompression::Zips:
+            return Imf::ZIPS_COMPRESSION;
+        case ExrCompression::Zip:
+            return Imf::ZIP_COMPRESSION;
+        case ExrCompression::Piz:
+            return Imf::PIZ_COMPRESSION;
+        case ExrCompression::Pxr24:
+            return Imf::PXR24_COMPRESSION;
+        case ExrCompression::B44:
+            return Imf::B44_COMPRESSION;
+        case ExrCompression::B44a:
+            return Imf::B44A_COMPRESSION;
+        case ExrCompression::Dwaa:
+            return Imf::DWAA_COMPRESSION;
+        case ExrCompression::Dwab:
+            return Imf::DWAB_COMPRESSION;
+    }
+    return Imf::ZIP_COMPRESSION;
+}
+
+constexpr ExrCompression kAllCompressions[] = {
+    ExrCompression::None, ExrCompression::Rle,   ExrCompression::Zips, ExrCompression::Zip,
+    ExrCompression::Piz,  ExrCompression::Pxr24, ExrCompression::B44,  ExrCompression::B44a,
+    ExrCompression::Dwaa, ExrCompression::Dwab};
+
+// OpenEXR compresses (and reads) blocks of scan lines on its own thread pool, which is empty
+// until it is given threads.
+void useExrThreads() {
+    static std::once_flag once;
+    std::call_once(once, [] {
+        Imf::setGlobalThreadCount(
+            static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+    });
+}
+
+void writeExrFile(const std::string& tmp, const Image& image, const WriteOptions& options) {
+    const ExrPixelType type = options.exrType;
+    useExrThreads();
     const int w = image.width;
     const int h = image.height;
     const bool half = type == ExrPixelType::Half;
@@ -143,7 +190,8 @@ void writeExrFile(const std::string& tmp, const Image& image, ExrPixelType type)
         throw std::runtime_error(std::strerror(errno));
 
     Imf::Header header(w, h);
-    header.compression() = Imf::ZIP_COMPRESSION;
+    header.compression() = imfCompression(options.exrCompression);
+    header.zipCompressionLevel() = options.zipLevel;
     for (const char* c : {"R", "G", "B", "A"})
         header.channels().insert(c, Imf::Channel(rgbaType));
     const bool hasDepth = !image.depth.empty();
@@ -200,27 +248,77 @@ void closeChecked(std::FILE* f) {
     }
 }
 
+struct PngErrorState {
+    char message[256] = "";
+};
+
+extern "C" void pngOnError(png_structp png, png_const_charp message) {
+    auto* state = static_cast<PngErrorState*>(png_get_error_ptr(png));
+    std::snprintf(state->message, sizeof state->message, "%s", message);
+    png_longjmp(png, 1);
+}
+
+extern "C" void pngOnWarning(png_structp, png_const_charp) {}
+
+// Every libpng call, in a function with no C++ object to unwind: libpng's errors longjmp back
+// to its setjmp. The rows are filtered with Sub alone: libpng's default tries all five filters
+// on every row, which costs more than deflate at level 1 itself (docs/BENCHMARKS.md, "Fast
+// output"). An sRGB chunk, as libpng's simplified API writes for 8-bit data.
+bool writePngRows(std::FILE* f,
+                  png_uint_32 width,
+                  png_uint_32 height,
+                  int channels,
+                  const std::uint8_t* pixels,
+                  int level,
+                  PngErrorState* error) {
+    png_structp png =
+        png_create_write_struct(PNG_LIBPNG_VER_STRING, error, pngOnError, pngOnWarning);
+    if (!png) {
+        std::snprintf(error->message, sizeof error->message, "out of memory");
+        return false;
+    }
+    png_infop info = png_create_info_struct(png);
+    if (!info) {
+        png_destroy_write_struct(&png, nullptr);
+        std::snprintf(error->message, sizeof error->message, "out of memory");
+        return false;
+    }
+    if (setjmp(png_jmpbuf(png))) {
+        png_destroy_write_struct(&png, &info);
+        return false;
+    }
+    png_init_io(png, f);
+    png_set_compression_level(png, level);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
+    png_set_IHDR(png, info, width, height, 8,
+                 channels == 4 ? PNG_COLOR_TYPE_RGB_ALPHA : PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+                 PNG_COMPRESSION_TYPE_BASE, PNG_FILTER_TYPE_BASE);
+    png_set_sRGB(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+    png_write_info(png, info);
+    const std::size_t stride = static_cast<std::size_t>(width) * channels;
+    for (png_uint_32 y = 0; y < height; ++y)
+        png_write_row(png, pixels + y * stride);
+    png_write_end(png, info);
+    png_destroy_write_struct(&png, &info);
+    return true;
+}
+
 void writePngFile(const std::string& tmp,
                   const Image& image,
-                  const std::optional<Rgb>& background) {
+                  const std::optional<Rgb>& background,
+                  int level) {
     // Over a background the image is opaque: an alpha channel would only say so.
     const int channels = background ? 3 : 4;
     const std::vector<std::uint8_t> pixels = toSrgb8(image, channels, background);
     std::FILE* f = std::fopen(tmp.c_str(), "wb");
     if (!f)
         throw std::runtime_error(std::strerror(errno));
-    png_image png;
-    std::memset(&png, 0, sizeof(png));
-    png.version = PNG_IMAGE_VERSION;
-    png.width = static_cast<png_uint_32>(image.width);
-    png.height = static_cast<png_uint_32>(image.height);
-    png.format = background ? PNG_FORMAT_RGB : PNG_FORMAT_RGBA;
-    const int ok = png_image_write_to_stdio(&png, f, 0, pixels.data(), 0, nullptr);
-    const std::string message = png.message;
-    png_image_free(&png);
-    if (!ok) {
+    PngErrorState error;
+    if (!writePngRows(f, static_cast<png_uint_32>(image.width),
+                      static_cast<png_uint_32>(image.height), channels, pixels.data(), level,
+                      &error)) {
         std::fclose(f);
-        throw std::runtime_error("libpng: " + message);
+        throw std::runtime_error(std::string("libpng: ") + error.message);
     }
     closeChecked(f);
 }
@@ -244,6 +342,48 @@ void writePpmFile(const std::string& tmp,
 
 }  // namespace
 
+ExrCompression parseExrCompression(const std::string& name) {
+    for (ExrCompression c : kAllCompressions) {
+        if (name == exrCompressionName(c))
+            return c;
+    }
+    MC_THROW(InputError, "--exr-compression '", name,
+             "' is not known (accepted: ", exrCompressionNames(), ")");
+}
+
+const char* exrCompressionName(ExrCompression c) {
+    switch (c) {
+        case ExrCompression::None:
+            return "none";
+        case ExrCompression::Rle:
+            return "rle";
+        case ExrCompression::Zips:
+            return "zips";
+        case ExrCompression::Zip:
+            return "zip";
+        case ExrCompression::Piz:
+            return "piz";
+        case ExrCompression::Pxr24:
+            return "pxr24";
+        case ExrCompression::B44:
+            return "b44";
+        case ExrCompression::B44a:
+            return "b44a";
+        case ExrCompression::Dwaa:
+            return "dwaa";
+        case ExrCompression::Dwab:
+            return "dwab";
+    }
+    return "zip";
+}
+
+std::string exrCompressionNames() {
+    std::string out;
+    for (ExrCompression c : kAllCompressions)
+        out += (out.empty() ? "" : ", ") + std::string(exrCompressionName(c));
+    return out;
+}
+
 void checkWritable(const std::string& path) {
     formatOf(path);
     checkTarget(path);
@@ -263,31 +403,97 @@ void writeImage(const std::string& path, const Image& image, ExrPixelType exrTyp
     writeImage(path, image, options);
 }
 
-void writeImage(const std::string& path, const Image& image, const WriteOptions& options) {
+namespace {
+void checkImage(const Image& image, const WriteOptions& options) {
     MC_CHECK(image.width > 0 && image.height > 0);
     const std::size_t n = static_cast<std::size_t>(image.width) * image.height;
     MC_CHECK(image.rgba.size() == 4 * n);
     MC_CHECK(image.depth.empty() || image.depth.size() == n);
+    if (options.zipLevel < 0 || options.zipLevel > 9)
+        MC_THROW(InputError, "compression level ", options.zipLevel, " is not 0 to 9");
+}
 
-    const Format format = formatOf(path);
-    checkTarget(path);
-    writeAtomically(path, [&](const std::string& tmp) {
-        try {
-            switch (format) {
-                case Format::Exr:
-                    writeExrFile(tmp, image, options.exrType);
-                    break;
-                case Format::Png:
-                    writePngFile(tmp, image, options.background);
-                    break;
-                case Format::Ppm:
-                    writePpmFile(tmp, image, options.background);
-                    break;
-            }
-        } catch (const std::exception& e) {
-            throwCannotWrite(path, e.what());
+// Writes `path`'s format into `tmp`; IoError naming `path` on failure.
+void writeFormat(const std::string& path,
+                 const std::string& tmp,
+                 const Image& image,
+                 const WriteOptions& options) {
+    try {
+        switch (formatOf(path)) {
+            case Format::Exr:
+                writeExrFile(tmp, image, options);
+                break;
+            case Format::Png:
+                writePngFile(tmp, image, options.background, options.zipLevel);
+                break;
+            case Format::Ppm:
+                writePpmFile(tmp, image, options.background);
+                break;
         }
-    });
+    } catch (const std::exception& e) {
+        throwCannotWrite(path, e.what());
+    }
+}
+}  // namespace
+
+void writeImage(const std::string& path, const Image& image, const WriteOptions& options) {
+    checkImage(image, options);
+    formatOf(path);
+    checkTarget(path);
+    writeAtomically(path, [&](const std::string& tmp) { writeFormat(path, tmp, image, options); });
+}
+
+void writeImages(const std::vector<std::string>& paths,
+                 const Image& image,
+                 const WriteOptions& options) {
+    checkImage(image, options);
+    for (const std::string& path : paths) {
+        formatOf(path);
+        checkTarget(path);
+    }
+    static std::atomic<unsigned> counter{0};
+    std::vector<std::string> temps;
+    for (const std::string& path : paths)
+        temps.push_back(detail::concat(path, ".tmp-", ::getpid(), "-", counter.fetch_add(1)));
+    auto removeTemps = [&] {
+        for (const std::string& t : temps)
+            std::remove(t.c_str());
+    };
+    // Each file on its own thread (EXR's blocks also on OpenEXR's), then the renames only once
+    // every file is complete.
+    std::vector<std::exception_ptr> errors(paths.size());
+    std::vector<std::thread> threads;
+    for (std::size_t k = 1; k < paths.size(); ++k) {
+        threads.emplace_back([&, k] {
+            try {
+                writeFormat(paths[k], temps[k], image, options);
+            } catch (...) {
+                errors[k] = std::current_exception();
+            }
+        });
+    }
+    if (!paths.empty()) {
+        try {
+            writeFormat(paths[0], temps[0], image, options);
+        } catch (...) {
+            errors[0] = std::current_exception();
+        }
+    }
+    for (std::thread& t : threads)
+        t.join();
+    for (const std::exception_ptr& e : errors) {
+        if (e) {
+            removeTemps();
+            std::rethrow_exception(e);
+        }
+    }
+    for (std::size_t k = 0; k < paths.size(); ++k) {
+        if (std::rename(temps[k].c_str(), paths[k].c_str()) != 0) {
+            const int err = errno;
+            removeTemps();
+            throwCannotWrite(paths[k], std::strerror(err));
+        }
+    }
 }
 
 Image readExr(const std::string& path) {
@@ -296,6 +502,7 @@ Image readExr(const std::string& path) {
         MC_THROW(InputError, "cannot open '", path,
                  "': ", fs::exists(path, ec) ? "not a regular file" : "no such file");
     }
+    useExrThreads();
     try {
         Imf::InputFile file(path.c_str());
         const Imf::Header& header = file.header();
