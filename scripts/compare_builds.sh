@@ -7,6 +7,8 @@
 #   scripts/compare_builds.sh BEFORE_BIN AFTER_BIN [OUT_DIR] [DATA_DIR]
 #
 # Prints one line a render and "N identical, M different"; exits 1 if any differ or fail.
+# AFTER_ARGS: more options for AFTER only, e.g. AFTER_ARGS="--zip-level 4" to compare a build
+# whose EXR default is zip at level 1 with one that wrote OpenEXR's default level 4.
 set -euo pipefail
 before=${1:?usage: compare_builds.sh BEFORE_BIN AFTER_BIN [OUT_DIR] [DATA_DIR]}
 after=${2:?usage: compare_builds.sh BEFORE_BIN AFTER_BIN [OUT_DIR] [DATA_DIR]}
@@ -24,7 +26,9 @@ differ=0
 render() {  # binary, output, args...
     local bin=$1 file=$2
     shift 2
-    VDBMARCH_TUNED_PATHS= "$bin" render "$@" -o "$file" --res 96x72 --quiet
+    local extra=()
+    [ "$bin" = "$after" ] && [ -n "${AFTER_ARGS:-}" ] && read -ra extra <<< "$AFTER_ARGS"
+    VDBMARCH_TUNED_PATHS= "$bin" render "$@" "${extra[@]}" -o "$file" --res 96x72 --quiet
 }
 compare() {  # name, args...
     local name=$1
