@@ -107,7 +107,9 @@ void SceneOptions::addDevice(po::options_description& opts) {
             "see 'vdbmarch info --devices')")
         ("device-memory", po::value(&mDeviceMemory),
             ("device memory for the brick pool, frame buffers and work lists, e.g. 512M or 2G "
-             "(default: 3/4 of the device's global memory)" + mDefaults.deviceMemoryNote).c_str());
+             "(default: on a GPU 3/4 of its global memory; where the device's memory is host "
+             "memory, a CPU device, what the frame's bricks need, at most 512M and a quarter of "
+             "the free memory)" + mDefaults.deviceMemoryNote).c_str());
     // clang-format on
 }
 

@@ -58,6 +58,10 @@ enum class StatOwner { Frame, Outer };
     X(Frame, double, brickSeconds, 0.0, "brick_seconds", Seconds, Sum, Time, ", bricks {}", "brick s") \
     /* OpenCL program builds */ \
     X(Frame, double, buildSeconds, 0.0, "build_seconds", Seconds, Sum, Time, ", build {}", "build s") \
+    /* how the program was obtained: "hit" (disk cache), "miss" (built and stored), "off" (built, \
+       no disk cache), "driver" (built; the driver caches programs itself) or "memory" (built \
+       earlier in this run) */ \
+    X(Frame, std::string, programCache, {}, "program_cache", Name, Same, Time, " (program cache {})", "program") \
     X(Frame, double, uploadSeconds, 0.0, "upload_seconds", Seconds, Sum, Time, ", upload {}", "upload s") \
     X(Frame, double, kernelSeconds, 0.0, "kernel_seconds", Seconds, Sum, Time, ", kernels {}", "kernel s") \
     X(Frame, double, readSeconds, 0.0, "read_seconds", Seconds, Sum, Time, ", read {}", "read s") \
@@ -82,6 +86,9 @@ enum class StatOwner { Frame, Outer };
     X(Frame, std::uint64_t, bricksRendered, 0, "bricks_rendered", Count, Sum, Bricks, ", {} rendered", "rendered") \
     /* dense blocks copied out of the grid */ \
     X(Frame, std::uint64_t, bricksExtracted, 0, "bricks_extracted", Count, Sum, Pool, "{} extracted", "extracted") \
+    /* rendered bricks whose voxels are all one value: read from a slot shared by that value \
+       (filled on the device once), neither extracted nor uploaded */ \
+    X(Frame, std::uint64_t, bricksConstant, 0, "bricks_constant", Count, Sum, Pool, ", {} constant", "constant") \
     /* bricks copied into the device pool */ \
     X(Frame, std::uint64_t, bricksUploaded, 0, "bricks_uploaded", Count, Sum, Pool, ", {} uploaded", "uploaded") \
     /* rendered from the pool without an upload */ \

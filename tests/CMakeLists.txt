@@ -30,7 +30,10 @@ foreach(src ${MC_TEST_SOURCES})
             nlohmann_json::nlohmann_json)
         add_dependencies(${name} vdbmarch)
     endif()
-    gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+    # The program binary cache (device::ProgramCache) of the vdbmarch runs goes to the build
+    # folder, never to the user's cache.
+    gtest_discover_tests(${name} PROPERTIES LABELS ${label}
+        ENVIRONMENT "XDG_CACHE_HOME=${CMAKE_CURRENT_BINARY_DIR}/xdg-cache" DISCOVERY_TIMEOUT 60)
 endforeach()
 
 # The MPI tests run `mpirun` (found with MPI at configure time) and fail, never skip, when the
