@@ -138,7 +138,7 @@ exe=$ROOT/$BUILD_DIR/vdbmarch
 "$exe" info --devices >> "$out/devices.txt" 2>&1
 # The device a render takes by default (the first GPU, else the first device).
 device_line=$(grep -m1 '(gpu,' "$out/devices.txt" || grep -m1 '^  \[' "$out/devices.txt")
-note "- device: ${device_line:-none found}"
+note "| device | ${device_line:-none found} | |"
 [[ -n $device_line ]] || exit 1
 device=$(echo "$device_line" | sed -n 's/^ *\[\([0-9]*\)\].*/\1/p')
 
