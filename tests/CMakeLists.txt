@@ -27,3 +27,24 @@ foreach(src ${MC_TEST_SOURCES})
     endif()
     gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# fuzz_corpus_test replays tests/fuzz/corpus through the fuzz targets' entry points: each
+# target's source is compiled here (no libFuzzer) with its LLVMFuzzerTestOneInput renamed, so
+# that both link into the one GoogleTest driver.
+foreach(fuzz_target VdbFile:fuzz_vdb_file Options:fuzz_options)
+    string(REPLACE ":" ";" fuzz_parts ${fuzz_target})
+    list(GET fuzz_parts 0 fuzz_name)
+    list(GET fuzz_parts 1 fuzz_source)
+    add_library(mc_${fuzz_source}_entry OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/${fuzz_source}.cpp)
+    target_compile_definitions(mc_${fuzz_source}_entry PRIVATE
+        LLVMFuzzerTestOneInput=mcFuzz${fuzz_name}OneInput)
+    target_include_directories(mc_${fuzz_source}_entry PRIVATE ${PROJECT_SOURCE_DIR})
+    target_link_libraries(mc_${fuzz_source}_entry PRIVATE mc_all Boost::program_options
+        mc_warnings mc_sanitizers)
+    target_link_libraries(fuzz_corpus_test PRIVATE mc_${fuzz_source}_entry)
+endforeach()
+add_library(mc_fuzz_cli_options OBJECT ${PROJECT_SOURCE_DIR}/cli/options.cpp)
+target_include_directories(mc_fuzz_cli_options PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(mc_fuzz_cli_options PRIVATE mc_all Boost::program_options mc_warnings
+    mc_sanitizers)
+target_link_libraries(fuzz_corpus_test PRIVATE mc_fuzz_cli_options Boost::program_options)
