@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdlib>
+#include <cstring>
 #include <sstream>
 
 namespace vdbmarch::device {
@@ -70,6 +72,23 @@ struct Found {
     cl::Device device;
 };
 
+// Test-only: $MC_TEST_LOCAL_MEMORY=on-chip (or =global) makes every device report its local
+// memory as on chip (CL_LOCAL) or as global memory, so that tests run a GPU's choices (the
+// march copy layout and rays per work-item, auto's tile routing) on a CPU device. The device
+// itself is unchanged. For the tests only; no option of vdbmarch sets it.
+void applyTestLocalMemory(DeviceInfo& info) {
+    const char* fake = std::getenv("MC_TEST_LOCAL_MEMORY");
+    if (!fake || !*fake)
+        return;
+    if (std::strcmp(fake, "on-chip") == 0)
+        info.localMemoryOnChip = true;
+    else if (std::strcmp(fake, "global") == 0)
+        info.localMemoryOnChip = false;
+    else
+        MC_THROW(NoDeviceError, "MC_TEST_LOCAL_MEMORY='", fake,
+                 "' is neither 'on-chip' nor 'global' (a test-only setting)");
+}
+
 std::vector<Found> findDevices() {
     std::vector<Found> out;
     std::vector<cl::Platform> platforms;
@@ -98,6 +117,7 @@ std::vector<Found> findDevices() {
             i.maxAllocBytes = d.getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>();
             i.computeUnits = d.getInfo<CL_DEVICE_MAX_COMPUTE_UNITS>();
             i.maxWorkGroupSize = d.getInfo<CL_DEVICE_MAX_WORK_GROUP_SIZE>();
+            applyTestLocalMemory(i);
             // The C strings OpenCL returns may carry a trailing NUL.
             for (std::string* s : {&i.platform, &i.name, &i.version}) {
                 while (!s->empty() && s->back() == '\0')

@@ -5,6 +5,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <iostream>
+#include <optional>
+#include <random>
 #include <sstream>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -44,10 +47,56 @@ const std::string& openclContextError() {
     return sharedContext().error;
 }
 
+std::unique_ptr<device::Context> openclContextWithLocalMemory(bool onChip) {
+    // Sets the variable for the constructor and puts back what was there, even on a throw.
+    struct Setting {
+        std::optional<std::string> was;
+        explicit Setting(const char* value) {
+            if (const char* v = std::getenv("MC_TEST_LOCAL_MEMORY"))
+                was = v;
+            ::setenv("MC_TEST_LOCAL_MEMORY", value, 1);
+        }
+        ~Setting() {
+            if (was)
+                ::setenv("MC_TEST_LOCAL_MEMORY", was->c_str(), 1);
+            else
+                ::unsetenv("MC_TEST_LOCAL_MEMORY");
+        }
+    } setting(onChip ? "on-chip" : "global");
+    const char* want = std::getenv("MC_TEST_DEVICE");
+    return std::make_unique<device::Context>(want ? want : "");
+}
+
 device::ProgramCache* programCache() {
     static std::unique_ptr<device::ProgramCache> cache =
         openclContext() ? std::make_unique<device::ProgramCache>(*openclContext()) : nullptr;
     return cache.get();
+}
+
+std::vector<unsigned> seeds(std::initializer_list<unsigned> fixed) {
+    static const unsigned drawn = [] {
+        const char* given = std::getenv("MC_TEST_SEED");
+        if (given && *given) {
+            char* end = nullptr;
+            const unsigned long v = std::strtoul(given, &end, 10);
+            if (*end != '\0' || v > 0xffffffffUL)
+                throw std::runtime_error("MC_TEST_SEED='" + std::string(given) +
+                                         "' is not an unsigned 32-bit number");
+            return static_cast<unsigned>(v);
+        }
+        return static_cast<unsigned>(std::random_device{}());
+    }();
+    std::vector<unsigned> out(fixed);
+    out.push_back(drawn);
+    std::cout << "seeds:";
+    for (unsigned s : fixed)
+        std::cout << " " << s;
+    std::cout << " (fixed), " << drawn
+              << (std::getenv("MC_TEST_SEED") && *std::getenv("MC_TEST_SEED")
+                      ? " (from MC_TEST_SEED)"
+                      : " (random; MC_TEST_SEED=" + std::to_string(drawn) + " repeats it)")
+              << std::endl;
+    return out;
 }
 
 ImageDiff compareImages(const io::Image& a, const io::Image& b) {

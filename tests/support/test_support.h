@@ -9,8 +9,10 @@
 
 #include <gtest/gtest.h>
 
+#include <initializer_list>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace vdbmarch::test {
 
@@ -25,12 +27,24 @@ device::ProgramCache* programCache();
 /// Why openclContext() is nullptr (the device layer's message), or "" when there is a device.
 const std::string& openclContextError();
 
+/// A second context on the device of openclContext() whose info() reports local memory on chip
+/// (CL_LOCAL, a GPU's) when `onChip`, or in global memory otherwise, through the test-only
+/// $MC_TEST_LOCAL_MEMORY of device/context.cpp (set for the construction only): a CPU device
+/// then takes a GPU's choices (march copies, rays per work-item, auto's routing). Throws
+/// NoDeviceError when there is no device.
+std::unique_ptr<device::Context> openclContextWithLocalMemory(bool onChip);
+
 /// Use at the top of a device test: fails it (never skips it) when no OpenCL device is usable.
 #define MC_REQUIRE_OPENCL()                                                           \
     do {                                                                              \
         if (!::vdbmarch::test::openclContext())                                       \
             FAIL() << "no OpenCL device: " << ::vdbmarch::test::openclContextError(); \
     } while (0)
+
+/// The seeds a randomised test runs with: `fixed` (the same every run), then one seed drawn at
+/// random once per process, or $MC_TEST_SEED in its place to repeat a run. Prints them all
+/// (the random one with the variable that repeats it); a test names its seed in its messages.
+std::vector<unsigned> seeds(std::initializer_list<unsigned> fixed);
 
 struct ImageDiff {
     double maxAbs = 0.0;   ///< largest channel difference
