@@ -10,6 +10,7 @@
 #include "render/camera.h"
 #include "render/frame.h"
 #include "render/schedule.h"
+#include "tests/support/test_support.h"
 
 #include <gtest/gtest.h>
 #include <openvdb/openvdb.h>
@@ -317,9 +318,10 @@ Layers frameLayers(const Trial& t) {
     return layers;
 }
 
-void checkRandomFrames(bool orthographic, int trials, std::optional<EyeOn> eyeOn = std::nullopt) {
-    const unsigned seed = std::random_device{}();
-    std::cout << "seed " << seed << "\n";
+void checkRandomFramesFromSeed(unsigned seed,
+                               bool orthographic,
+                               int trials,
+                               std::optional<EyeOn> eyeOn) {
     std::mt19937 rng(seed);
     std::size_t owned = 0, crossings = 0;
     for (int trial = 0; trial < trials; ++trial) {
@@ -332,6 +334,11 @@ void checkRandomFrames(bool orthographic, int trials, std::optional<EyeOn> eyeOn
     // The frames must test something: samples owned, rays crossing bricks.
     EXPECT_GT(owned, 100000u);
     EXPECT_GT(crossings, 10000u);
+}
+
+void checkRandomFrames(bool orthographic, int trials, std::optional<EyeOn> eyeOn = std::nullopt) {
+    for (const unsigned seed : vdbmarch::test::seeds({1}))
+        checkRandomFramesFromSeed(seed, orthographic, trials, eyeOn);
 }
 
 TEST(FrontToBack, PerspectiveLayersIncreaseAlongEveryRayOfFloatSamples) {

@@ -15,10 +15,7 @@ using namespace vdbmarch;
 
 namespace {
 
-TEST(FiltersCl, DeviceEqualsTheCppReference) {
-    MC_REQUIRE_OPENCL();
-    const unsigned seed = std::random_device{}();
-    std::cout << "seed " << seed << "\n";
+void deviceEqualsTheCppReference(unsigned seed) {
     std::mt19937 rng(seed);
     const int dim = 16;
     std::vector<float> block(dim * dim * dim);
@@ -111,6 +108,14 @@ TEST(FiltersCl, DeviceEqualsTheCppReference) {
             // and the specular pow(x, 20) multiplies a last-bit difference by up to 20.
             EXPECT_LE(worst, 1e-5) << info.name << " shading " << static_cast<int>(shading);
         }
+    }
+}
+
+TEST(FiltersCl, DeviceEqualsTheCppReference) {
+    MC_REQUIRE_OPENCL();
+    for (const unsigned seed : test::seeds({1})) {
+        SCOPED_TRACE("seed " + std::to_string(seed));
+        deviceEqualsTheCppReference(seed);
     }
 }
 

@@ -91,10 +91,7 @@ TEST(DeviceRender, MatchesReferenceForEveryFilterAndCamera) {
     }
 }
 
-TEST(DeviceRender, MatchesReferenceFromRandomViews) {
-    MC_REQUIRE_OPENCL();
-    const unsigned seed = std::random_device{}();
-    std::cout << "seed " << seed << "\n";
+void matchesReferenceFromRandomViews(unsigned seed) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     const openvdb::FloatGrid::Ptr grid = samples::makeNoiseCloud(40, 9);
@@ -114,6 +111,14 @@ TEST(DeviceRender, MatchesReferenceFromRandomViews) {
         const io::Image ref = render::renderReferenceFrame(*grid, s);
         expectClose(dev, ref, 3e-4,
                     "seed " + std::to_string(seed) + " view " + std::to_string(view));
+    }
+}
+
+TEST(DeviceRender, MatchesReferenceFromRandomViews) {
+    MC_REQUIRE_OPENCL();
+    for (const unsigned seed : test::seeds({1})) {
+        SCOPED_TRACE("seed " + std::to_string(seed));
+        matchesReferenceFromRandomViews(seed);
     }
 }
 

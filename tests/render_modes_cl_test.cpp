@@ -59,10 +59,7 @@ std::size_t finiteDepths(const io::Image& img) {
     return n;
 }
 
-TEST(RenderModes, PathsAgreeBitForBitAndBrickingChangesNothing) {
-    MC_REQUIRE_OPENCL();
-    const unsigned seed = std::random_device{}();
-    std::cout << "seed " << seed << "\n";
+void pathsAgreeBitForBitAndBrickingChangesNothing(unsigned seed) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     const openvdb::FloatGrid::Ptr grid = samples::makeNoiseCloud(40, 4);
@@ -108,6 +105,14 @@ TEST(RenderModes, PathsAgreeBitForBitAndBrickingChangesNothing) {
                 expectIdentical(unbricked, direct, what + " B=64 vs B=8");
             }
         }
+    }
+}
+
+TEST(RenderModes, PathsAgreeBitForBitAndBrickingChangesNothing) {
+    MC_REQUIRE_OPENCL();
+    for (const unsigned seed : test::seeds({1})) {
+        SCOPED_TRACE("seed " + std::to_string(seed));
+        pathsAgreeBitForBitAndBrickingChangesNothing(seed);
     }
 }
 

@@ -39,10 +39,7 @@ void expectIdentical(const io::Image& a, const io::Image& b, const std::string& 
     EXPECT_FALSE(d.nonFinite) << what;
 }
 
-TEST(KernelPaths, AgreeBitForBitFromRandomViews) {
-    MC_REQUIRE_OPENCL();
-    const unsigned seed = std::random_device{}();
-    std::cout << "seed " << seed << "\n";
+void agreeBitForBitFromRandomViews(unsigned seed) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(-1.0, 1.0);
     const openvdb::FloatGrid::Ptr grid = samples::makeNoiseCloud(48, 5);
@@ -105,6 +102,14 @@ TEST(KernelPaths, AgreeBitForBitFromRandomViews) {
                 }
             }
         }
+    }
+}
+
+TEST(KernelPaths, AgreeBitForBitFromRandomViews) {
+    MC_REQUIRE_OPENCL();
+    for (const unsigned seed : test::seeds({1})) {
+        SCOPED_TRACE("seed " + std::to_string(seed));
+        agreeBitForBitFromRandomViews(seed);
     }
 }
 

@@ -6,6 +6,7 @@
 #include "render/plan.h"
 #include "render/schedule.h"
 #include "samples/synthetic.h"
+#include "tests/support/test_support.h"
 
 #include <gtest/gtest.h>
 
@@ -113,9 +114,7 @@ TEST(Schedule, HostBatchIsWhatTheBudgetHoldsBesideTheGrid) {
     }
 }
 
-TEST(Schedule, BatchesTakeTheCandidatesInOrderWithinEveryLimit) {
-    const unsigned seed = std::random_device{}();
-    std::cout << "seed " << seed << "\n";
+void batchesTakeTheCandidatesInOrderWithinEveryLimit(unsigned seed) {
     std::mt19937 rng(seed);
     for (int trial = 0; trial < 200; ++trial) {
         std::uniform_int_distribution<int> count(0, 40), w(0, 9), lim(1, 12);
@@ -167,6 +166,13 @@ TEST(Schedule, BatchesTakeTheCandidatesInOrderWithinEveryLimit) {
             }
         }
         EXPECT_EQ(all, candidates);
+    }
+}
+
+TEST(Schedule, BatchesTakeTheCandidatesInOrderWithinEveryLimit) {
+    for (const unsigned seed : test::seeds({1, 2})) {
+        SCOPED_TRACE("seed " + std::to_string(seed));
+        batchesTakeTheCandidatesInOrderWithinEveryLimit(seed);
     }
 }
 
