@@ -11,12 +11,10 @@
 #include <gtest/gtest.h>
 #include <openvdb/openvdb.h>
 
-#include <algorithm>
 #include <cstring>
 #include <iostream>
 #include <memory>
 #include <string>
-#include <vector>
 
 using namespace vdbmarch;
 
@@ -59,12 +57,10 @@ TEST(GpuPaths, TheTestHookReportsLocalMemoryOnChipOrNot) {
     EXPECT_FALSE(real.localMemoryOnChip) << real.name << " reports local memory on chip";
 }
 
-// One test a filter (each builds two programs): ctest runs them side by side.
-class GpuPathsOfFilter : public ::testing::TestWithParam<filters::FilterKind> {};
-
-TEST_P(GpuPathsOfFilter, EveryModeGivesTheDefaultImagesBitForBit) {
-    MC_REQUIRE_OPENCL();
-    const filters::FilterInfo& f = filters::filterInfo(GetParam());
+// Every mode of one filter (one test a filter, each building two programs: ctest runs them side
+// by side).
+void checkEveryMode(filters::FilterKind kind) {
+    const filters::FilterInfo& f = filters::filterInfo(kind);
     device::Context& cpu = *test::openclContext();
     ASSERT_FALSE(cpu.info().localMemoryOnChip);
     const std::unique_ptr<device::Context> gpu = test::openclContextWithLocalMemory(true);
@@ -142,20 +138,43 @@ TEST_P(GpuPathsOfFilter, EveryModeGivesTheDefaultImagesBitForBit) {
     }
 }
 
-std::vector<filters::FilterKind> allFilterKinds() {
-    std::vector<filters::FilterKind> kinds;
-    for (const filters::FilterInfo& f : filters::allFilters())
-        kinds.push_back(f.kind);
-    return kinds;
+TEST(GpuPaths, EveryModeOfTrilinearGivesTheDefaultImagesBitForBit) {
+    MC_REQUIRE_OPENCL();
+    checkEveryMode(filters::FilterKind::Trilinear);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllFilters,
-                         GpuPathsOfFilter,
-                         ::testing::ValuesIn(allFilterKinds()),
-                         [](const ::testing::TestParamInfo<filters::FilterKind>& info) {
-                             std::string name = filters::filterInfo(info.param).name;
-                             std::replace(name.begin(), name.end(), '-', '_');
-                             return name;
-                         });
+TEST(GpuPaths, EveryModeOfCatmullRomGivesTheDefaultImagesBitForBit) {
+    MC_REQUIRE_OPENCL();
+    checkEveryMode(filters::FilterKind::CatmullRom);
+}
+
+TEST(GpuPaths, EveryModeOfBSplineGivesTheDefaultImagesBitForBit) {
+    MC_REQUIRE_OPENCL();
+    checkEveryMode(filters::FilterKind::BSpline);
+}
+
+TEST(GpuPaths, EveryModeOfGradientGivesTheDefaultImagesBitForBit) {
+    MC_REQUIRE_OPENCL();
+    checkEveryMode(filters::FilterKind::Gradient);
+}
+
+TEST(GpuPaths, EveryModeOfFilteredGradientGivesTheDefaultImagesBitForBit) {
+    MC_REQUIRE_OPENCL();
+    checkEveryMode(filters::FilterKind::FilteredGradient);
+}
+
+TEST(GpuPaths, EveryModeOfBilateralGivesTheDefaultImagesBitForBit) {
+    MC_REQUIRE_OPENCL();
+    checkEveryMode(filters::FilterKind::Bilateral);
+}
+
+TEST(GpuPaths, EveryModeOfAmbientOcclusionGivesTheDefaultImagesBitForBit) {
+    MC_REQUIRE_OPENCL();
+    checkEveryMode(filters::FilterKind::AmbientOcclusion);
+}
+
+TEST(GpuPaths, TheTestsCoverEveryFilter) {
+    EXPECT_EQ(filters::allFilters().size(), 7u) << "a filter was added: give it a test above";
+}
 
 }  // namespace
