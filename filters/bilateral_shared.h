@@ -57,3 +57,10 @@ MC_FN mc_real mc_bilateral_eval(const mc_real* taps,
     }
     return mc_trilinear_eval(corner, 2, 0, fx, fy, fz, axis);
 }
+
+/* The bilateral value as its row of filters/filter_table_shared.h evaluates it: f the offset in
+ * the cell, rangeK the filter's parameter. */
+MC_FN mc_real mc_bilateral_value(
+    const mc_real* taps, mc_i32 n, mc_i32 o, const mc_real* f, mc_real rangeK, mc_i32 axis) {
+    return mc_bilateral_eval(taps, n, o, f[0], f[1], f[2], rangeK, axis);
+}

@@ -21,12 +21,3 @@ MC_FN void mc_bspline_weights(mc_real f, mc_real* w) {
     w[2] = sixth * (MC_REAL(-3.0) * f3 + MC_REAL(3.0) * f2 + MC_REAL(3.0) * f + MC_REAL(1.0));
     w[3] = sixth * f3;
 }
-
-MC_FN mc_real mc_bspline_eval(
-    const mc_real* taps, mc_i32 n, mc_i32 o, mc_real fx, mc_real fy, mc_real fz, mc_i32 axis) {
-    mc_real wx[4], wy[4], wz[4];
-    mc_bspline_weights(fx, wx);
-    mc_bspline_weights(fy, wy);
-    mc_bspline_weights(fz, wz);
-    return mc_separable_eval(taps, n, o, 4, wx, wy, wz, axis);
-}

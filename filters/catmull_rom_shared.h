@@ -12,6 +12,9 @@
  * Shared between the OpenCL program and the C++ reference; see trilinear_shared.h. */
 #define MC_CATMULL_ROM_LO 1
 #define MC_CATMULL_ROM_HI 2
+/* Per axis the negative weights sum to at most 1/8 (at f = 1/2), so sum |w| <= 1.25 and the
+ * value leaves its taps' range by at most (1.25^3 - 1) / 2 of it on each side. */
+#define MC_CATMULL_ROM_OVERSHOOT (0.5 * (1.25 * 1.25 * 1.25 - 1.0))
 
 MC_FN void mc_catmull_rom_weights(mc_real f, mc_real* w) {
     const mc_real f2 = f * f;
@@ -20,13 +23,4 @@ MC_FN void mc_catmull_rom_weights(mc_real f, mc_real* w) {
     w[1] = MC_REAL(0.5) * (MC_REAL(3.0) * f3 - MC_REAL(5.0) * f2 + MC_REAL(2.0));
     w[2] = MC_REAL(0.5) * (MC_REAL(-3.0) * f3 + MC_REAL(4.0) * f2 + f);
     w[3] = MC_REAL(0.5) * (f3 - f2);
-}
-
-MC_FN mc_real mc_catmull_rom_eval(
-    const mc_real* taps, mc_i32 n, mc_i32 o, mc_real fx, mc_real fy, mc_real fz, mc_i32 axis) {
-    mc_real wx[4], wy[4], wz[4];
-    mc_catmull_rom_weights(fx, wx);
-    mc_catmull_rom_weights(fy, wy);
-    mc_catmull_rom_weights(fz, wz);
-    return mc_separable_eval(taps, n, o, 4, wx, wy, wz, axis);
 }

@@ -8,8 +8,37 @@
  *
  * Shared between the OpenCL program and the C++ reference; see trilinear_shared.h. */
 
-/* The reconstructed value of a sample (the value filter alone); axis: the ray's sampling axis,
- * which sets the order of the separable sums (separable_shared.h), 0 where there is none. */
+/* The reconstructed value of a sample (the value filter alone), from its row of
+ * filters/filter_table_shared.h: a separable filter's weights along each axis, then their sum
+ * (separable_shared.h); another filter's eval. lo: the taps' block index of the sample's cell;
+ * param: the filter's parameter (McShading.bilateralRangeK); axis: the ray's sampling axis,
+ * which sets the order of the separable sums, 0 where there is none. On the device the filter
+ * is a constant and the other rows fold away. */
+#define MC_SEPARABLE_VALUE(flo, fhi, weights)                                    \
+    mc_real wx[(flo) + (fhi) + 1], wy[(flo) + (fhi) + 1], wz[(flo) + (fhi) + 1]; \
+    weights(f[0], wx);                                                           \
+    weights(f[1], wy);                                                           \
+    weights(f[2], wz);                                                           \
+    return mc_separable_eval(taps, n, lo - (flo), (flo) + (fhi) + 1, wx, wy, wz, axis);
+#define MC_ROW_VALUE_EVAL(kind, name, part, id, flo, fhi, sep, weights, eval, ...) \
+    MC_IF_VALUE_##part(if (valueFilter == (id)) {                                  \
+        MC_IF_SEPARABLE_##sep(MC_SEPARABLE_VALUE(flo, fhi, weights),               \
+                              return eval(taps, n, lo - (flo), f, param, axis);)   \
+    })
+MC_FN mc_real mc_value_eval_with(const mc_real* taps,
+                                 mc_i32 n,
+                                 mc_i32 lo,
+                                 mc_i32 valueFilter,
+                                 mc_real param,
+                                 const mc_real* f,
+                                 mc_i32 axis) {
+    MC_FILTER_TABLE(MC_ROW_VALUE_EVAL)
+    return MC_REAL(0.0); /* not a value filter: the host names rows only */
+}
+#undef MC_ROW_VALUE_EVAL
+#undef MC_SEPARABLE_VALUE
+
+/* mc_value_eval_with, the parameter from the shading. */
 MC_FN mc_real mc_value_eval(const mc_real* taps,
                             mc_i32 n,
                             mc_i32 lo,
@@ -17,15 +46,7 @@ MC_FN mc_real mc_value_eval(const mc_real* taps,
                             const MC_CONST McShading* shading,
                             const mc_real* f,
                             mc_i32 axis) {
-    if (valueFilter == MC_VALUE_CATMULL_ROM)
-        return mc_catmull_rom_eval(taps, n, lo - MC_CATMULL_ROM_LO, f[0], f[1], f[2], axis);
-    if (valueFilter == MC_VALUE_BSPLINE)
-        return mc_bspline_eval(taps, n, lo - MC_BSPLINE_LO, f[0], f[1], f[2], axis);
-    if (valueFilter == MC_VALUE_BILATERAL) {
-        return mc_bilateral_eval(taps, n, lo - MC_BILATERAL_LO, f[0], f[1], f[2],
-                                 (mc_real)shading->bilateralRangeK, axis);
-    }
-    return mc_trilinear_eval(taps, n, lo - MC_TRILINEAR_LO, f[0], f[1], f[2], axis);
+    return mc_value_eval_with(taps, n, lo, valueFilter, (mc_real)shading->bilateralRangeK, f, axis);
 }
 
 /* The index-space gradient of a sample (gradient != MC_GRADIENT_NONE), summed along the ray's

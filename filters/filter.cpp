@@ -20,27 +20,98 @@ typedef double mc_real;
 
 static_assert(kMaxOcclusionRadius == MC_AO_MAX_RADIUS, "keep filter.h in step");
 
+namespace {
+#define MC_PART_VALUE FilterPart::Value
+#define MC_PART_GRADIENT FilterPart::Gradient
+#define MC_PART_OCCLUSION FilterPart::Occlusion
+// clang-format off
+#define MC_ROW_INFO(kind, name, part, id, lo, hi, sep, weights, eval, overshoot, listed) \
+    FilterInfo{FilterKind::kind, name, MC_PART_##part, id, lo, hi, sep != 0, overshoot,  \
+               listed != 0},
+// clang-format on
+const std::vector<FilterInfo>& table() {
+    static const std::vector<FilterInfo> rows = {MC_FILTER_TABLE(MC_ROW_INFO)};
+    return rows;
+}
+#undef MC_ROW_INFO
+
+// The table's ids of each component, and their supports, checked when it compiles.
+#define MC_ROW_ITEM(x) x,
+#define MC_ROW_VALUE_ID(kind, name, part, id, ...) MC_IF_VALUE_##part(MC_ROW_ITEM(id))
+#define MC_ROW_GRADIENT_ID(kind, name, part, id, ...) MC_IF_GRADIENT_##part(MC_ROW_ITEM(id))
+#define MC_ROW_TAPS(kind, name, part, id, lo, hi, ...) MC_ROW_ITEM((lo) + (hi) + 1)
+constexpr int kValueIds[] = {MC_FILTER_TABLE(MC_ROW_VALUE_ID)};
+constexpr int kGradientIds[] = {MC_FILTER_TABLE(MC_ROW_GRADIENT_ID)};
+constexpr int kRowTaps[] = {MC_FILTER_TABLE(MC_ROW_TAPS)};
+#undef MC_ROW_ITEM
+#undef MC_ROW_VALUE_ID
+#undef MC_ROW_GRADIENT_ID
+#undef MC_ROW_TAPS
+
+template <std::size_t N>
+constexpr bool distinct(const int (&ids)[N]) {
+    for (std::size_t i = 0; i < N; ++i) {
+        for (std::size_t j = i + 1; j < N; ++j) {
+            if (ids[i] == ids[j])
+                return false;
+        }
+    }
+    return true;
+}
+template <std::size_t N>
+constexpr bool atMost(const int (&taps)[N], int most) {
+    for (std::size_t i = 0; i < N; ++i) {
+        if (taps[i] > most)
+            return false;
+    }
+    return true;
+}
+static_assert(distinct(kValueIds),
+              "two value filters of filters/filter_table_shared.h share an id");
+static_assert(distinct(kGradientIds), "two gradients of filters/filter_table_shared.h share an id");
+static_assert(atMost(kRowTaps, MC_SEPARABLE_MAX_TAPS),
+              "a filter of filters/filter_table_shared.h has more taps than a separable sum takes");
+
+const FilterInfo& gradientInfo(int gradient) {
+    for (const FilterInfo& f : table()) {
+        if (f.part == FilterPart::Gradient && f.id == gradient)
+            return f;
+    }
+    MC_THROW(InputError, "gradient ", gradient, " is not in the filter table");
+}
+}  // namespace
+
+const std::vector<FilterInfo>& filterTable() {
+    return table();
+}
+
 const std::vector<FilterInfo>& allFilters() {
-    static const std::vector<FilterInfo> table = {
-        {FilterKind::Trilinear, "trilinear", MC_TRILINEAR_LO, MC_TRILINEAR_HI},
-        {FilterKind::CatmullRom, "catmull-rom", MC_CATMULL_ROM_LO, MC_CATMULL_ROM_HI},
-        {FilterKind::BSpline, "bspline", MC_BSPLINE_LO, MC_BSPLINE_HI},
-        {FilterKind::Gradient, "gradient", MC_GRADIENT_LO, MC_GRADIENT_HI},
-        {FilterKind::FilteredGradient, "filtered-gradient", MC_FILTERED_GRADIENT_LO,
-         MC_FILTERED_GRADIENT_HI},
-        {FilterKind::Bilateral, "bilateral", MC_BILATERAL_LO, MC_BILATERAL_HI},
-        {FilterKind::AmbientOcclusion, "ambient-occlusion", 2, 3},
-    };
-    return table;
+    static const std::vector<FilterInfo> listed = [] {
+        std::vector<FilterInfo> l;
+        for (const FilterInfo& f : table()) {
+            if (f.listed)
+                l.push_back(f);
+        }
+        return l;
+    }();
+    return listed;
 }
 
 const FilterInfo& filterInfo(FilterKind kind) {
-    for (const FilterInfo& f : allFilters()) {
+    for (const FilterInfo& f : table()) {
         if (f.kind == kind)
             return f;
     }
     MC_CHECK(false && "filter kind missing from the table");
-    return allFilters().front();
+    return table().front();
+}
+
+const FilterInfo& valueFilterInfo(int value) {
+    for (const FilterInfo& f : table()) {
+        if (f.part == FilterPart::Value && f.id == value)
+            return f;
+    }
+    MC_THROW(InputError, "value filter ", value, " is not in the filter table");
 }
 
 std::string filterNames() {
@@ -62,35 +133,13 @@ const FilterInfo& parseFilter(const std::string& name) {
 }
 
 int valueFilterOf(FilterKind kind) {
-    switch (kind) {
-        case FilterKind::CatmullRom:
-            return MC_VALUE_CATMULL_ROM;
-        case FilterKind::BSpline:
-            return MC_VALUE_BSPLINE;
-        case FilterKind::Bilateral:
-            return MC_VALUE_BILATERAL;
-        default:
-            return MC_VALUE_TRILINEAR;
-    }
+    const FilterInfo& f = filterInfo(kind);
+    return f.part == FilterPart::Value ? f.id : MC_VALUE_TRILINEAR;
 }
 
 double overshootBound(int value) {
-    if (value != MC_VALUE_CATMULL_ROM)
-        return 0.0;
-    // Per axis the negative weights sum to at most 1/8 (at f = 1/2), so sum |w| <= 1.25.
-    const double l1 = 1.25 * 1.25 * 1.25;
-    return 0.5 * (l1 - 1.0);
+    return valueFilterInfo(value).overshoot;
 }
-
-namespace {
-// The support of the value filter c.value (MC_VALUE_*), indexed by its id.
-void setValueSupport(FilterConfig& c) {
-    const int lo[] = {MC_TRILINEAR_LO, MC_CATMULL_ROM_LO, MC_BSPLINE_LO, MC_BILATERAL_LO};
-    const int hi[] = {MC_TRILINEAR_HI, MC_CATMULL_ROM_HI, MC_BSPLINE_HI, MC_BILATERAL_HI};
-    c.lo = lo[c.value];
-    c.hi = hi[c.value];
-}
-}  // namespace
 
 std::string FilterConfig::programOptions() const {
     // The march kernel's layout is decided here only, so host and device cannot disagree.
@@ -101,29 +150,27 @@ std::string FilterConfig::programOptions() const {
 }
 
 FilterConfig configureFilters(FilterKind filter, Shading shading, bool ao, int aoRadius) {
+    const FilterInfo& info = filterInfo(filter);
     FilterConfig c;
     c.value = valueFilterOf(filter);
-    const bool gradientFilter =
-        filter == FilterKind::Gradient || filter == FilterKind::FilteredGradient;
+    const bool gradientFilter = info.part == FilterPart::Gradient;
     const bool shade = shading == Shading::Phong || (shading == Shading::Auto && gradientFilter);
-    if (shade) {
-        c.gradient =
-            filter == FilterKind::FilteredGradient ? MC_GRADIENT_FILTERED : MC_GRADIENT_CENTRAL;
-    }
-    if (ao || filter == FilterKind::AmbientOcclusion) {
+    if (shade)
+        c.gradient = gradientFilter ? info.id : MC_GRADIENT_CENTRAL;
+    if (ao || info.part == FilterPart::Occlusion) {
         if (aoRadius < 1 || aoRadius > MC_AO_MAX_RADIUS) {
             MC_THROW(InputError, "--ao-radius ", aoRadius, " is out of range (1 to ",
                      MC_AO_MAX_RADIUS, " voxels)");
         }
         c.aoRadius = aoRadius;
     }
-    setValueSupport(c);
-    if (c.gradient == MC_GRADIENT_CENTRAL) {
-        c.lo = std::max(c.lo, MC_GRADIENT_LO);
-        c.hi = std::max(c.hi, MC_GRADIENT_HI);
-    } else if (c.gradient == MC_GRADIENT_FILTERED) {
-        c.lo = std::max(c.lo, MC_FILTERED_GRADIENT_LO);
-        c.hi = std::max(c.hi, MC_FILTERED_GRADIENT_HI);
+    const FilterInfo& value = valueFilterInfo(c.value);
+    c.lo = value.lo;
+    c.hi = value.hi;
+    if (c.gradient != MC_GRADIENT_NONE) {
+        const FilterInfo& g = gradientInfo(c.gradient);
+        c.lo = std::max(c.lo, g.lo);
+        c.hi = std::max(c.hi, g.hi);
     }
     if (c.aoRadius > 0) {
         c.lo = std::max(c.lo, c.aoRadius);
@@ -226,25 +273,13 @@ double sampleValue(int value,
                    double (*fetch)(void*, int, int, int),
                    void* user,
                    double bilateralRangeK) {
-    FilterConfig c;
-    c.value = value;
-    setValueSupport(c);
+    const FilterInfo& filter = valueFilterInfo(value);
     const Cell cell = cellOf(x, y, z);
     double taps[kMaxTaps];
     gatherTaps<double>([&](int i, int j, int k) { return fetch(user, i, j, k); }, cell.b[0],
-                       cell.b[1], cell.b[2], c.lo, c.taps(), taps);
-    const int n = c.taps();
-    switch (value) {
-        case MC_VALUE_CATMULL_ROM:
-            return f64::mc_catmull_rom_eval(taps, n, 0, cell.f[0], cell.f[1], cell.f[2], 0);
-        case MC_VALUE_BSPLINE:
-            return f64::mc_bspline_eval(taps, n, 0, cell.f[0], cell.f[1], cell.f[2], 0);
-        case MC_VALUE_BILATERAL:
-            return f64::mc_bilateral_eval(taps, n, 0, cell.f[0], cell.f[1], cell.f[2],
-                                          bilateralRangeK, 0);
-        default:
-            return f64::mc_trilinear_eval(taps, n, 0, cell.f[0], cell.f[1], cell.f[2], 0);
-    }
+                       cell.b[1], cell.b[2], filter.lo, filter.taps(), taps);
+    return f64::mc_value_eval_with(taps, filter.taps(), filter.lo, value, bilateralRangeK, cell.f,
+                                   0);
 }
 
 void sampleGradient(int gradient,

@@ -1,10 +1,11 @@
-// The host side of the filters: what each of the seven filters is (name, support), how a render
-// combines them (FilterConfig: value reconstruction, gradient for shading, ambient occlusion),
-// and the C++ reference evaluation, compiled from the same *_shared.h sources as the OpenCL
-// program.
+// The host side of the filters: what each filter is (its row of filters/filter_table_shared.h:
+// name, component, support, separability, overshoot), how a render combines them (FilterConfig:
+// value reconstruction, gradient for shading, ambient occlusion), and the C++ reference
+// evaluation, compiled from the same *_shared.h sources as the OpenCL program.
 #pragma once
 
 #include "filters/filter_ids_shared.h"
+#include "filters/filter_table_shared.h"
 #include "filters/shading_params_shared.h"
 
 #include <cmath>
@@ -13,28 +14,39 @@
 
 namespace vdbmarch::filters {
 
-/// The paper's seven filters, as the user names them with --filter.
+/// Every filter of the table, in its order: the paper's seven, as the user names them with
+/// --filter, then those only the tests select.
 enum class FilterKind {
-    Trilinear,
-    CatmullRom,
-    BSpline,
-    Gradient,
-    FilteredGradient,
-    Bilateral,
-    AmbientOcclusion
+#define MC_ROW_KIND(kind, ...) kind,
+    MC_FILTER_TABLE(MC_ROW_KIND)
+#undef MC_ROW_KIND
 };
 
+/// The component a filter sets (the table's `part`).
+enum class FilterPart { Value, Gradient, Occlusion };
+
+/// A row of the table (filters/filter_table_shared.h says what each field means).
 struct FilterInfo {
     FilterKind kind;
     const char* name;  ///< the --filter value
+    FilterPart part;
+    int id;            ///< MC_VALUE_* or MC_GRADIENT_* of the component (0 for occlusion)
     int lo;            ///< taps before the sample's cell along each axis
     int hi;            ///< taps after the cell's base voxel
+    bool separable;
+    double overshoot;  ///< value filters: bound of the result outside its taps' range
+    bool listed;       ///< offered by --filter (false: a filter only tests select)
     int taps() const { return lo + hi + 1; }
 };
 
+/// The filters --filter offers, in the table's order.
 const std::vector<FilterInfo>& allFilters();
+/// Every row of the table, the filters only tests select included.
+const std::vector<FilterInfo>& filterTable();
 const FilterInfo& filterInfo(FilterKind kind);
-/// Throws InputError naming the accepted values.
+/// The row of value filter `value` (MC_VALUE_*); throws InputError for an id with no row.
+const FilterInfo& valueFilterInfo(int value);
+/// Throws InputError naming the accepted values (the listed filters).
 const FilterInfo& parseFilter(const std::string& name);
 /// "trilinear, catmull-rom, ..." for help texts and messages.
 std::string filterNames();
@@ -56,15 +68,15 @@ struct FilterConfig {
     /// built in one copy per sampling axis, with four rays a march work-item on a GPU
     /// (MC_PLANE_SUMS of filters/filter_select_shared.h, device::marchRaysPerItem).
     bool planeSums() const {
-        return gradient == MC_GRADIENT_NONE && aoRadius == 0 && value != MC_VALUE_BILATERAL;
+        return gradient == MC_GRADIENT_NONE && aoRadius == 0 && valueFilterInfo(value).separable;
     }
     /// Slices of local memory a march group holds: the ring of taps() slices; one of plane
     /// sums of a separable value; with ambient occlusion, a second ring (the voxels'
     /// extinctions) and one of the occlusion's plane sums; with a gradient, two of its plane
-    /// sums; with the bilateral value, a ring of bilaterally filtered slices
-    /// (device/kernels/raycast.cl).
+    /// sums; with the bilateral value (the value filter that is not separable), a ring of
+    /// bilaterally filtered slices (device/kernels/raycast.cl).
     int marchSlices() const {
-        const bool bilateral = value == MC_VALUE_BILATERAL;
+        const bool bilateral = !valueFilterInfo(value).separable;
         return taps() + (bilateral ? taps() : 1) + (aoRadius > 0 ? taps() + 1 : 0) +
                (gradient != MC_GRADIENT_NONE ? 2 : 0);
     }
@@ -193,8 +205,8 @@ void sampleGradientWith(int gradient, const Fetch& fetch, double x, double y, do
 }
 
 /// How far a value filter's result can leave its taps' range [min, max], as a fraction of
-/// max - min on each side: 0 for the convex filters (trilinear, B-spline, bilateral);
-/// (L - 1) / 2 with L = 1.25^3 the largest sum of |weights| for Catmull-Rom.
+/// max - min on each side: its row's overshoot (0 for the convex filters; (L - 1) / 2 with L
+/// the largest sum of |weights| for the others, 1.25^3 for Catmull-Rom).
 double overshootBound(int value);
 
 /// The value filter (MC_VALUE_*) of a user-facing filter.

@@ -3,8 +3,9 @@
  *   -D MC_VALUE_FILTER=<MC_VALUE_*> -D MC_GRADIENT=<MC_GRADIENT_*> -D MC_AO_RADIUS=<0..3>
  *   -D MC_PLANE_SUMS=<0|1> -D MC_MARCH_RAYS=<n> (filters/filter_select_shared.h)
  * so that only what a render uses is compiled (dead branches fold away) and only its halo is
- * paid for. To add a filter: an id here, a <name>_shared.h with its eval and LO/HI support, a
- * case in filters/classify_shared.h and filter_select_shared.h, a row in filters/filter.cpp. */
+ * paid for. What each filter is comes from its row of filters/filter_table_shared.h; the ids
+ * here are those that host code names, a new filter's id comes with its header
+ * (docs/ARCHITECTURE.md, "Add a filter"). */
 #ifndef MC_FILTER_IDS_SHARED_H
 #define MC_FILTER_IDS_SHARED_H
 

@@ -33,14 +33,21 @@ MC_FN void mc_gradient_fold(
 }
 
 /* Support before the cell, and taps per axis, of a gradient filter (MC_GRADIENT_CENTRAL or
- * MC_GRADIENT_FILTERED). */
+ * MC_GRADIENT_FILTERED): its row of filters/filter_table_shared.h. */
+#define MC_ROW_GRADIENT_LO(kind, name, part, id, lo, ...) \
+    MC_IF_GRADIENT_##part(if (gradient == (id)) return (lo);)
+#define MC_ROW_GRADIENT_TAPS(kind, name, part, id, lo, hi, ...) \
+    MC_IF_GRADIENT_##part(if (gradient == (id)) return (lo) + (hi) + 1;)
 MC_FN mc_i32 mc_gradient_lo(mc_i32 gradient) {
-    return gradient == MC_GRADIENT_FILTERED ? MC_FILTERED_GRADIENT_LO : MC_GRADIENT_LO;
+    MC_FILTER_TABLE(MC_ROW_GRADIENT_LO)
+    return 0;
 }
 MC_FN mc_i32 mc_gradient_taps(mc_i32 gradient) {
-    return mc_gradient_lo(gradient) + 1 +
-           (gradient == MC_GRADIENT_FILTERED ? MC_FILTERED_GRADIENT_HI : MC_GRADIENT_HI);
+    MC_FILTER_TABLE(MC_ROW_GRADIENT_TAPS)
+    return 0;
 }
+#undef MC_ROW_GRADIENT_LO
+#undef MC_ROW_GRADIENT_TAPS
 
 /* The 1D weights of a gradient filter along one axis at offset f in the cell: dw, the
  * derivative's (for the gradient component along that axis), and sw, the smoothing's (for the

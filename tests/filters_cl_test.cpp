@@ -52,7 +52,8 @@ TEST(FiltersCl, DeviceEqualsTheCppReference) {
     const float view[4] = {0.0f, 0.6f, 0.8f, 0.0f};
 
     device::Context& ctx = *test::openclContext();
-    for (const auto& info : filters::allFilters()) {
+    // Every row of the filter table, the filters only tests select included.
+    for (const auto& info : filters::filterTable()) {
         for (filters::Shading shading : {filters::Shading::Auto, filters::Shading::Phong}) {
             const filters::FilterConfig config =
                 filters::configureFilters(info.kind, shading, false, 2);

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <string>
+#include <vector>
 
 using namespace vdbmarch::filters;
 
@@ -78,38 +80,156 @@ TEST(BSplineFilter, ReproducesLinearFieldsAndBiasesQuadraticsByAThird) {
 }
 
 TEST(Filters, ValueWeightsSumToOne) {
-    for (int value :
-         {MC_VALUE_TRILINEAR, MC_VALUE_CATMULL_ROM, MC_VALUE_BSPLINE, MC_VALUE_BILATERAL}) {
+    for (const FilterInfo& filter : filterTable()) {
+        if (filter.part != FilterPart::Value)
+            continue;
         Random3 r(14, 5.0);
         auto one = [](int, int, int) { return 1.0; };
         for (int n = 0; n < 200; ++n) {
-            EXPECT_NEAR(sampleValueWith(value, one, r(), r(), r(), 50.0), 1.0, 1e-12) << value;
+            EXPECT_NEAR(sampleValueWith(filter.id, one, r(), r(), r(), 50.0), 1.0, 1e-12)
+                << filter.name;
         }
     }
 }
 
 TEST(Filters, SupportMatchesTheTaps) {
     // A unit impulse at the origin influences exactly the samples whose cell base lies in
-    // [-hi, lo]: that is what sizes the halo.
-    const struct {
-        int value, lo, hi;
-    } cases[] = {
-        {MC_VALUE_TRILINEAR, filterInfo(FilterKind::Trilinear).lo,
-         filterInfo(FilterKind::Trilinear).hi},
-        {MC_VALUE_CATMULL_ROM, filterInfo(FilterKind::CatmullRom).lo,
-         filterInfo(FilterKind::CatmullRom).hi},
-        {MC_VALUE_BSPLINE, filterInfo(FilterKind::BSpline).lo, filterInfo(FilterKind::BSpline).hi}};
+    // [-hi, lo]: that is what sizes the halo. (Every value filter of the table; the bilateral
+    // one without its range term, a plain blur.)
     auto impulse = [](int i, int j, int k) { return (i == 0 && j == 0 && k == 0) ? 1.0 : 0.0; };
-    for (const auto& c : cases) {
+    for (const FilterInfo& c : filterTable()) {
+        if (c.part != FilterPart::Value)
+            continue;
         for (int base = -c.hi - 2; base <= c.lo + 2; ++base) {
-            const double v = sampleValueWith(c.value, impulse, base + 0.37, 0.21, 0.13);
+            const double v = sampleValueWith(c.id, impulse, base + 0.37, 0.21, 0.13);
             if (base >= -c.hi && base <= c.lo) {
-                EXPECT_NE(v, 0.0) << c.value << " base " << base;
+                EXPECT_NE(v, 0.0) << c.name << " base " << base;
             } else {
-                EXPECT_EQ(v, 0.0) << c.value << " base " << base;
+                EXPECT_EQ(v, 0.0) << c.name << " base " << base;
             }
         }
     }
+}
+
+TEST(Filters, ValuesStayWithinTheOvershootBoundWhichIsTight) {
+    // The culling widens a brick's value range by the row's overshoot: no value may leave it.
+    // Taps of 1 where a sample's weight is positive and 0 elsewhere give the largest value,
+    // (L + 1) / 2 for L the sum of |weights|: at the centre of a cell that is the bound itself
+    // for Catmull-Rom and Mitchell-Netravali (their negative lobes are deepest there).
+    Random3 r(19, 6.0);
+    std::mt19937 rng(20);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (const FilterInfo& filter : filterTable()) {
+        if (filter.part != FilterPart::Value)
+            continue;
+        const double bound = overshootBound(filter.id);
+        EXPECT_EQ(bound, filter.overshoot) << filter.name;
+        for (int n = 0; n < 300; ++n) {
+            const unsigned salt = static_cast<unsigned>(rng());
+            auto noise = [salt](int i, int j, int k) {
+                std::uint32_t h =
+                    static_cast<std::uint32_t>(i * 73856093 ^ j * 19349663 ^ k * 83492791) ^ salt;
+                h = (h ^ (h >> 13)) * 0x5bd1e995u;
+                return static_cast<double>(h >> 8 & 1);  // 0 or 1
+            };
+            const double v = sampleValueWith(filter.id, noise, r(), r(), r(), 50.0);
+            EXPECT_GE(v, -bound - 1e-12) << filter.name;
+            EXPECT_LE(v, 1.0 + bound + 1e-12) << filter.name;
+        }
+        if (!filter.separable || bound == 0.0)
+            continue;
+        // The sign of the weight of tap t along an axis at f = 1/2, from an impulse there (the
+        // two other axes' weights of tap 0 at f = 1/2 are positive); then 1 under every
+        // positive weight of the 3D product.
+        auto sign = [&](int t) {
+            auto impulse = [t](int i, int j, int k) {
+                return (i == t && j == 0 && k == 0) ? 1.0 : 0.0;
+            };
+            return sampleValueWith(filter.id, impulse, 0.5, 0.5, 0.5) > 0.0 ? 1 : -1;
+        };
+        auto positive = [&](int i, int j, int k) {
+            const bool inside = i >= -filter.lo && i <= filter.hi && j >= -filter.lo &&
+                                j <= filter.hi && k >= -filter.lo && k <= filter.hi;
+            return inside && sign(i) * sign(j) * sign(k) > 0 ? 1.0 : 0.0;
+        };
+        EXPECT_NEAR(sampleValueWith(filter.id, positive, 0.5, 0.5, 0.5) - 1.0, bound, 1e-12)
+            << filter.name;
+    }
+}
+
+TEST(MitchellNetravaliFilter, WeightsAreTheBCSplineKernel) {
+    // Mitchell & Netravali's cubic for B = C = 1/3, written out from the paper's two pieces:
+    // an impulse at voxel (i, j, k) gives the product of the kernel at the three distances.
+    const double B = 1.0 / 3.0, C = 1.0 / 3.0;
+    auto kernel = [&](double x) {
+        x = std::abs(x);
+        if (x < 1.0)
+            return ((12 - 9 * B - 6 * C) * x * x * x + (-18 + 12 * B + 6 * C) * x * x +
+                    (6 - 2 * B)) /
+                   6;
+        if (x < 2.0) {
+            return ((-B - 6 * C) * x * x * x + (6 * B + 30 * C) * x * x + (-12 * B - 48 * C) * x +
+                    (8 * B + 24 * C)) /
+                   6;
+        }
+        return 0.0;
+    };
+    const int id = valueFilterOf(FilterKind::MitchellNetravali);
+    Random3 r(21, 4.0);
+    for (int n = 0; n < 300; ++n) {
+        const double x = r(), y = r(), z = r();
+        const int i = static_cast<int>(std::floor(x)) + n % 4 - 1;
+        const int j = static_cast<int>(std::floor(y)) + (n / 4) % 4 - 1;
+        const int k = static_cast<int>(std::floor(z)) + (n / 16) % 4 - 1;
+        auto impulse = [&](int a, int b, int c) {
+            return (a == i && b == j && c == k) ? 1.0 : 0.0;
+        };
+        EXPECT_NEAR(sampleValueWith(id, impulse, x, y, z),
+                    kernel(x - i) * kernel(y - j) * kernel(z - k), 1e-14);
+    }
+}
+
+TEST(MitchellNetravaliFilter, ReproducesLinearFieldsAndDoesNotInterpolate) {
+    const int id = valueFilterOf(FilterKind::MitchellNetravali);
+    Random3 r(22, 10.0);
+    for (int n = 0; n < 500; ++n) {
+        const double x = r(), y = r(), z = r();
+        EXPECT_NEAR(sampleValueWith(id, linearField, x, y, z), 0.5 + 0.25 * x - 0.125 * y + 2.0 * z,
+                    1e-12);
+    }
+    // At a voxel the weights are 1/18, 16/18, 1/18 along each axis: a spike keeps (8/9)^3.
+    auto spike = [](int i, int j, int k) { return (i == 0 && j == 0 && k == 0) ? 1.0 : 0.0; };
+    EXPECT_NEAR(sampleValueWith(id, spike, 0, 0, 0), 512.0 / 729.0, 1e-14);
+}
+
+TEST(Filters, TheTableListsWhatFilterOffers) {
+    // --filter offers the listed rows, in the table's order; a filter only the tests select
+    // is in the table but not accepted by name.
+    std::vector<std::string> listed;
+    for (const FilterInfo& f : filterTable()) {
+        if (f.listed)
+            listed.push_back(f.name);
+        EXPECT_EQ(filterInfo(f.kind).name, std::string(f.name));
+        if (f.part == FilterPart::Value) {
+            EXPECT_EQ(valueFilterInfo(f.id).kind, f.kind) << f.name;
+        }
+    }
+    ASSERT_EQ(allFilters().size(), listed.size());
+    for (std::size_t i = 0; i < listed.size(); ++i) {
+        EXPECT_EQ(allFilters()[i].name, listed[i]);
+        EXPECT_EQ(parseFilter(listed[i]).name, listed[i]);
+    }
+    EXPECT_EQ(filterNames(),
+              "trilinear, catmull-rom, bspline, gradient, filtered-gradient, bilateral, "
+              "ambient-occlusion");
+    EXPECT_FALSE(filterInfo(FilterKind::MitchellNetravali).listed);
+    EXPECT_THROW(parseFilter("mitchell-netravali"), std::exception);
+    // Its configuration is a separable value filter alone, with plane sums.
+    const FilterConfig c = configureFilters(FilterKind::MitchellNetravali, Shading::Auto, false, 2);
+    EXPECT_EQ(c.lo, 1);
+    EXPECT_EQ(c.hi, 2);
+    EXPECT_TRUE(c.planeSums());
+    EXPECT_EQ(c.marchSlices(), c.taps() + 1);
 }
 
 TEST(GradientFilters, AreExactForLinearFields) {

@@ -108,6 +108,69 @@ TEST(KernelPaths, AgreeBitForBitFromRandomViews) {
     }
 }
 
+TEST(KernelPaths, TestOnlyFilterAgreesBitForBitAndWithTheReference) {
+    MC_REQUIRE_OPENCL();
+    // Mitchell-Netravali, added by the recipe of docs/ARCHITECTURE.md (its header and one row
+    // of filters/filter_table_shared.h) and not offered by --filter: the three paths give the
+    // same image bit for bit in every mode, in both copy layouts of the march, and the image
+    // is the double-precision reference renderer's (which evaluates the same row's weights
+    // straight from the VDB tree).
+    const filters::FilterInfo& mitchell =
+        filters::filterInfo(filters::FilterKind::MitchellNetravali);
+    ASSERT_FALSE(mitchell.listed);
+    ASSERT_TRUE(mitchell.separable);
+    const openvdb::FloatGrid::Ptr grid = samples::makeNoiseCloud(40, 7);
+    const openvdb::Vec3d eyes[] = {{75, 52, 90}, {-30, 18, 61}, {20, 95, -40}};
+    const render::RenderMode modes[] = {render::RenderMode::Dvr, render::RenderMode::Mip,
+                                        render::RenderMode::Iso};
+    int view = 0;
+    for (const openvdb::Vec3d& eye : eyes) {
+        for (bool ortho : {false, true}) {
+            for (render::RenderMode mode : modes) {
+                render::RenderSettings s;
+                s.filter = filters::FilterKind::MitchellNetravali;
+                s.mode = mode;
+                s.camera.width = 41 + view % 5;  // not tile multiples
+                s.camera.height = 37 + view % 3;
+                s.camera.orthographic = ortho;
+                s.camera.translate = eye;
+                s.camera.lookat = openvdb::Vec3d(20, 20, 20);
+                s.camera.frame = 45.0;
+                s.brickSize = 8 * (1 + view % 3);
+                s.step = view % 2 ? 0.75 : 1.0;
+                s.densityScale = 0.3;
+                s.cutoff = 0.0;  // the reference takes every sample too
+                const std::string what =
+                    std::string(mitchell.name) + (ortho ? " ortho" : " persp") + " mode " +
+                    std::to_string(static_cast<int>(mode)) + " B=" + std::to_string(s.brickSize);
+                render::RenderStats sd, sl, sm, so;
+                const io::Image direct = renderWith(*grid, s, device::Path::Direct, sd);
+                const io::Image lockstep = renderWith(*grid, s, device::Path::Lockstep, sl);
+                const io::Image march = renderWith(*grid, s, device::Path::March, sm);
+                expectIdentical(lockstep, direct, what + " lockstep");
+                expectIdentical(march, direct, what + " march");
+                render::RenderSettings other = s;
+                other.marchCopies = sm.marchCopies == "rows" ? device::MarchCopies::Elements
+                                                             : device::MarchCopies::Rows;
+                expectIdentical(renderWith(*grid, other, device::Path::March, so), direct,
+                                what + " march, " + so.marchCopies + " copies");
+                EXPECT_EQ(sm.samples, sd.samples) << what;
+                EXPECT_GT(sd.samples, 0u) << what;
+                EXPECT_EQ(sd.globalVoxelReads, sd.samples * 64u) << what;  // 4^3 taps
+                EXPECT_LT(sm.globalVoxelReads, sd.globalVoxelReads) << what;
+                if (mode == render::RenderMode::Dvr) {
+                    const test::ImageDiff d =
+                        test::compareImages(direct, render::renderReferenceFrame(*grid, s));
+                    EXPECT_FALSE(d.nonFinite) << what;
+                    EXPECT_LE(d.maxAbs, 2e-4)
+                        << what << " against the reference: " << test::describe(d);
+                }
+                ++view;
+            }
+        }
+    }
+}
+
 TEST(KernelPaths, CombinedComponentsAgreeBitForBit) {
     MC_REQUIRE_OPENCL();
     // The march's local memory holds up to four parts at once: the ring of taps, the ring of

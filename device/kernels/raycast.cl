@@ -56,15 +56,6 @@
 #define MC_ACROSS_RAYS
 #endif
 
-/* The 1D weights of the separable value filter (the march's plane sums of the value). */
-#if MC_VALUE_FILTER == MC_VALUE_CATMULL_ROM
-#define mc_plane_weights mc_catmull_rom_weights
-#elif MC_VALUE_FILTER == MC_VALUE_BSPLINE
-#define mc_plane_weights mc_bspline_weights
-#else
-#define mc_plane_weights mc_trilinear_weights
-#endif
-
 /* The cell of sample position p (index space relative to O) and the offset in it. Taken from p
  * itself (floor(p) and p - floor(p) are exact in float), never from a brick-local coordinate,
  * so every brick and path computes the same taps and weights for a sample. */
@@ -682,18 +673,17 @@ __kernel void mc_render_lockstep(__global const float* restrict pool,
  * on its m^3 taps). Same sums, same order, same fused multiply-adds: the same gradient. */
 #define MC_GRAD_SUMS (MC_GRADIENT != MC_GRADIENT_NONE)
 #define MC_GRAD_N (MC_GRAD_LO + MC_GRAD_HI + 1)
-/* A separable value filter has plane sums of its own, whatever else the render computes. */
-#define MC_VALUE_SUMS (MC_VALUE_FILTER != MC_VALUE_BILATERAL)
+/* A separable value filter has plane sums of its own, whatever else the render computes (their
+ * weights mc_plane_weights, filters/filter_select_shared.h). */
+#define MC_VALUE_SUMS MC_VALUE_SEPARABLE
 #define MC_VALUE_N (MC_VALUE_LO + MC_VALUE_HI + 1)
 /* Whether the march kernel comes in one copy per sampling axis (mc_render_march says why):
  * in every program with at most one of the bilateral value, a gradient and occlusion. The
  * programs that combine them take the axis at run time: with three copies they took about three
  * times as long to build (the test that renders three of them in both copy layouts ran 862 s
  * against 218-312 s). */
-#define MC_MARCH_AXIS_COPIES                                                       \
-    ((MC_VALUE_FILTER == MC_VALUE_BILATERAL) + (MC_GRADIENT != MC_GRADIENT_NONE) + \
-         (MC_AO_RADIUS > 0) <=                                                     \
-     1)
+#define MC_MARCH_AXIS_COPIES \
+    ((!MC_VALUE_SEPARABLE) + (MC_GRADIENT != MC_GRADIENT_NONE) + (MC_AO_RADIUS > 0) <= 1)
 /* Whether the march forms plane sums (of the value, of the occlusion or of the gradient). */
 #define MC_MARCH_SUMS (MC_VALUE_SUMS || MC_AO_RADIUS > 0 || MC_GRAD_SUMS)
 /* Bilateral programs keep a ring of filtered slices too, in slots of their own after the other
@@ -702,6 +692,9 @@ __kernel void mc_render_lockstep(__global const float* restrict pool,
  * interpolates the 8 B of its cell's corners from there, where the other paths filter all 8
  * corners of every sample (8 x 27 exponentials). Same function, same order: the same value. */
 #define MC_BILATERAL_RING (MC_VALUE_FILTER == MC_VALUE_BILATERAL)
+#if !MC_VALUE_SEPARABLE && !MC_BILATERAL_RING
+#error "a value filter that is not separable needs a march of its own: only bilateral has one"
+#endif
 /* The march's __local slices, each wFast x wSlow, in order (FilterConfig::marchSlices counts
  * the same): the ring of taps, MC_FILTER_N; with occlusion its extinctions, MC_FILTER_N; the
  * plane sums of a separable value, 1; of the occlusion, 1; of the gradient, 2 (derivative's
