@@ -11,11 +11,18 @@ set(MC_RAYCAST_EMBEDDED ${CMAKE_CURRENT_BINARY_DIR}/raycast_cl.cpp)
 mc_embed_opencl(OUTPUT ${MC_RAYCAST_EMBEDDED} NAME kProgramFiles FILES ${MC_RAYCAST_CL_SOURCES})
 
 # Every program variant a render can build (kernels/variants.txt) is syntax-checked with clang
-# at build time, so a kernel that does not compile fails the build without an OpenCL device.
+# at build time, so a kernel that does not compile fails the build without an OpenCL device;
+# the test probes (kernels/probes.cl, a program of their own) with the same options.
 include(CheckOpenCLVariants)
 mc_check_opencl_variants(
     TARGET mc_kernel_variants
     SOURCE ${PROJECT_SOURCE_DIR}/device/kernels/raycast.cl
+    VARIANTS ${PROJECT_SOURCE_DIR}/device/kernels/variants.txt
+    INCLUDE ${PROJECT_SOURCE_DIR}
+    DEPENDS ${MC_RAYCAST_CL_SOURCES})
+mc_check_opencl_variants(
+    TARGET mc_probe_variants
+    SOURCE ${PROJECT_SOURCE_DIR}/device/kernels/probes.cl
     VARIANTS ${PROJECT_SOURCE_DIR}/device/kernels/variants.txt
     INCLUDE ${PROJECT_SOURCE_DIR}
     DEPENDS ${MC_RAYCAST_CL_SOURCES})

@@ -17,7 +17,9 @@ extern const std::size_t kProgramFilesCount;
 namespace vdbmarch::device {
 
 namespace {
-constexpr const char* kMainFile = "device/kernels/raycast.cl";
+const char* mainFile(ProgramFile file) {
+    return file == ProgramFile::Probes ? "device/kernels/probes.cl" : "device/kernels/raycast.cl";
+}
 
 // The file named by an #include "..." line, if the line is one.
 std::optional<std::string> includedFile(const std::string& line) {
@@ -72,20 +74,20 @@ std::string expandIncludes(const std::string& path, const ReadSourceFile& read) 
     return out;
 }
 
-std::string raycastSource() {
+std::string programSource(ProgramFile file) {
+    const char* top = mainFile(file);
     // With MC_KERNEL_DIR set, the files are read from that source tree.
     if (const char* dir = std::getenv("MC_KERNEL_DIR")) {
-        return expandIncludes(kMainFile,
-                              [dir](const std::string& path) -> std::optional<std::string> {
-                                  std::ifstream in(std::string(dir) + "/" + path);
-                                  if (!in)
-                                      return std::nullopt;
-                                  std::ostringstream s;
-                                  s << in.rdbuf();
-                                  return s.str();
-                              });
+        return expandIncludes(top, [dir](const std::string& path) -> std::optional<std::string> {
+            std::ifstream in(std::string(dir) + "/" + path);
+            if (!in)
+                return std::nullopt;
+            std::ostringstream s;
+            s << in.rdbuf();
+            return s.str();
+        });
     }
-    return expandIncludes(kMainFile, [](const std::string& path) -> std::optional<std::string> {
+    return expandIncludes(top, [](const std::string& path) -> std::optional<std::string> {
         for (std::size_t i = 0; i < kernels::kProgramFilesCount; ++i) {
             if (path == kernels::kProgramFiles[i].path)
                 return std::string(kernels::kProgramFiles[i].text);
@@ -94,12 +96,12 @@ std::string raycastSource() {
     });
 }
 
-cl::Program& ProgramCache::get(const std::string& options) {
-    auto it = mPrograms.find(options);
+cl::Program& ProgramCache::get(const std::string& options, ProgramFile file) {
+    auto it = mPrograms.find({file, options});
     if (it != mPrograms.end())
         return it->second;
 
-    const std::string source = raycastSource();
+    const std::string source = programSource(file);
     const std::string fullOptions = options + " -cl-std=CL1.2";
     cl::Program program(mContext.context(), source);
     const auto start = std::chrono::steady_clock::now();
@@ -117,7 +119,7 @@ cl::Program& ProgramCache::get(const std::string& options) {
     }
     mBuildSeconds +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    return mPrograms.emplace(options, std::move(program)).first->second;
+    return mPrograms.emplace(std::make_pair(file, options), std::move(program)).first->second;
 }
 
 }  // namespace vdbmarch::device

@@ -9,6 +9,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 
 namespace vdbmarch::kernels {
 /// A file of the OpenCL program, by its path relative to the project root (cmake/EmbedOpenCL).
@@ -30,22 +31,27 @@ using ReadSourceFile = std::function<std::optional<std::string>(const std::strin
 /// cycle.
 std::string expandIncludes(const std::string& path, const ReadSourceFile& read);
 
-/// The OpenCL C source of the ray-casting program, its includes expanded: from the files
-/// embedded in the binary, or from the source tree at $MC_KERNEL_DIR when that is set.
-std::string raycastSource();
+/// The OpenCL programs of device/kernels/: the ray-casting kernels a render launches
+/// (raycast.cl), and the test probes (probes.cl), which evaluate the same shared code on given
+/// inputs for the tests and are not part of the production program.
+enum class ProgramFile { Raycast, Probes };
 
-/// Builds programs once per option string. Throws NoDeviceError with the build log when the
-/// device compiler rejects the program.
+/// The OpenCL C source of a program, its includes expanded: from the files embedded in the
+/// binary, or from the source tree at $MC_KERNEL_DIR when that is set.
+std::string programSource(ProgramFile file);
+
+/// Builds programs once per file and option string. Throws NoDeviceError with the build log
+/// when the device compiler rejects the program.
 class ProgramCache {
   public:
     explicit ProgramCache(Context& context) : mContext(context) {}
-    cl::Program& get(const std::string& options);
+    cl::Program& get(const std::string& options, ProgramFile file = ProgramFile::Raycast);
     /// Seconds spent in clBuildProgram so far.
     double buildSeconds() const { return mBuildSeconds; }
 
   private:
     Context& mContext;
-    std::map<std::string, cl::Program> mPrograms;
+    std::map<std::pair<ProgramFile, std::string>, cl::Program> mPrograms;
     double mBuildSeconds = 0.0;
 };
 

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <iostream>
 #include <random>
+#include <string>
 
 using namespace vdbmarch;
 
@@ -64,7 +65,8 @@ TEST(FiltersCl, DeviceEqualsTheCppReference) {
             std::vector<cl_float4> positions(count);
             for (auto& p : positions)
                 p = {{pos(rng), pos(rng), pos(rng), 0.0f}};
-            cl::Program& program = test::programCache()->get(config.programOptions());
+            cl::Program& program =
+                test::programCache()->get(config.programOptions(), device::ProgramFile::Probes);
             cl::Kernel kernel(program, "mc_probe_classify");
             cl::Buffer vox(ctx.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, block.size() * 4,
                            block.data());
@@ -113,6 +115,28 @@ TEST(FiltersCl, DeviceEqualsTheCppReference) {
             EXPECT_LE(worst, 1e-5) << info.name << " shading " << static_cast<int>(shading);
         }
     }
+}
+
+TEST(FiltersCl, TheProbesAreAProgramOfTheirOwn) {
+    MC_REQUIRE_OPENCL();
+    // The program a render builds holds the kernels it launches and no test probe; the probes
+    // come from device/kernels/probes.cl, built with the same options.
+    const std::string options =
+        filters::configureFilters(filters::FilterKind::CatmullRom, filters::Shading::Auto, false, 2)
+            .programOptions();
+    const std::string render =
+        test::programCache()->get(options).getInfo<CL_PROGRAM_KERNEL_NAMES>();
+    const std::string probes = test::programCache()
+                                   ->get(options, device::ProgramFile::Probes)
+                                   .getInfo<CL_PROGRAM_KERNEL_NAMES>();
+    for (const char* kernel :
+         {"mc_render_direct", "mc_render_lockstep", "mc_render_march", "mc_stopped_tiles"}) {
+        EXPECT_NE(render.find(kernel), std::string::npos) << kernel << " in " << render;
+    }
+    EXPECT_EQ(render.find("mc_probe"), std::string::npos) << render;
+    EXPECT_NE(probes.find("mc_probe_classify"), std::string::npos) << probes;
+    EXPECT_NE(probes.find("mc_probe_exp"), std::string::npos) << probes;
+    EXPECT_EQ(probes.find("mc_render"), std::string::npos) << probes;
 }
 
 }  // namespace

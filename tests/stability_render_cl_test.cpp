@@ -296,7 +296,9 @@ TEST(StabilityRender, DeviceExpm1AndExpEqualTheHostBuildBitForBit) {
     device::Context& ctx = *test::openclContext();
     const filters::FilterConfig config =
         filters::configureFilters(filters::FilterKind::Trilinear, filters::Shading::Auto, false, 2);
-    cl::Kernel kernel(test::programCache()->get(config.programOptions()), "mc_probe_exp");
+    cl::Kernel kernel(
+        test::programCache()->get(config.programOptions(), device::ProgramFile::Probes),
+        "mc_probe_exp");
     cl::Buffer in(ctx.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, x.size() * 4, x.data());
     cl::Buffer out(ctx.context(), CL_MEM_WRITE_ONLY, x.size() * 8);
     kernel.setArg(0, in);
