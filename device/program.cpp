@@ -21,7 +21,9 @@ extern const std::size_t kProgramFilesCount;
 namespace vdbmarch::device {
 
 namespace {
-constexpr const char* kMainFile = "device/kernels/raycast.cl";
+const char* mainFile(ProgramFile file) {
+    return file == ProgramFile::Probes ? "device/kernels/probes.cl" : "device/kernels/raycast.cl";
+}
 
 // The file named by an #include "..." line, if the line is one.
 std::optional<std::string> includedFile(const std::string& line) {
@@ -76,20 +78,20 @@ std::string expandIncludes(const std::string& path, const ReadSourceFile& read) 
     return out;
 }
 
-std::string raycastSource() {
+std::string programSource(ProgramFile file) {
+    const char* top = mainFile(file);
     // With MC_KERNEL_DIR set, the files are read from that source tree.
     if (const char* dir = std::getenv("MC_KERNEL_DIR")) {
-        return expandIncludes(kMainFile,
-                              [dir](const std::string& path) -> std::optional<std::string> {
-                                  std::ifstream in(std::string(dir) + "/" + path);
-                                  if (!in)
-                                      return std::nullopt;
-                                  std::ostringstream s;
-                                  s << in.rdbuf();
-                                  return s.str();
-                              });
+        return expandIncludes(top, [dir](const std::string& path) -> std::optional<std::string> {
+            std::ifstream in(std::string(dir) + "/" + path);
+            if (!in)
+                return std::nullopt;
+            std::ostringstream s;
+            s << in.rdbuf();
+            return s.str();
+        });
     }
-    return expandIncludes(kMainFile, [](const std::string& path) -> std::optional<std::string> {
+    return expandIncludes(top, [](const std::string& path) -> std::optional<std::string> {
         for (std::size_t i = 0; i < kernels::kProgramFilesCount; ++i) {
             if (path == kernels::kProgramFiles[i].path)
                 return std::string(kernels::kProgramFiles[i].text);
@@ -265,14 +267,14 @@ void ProgramCache::store(const std::string& path,
     }
 }
 
-cl::Program& ProgramCache::get(const std::string& options) {
-    auto it = mPrograms.find(options);
+cl::Program& ProgramCache::get(const std::string& options, ProgramFile file) {
+    auto it = mPrograms.find({file, options});
     if (it != mPrograms.end()) {
         mLastSource = ProgramSource::Memory;
         return it->second;
     }
 
-    const std::string source = raycastSource();
+    const std::string source = programSource(file);
     const std::string fullOptions = options + " -cl-std=CL1.2";
     std::string identity, entryPath;
     if (!mCacheFolder.empty()) {
@@ -280,7 +282,7 @@ cl::Program& ProgramCache::get(const std::string& options) {
         entryPath = mCacheFolder + "/" + programEntryName(identity);
         if (std::optional<cl::Program> cached = loadCached(entryPath, identity, fullOptions)) {
             mLastSource = ProgramSource::Hit;
-            return mPrograms.emplace(options, std::move(*cached)).first->second;
+            return mPrograms.emplace(std::make_pair(file, options), std::move(*cached)).first->second;
         }
     }
     cl::Program program(mContext.context(), source);
@@ -305,7 +307,7 @@ cl::Program& ProgramCache::get(const std::string& options) {
         store(entryPath, identity, program);
         mLastSource = ProgramSource::Miss;
     }
-    return mPrograms.emplace(options, std::move(program)).first->second;
+    return mPrograms.emplace(std::make_pair(file, options), std::move(program)).first->second;
 }
 
 }  // namespace vdbmarch::device

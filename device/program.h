@@ -31,9 +31,14 @@ using ReadSourceFile = std::function<std::optional<std::string>(const std::strin
 /// cycle.
 std::string expandIncludes(const std::string& path, const ReadSourceFile& read);
 
-/// The OpenCL C source of the ray-casting program, its includes expanded: from the files
-/// embedded in the binary, or from the source tree at $MC_KERNEL_DIR when that is set.
-std::string raycastSource();
+/// The OpenCL programs of device/kernels/: the ray-casting kernels a render launches
+/// (raycast.cl), and the test probes (probes.cl), which evaluate the same shared code on given
+/// inputs for the tests and are not part of the production program.
+enum class ProgramFile { Raycast, Probes };
+
+/// The OpenCL C source of a program, its includes expanded: from the files embedded in the
+/// binary, or from the source tree at $MC_KERNEL_DIR when that is set.
+std::string programSource(ProgramFile file);
 
 /// How a program was obtained (RenderStats::programCache, statistics key `program_cache`).
 enum class ProgramSource {
@@ -68,7 +73,7 @@ std::string encodeProgramEntry(const std::string& identity, const std::string& b
 std::optional<std::string> decodeProgramEntry(const std::string& entry,
                                               const std::string& identity);
 
-/// Builds programs once per option string. With a cache folder, a built program's binary
+/// Builds programs once per file and option string. With a cache folder, a built program's binary
 /// (CL_PROGRAM_BINARIES) is kept there, one file per identity (programIdentity), written
 /// atomically, and a later run loads it instead of compiling the source: the Intel CPU runtime
 /// spends seconds a run compiling. A damaged, foreign or rejected entry is ignored and
@@ -82,7 +87,7 @@ class ProgramCache {
     explicit ProgramCache(Context& context,
                           std::string cacheFolder = "",
                           bool evenWhereDriverCaches = false);
-    cl::Program& get(const std::string& options);
+    cl::Program& get(const std::string& options, ProgramFile file = ProgramFile::Raycast);
     /// Seconds spent in clBuildProgram so far (from source or from a binary).
     double buildSeconds() const { return mBuildSeconds; }
     /// How the program of the last get() was obtained.
@@ -97,7 +102,7 @@ class ProgramCache {
 
     Context& mContext;
     std::string mCacheFolder;
-    std::map<std::string, cl::Program> mPrograms;
+    std::map<std::pair<ProgramFile, std::string>, cl::Program> mPrograms;
     double mBuildSeconds = 0.0;
     ProgramSource mLastSource = ProgramSource::Off;
     bool mDriverCaches = false;  // a folder was given, and the driver caches programs itself

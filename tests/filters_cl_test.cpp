@@ -10,6 +10,7 @@
 #include <cmath>
 #include <iostream>
 #include <random>
+#include <string>
 
 using namespace vdbmarch;
 
@@ -49,7 +50,8 @@ void deviceEqualsTheCppReference(unsigned seed) {
     const float view[4] = {0.0f, 0.6f, 0.8f, 0.0f};
 
     device::Context& ctx = *test::openclContext();
-    for (const auto& info : filters::allFilters()) {
+    // Every row of the filter table, the filters only tests select included.
+    for (const auto& info : filters::filterTable()) {
         for (filters::Shading shading : {filters::Shading::Auto, filters::Shading::Phong}) {
             const filters::FilterConfig config =
                 filters::configureFilters(info.kind, shading, false, 2);
@@ -60,7 +62,8 @@ void deviceEqualsTheCppReference(unsigned seed) {
             std::vector<cl_float4> positions(count);
             for (auto& p : positions)
                 p = {{pos(rng), pos(rng), pos(rng), 0.0f}};
-            cl::Program& program = test::programCache()->get(config.programOptions());
+            cl::Program& program =
+                test::programCache()->get(config.programOptions(), device::ProgramFile::Probes);
             cl::Kernel kernel(program, "mc_probe_classify");
             cl::Buffer vox(ctx.context(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, block.size() * 4,
                            block.data());
@@ -117,6 +120,28 @@ TEST(FiltersCl, DeviceEqualsTheCppReference) {
         SCOPED_TRACE("seed " + std::to_string(seed));
         deviceEqualsTheCppReference(seed);
     }
+}
+
+TEST(FiltersCl, TheProbesAreAProgramOfTheirOwn) {
+    MC_REQUIRE_OPENCL();
+    // The program a render builds holds the kernels it launches and no test probe; the probes
+    // come from device/kernels/probes.cl, built with the same options.
+    const std::string options =
+        filters::configureFilters(filters::FilterKind::CatmullRom, filters::Shading::Auto, false, 2)
+            .programOptions();
+    const std::string render =
+        test::programCache()->get(options).getInfo<CL_PROGRAM_KERNEL_NAMES>();
+    const std::string probes = test::programCache()
+                                   ->get(options, device::ProgramFile::Probes)
+                                   .getInfo<CL_PROGRAM_KERNEL_NAMES>();
+    for (const char* kernel :
+         {"mc_render_direct", "mc_render_lockstep", "mc_render_march", "mc_stopped_tiles"}) {
+        EXPECT_NE(render.find(kernel), std::string::npos) << kernel << " in " << render;
+    }
+    EXPECT_EQ(render.find("mc_probe"), std::string::npos) << render;
+    EXPECT_NE(probes.find("mc_probe_classify"), std::string::npos) << probes;
+    EXPECT_NE(probes.find("mc_probe_exp"), std::string::npos) << probes;
+    EXPECT_EQ(probes.find("mc_render"), std::string::npos) << probes;
 }
 
 }  // namespace
