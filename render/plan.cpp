@@ -354,8 +354,13 @@ std::vector<std::string> deviceWarnings(const RenderSettings& s, const device::D
             return m.str();
         };
         out.push_back("--device-memory " + gib(s.deviceMemory) + " is more than the memory of '" +
-                      info.name + "' (" + gib(info.globalMemoryBytes) + "): using " +
-                      gib(deviceMemoryBudget(s.deviceMemory, info)) + ", three quarters of it");
+                      info.name + "' (" + gib(info.globalMemoryBytes) +
+                      "): using the default instead (" +
+                      (deviceMemoryIsHostMemory(info)
+                           ? std::string("what the frame's bricks need, within a share of the "
+                                         "free memory")
+                           : gib(deviceMemoryBudget(0, info)) + ", three quarters of it") +
+                      ")");
     }
     return out;
 }

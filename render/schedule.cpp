@@ -76,14 +76,18 @@ DeviceBudget planDeviceBudget(std::uint64_t deviceMemory,
     b.workReserveBytes = workListBytes(width, height, tile);
     const std::uint64_t perSlot = b.slotBytes + sizeof(McBrick);
     const std::uint64_t minimum = b.frameBytes + b.workReserveBytes + perSlot;
-    b.budgetBytes = deviceMemory > 0
-                        ? deviceMemoryBudget(deviceMemory, info)
+    // A --device-memory larger than the device is not taken at its word (deviceWarnings says
+    // so): the frame gets the default, as without the option.
+    const bool requestFits =
+        deviceMemory > 0 && deviceMemoryBudget(deviceMemory, info) == deviceMemory;
+    b.budgetBytes = requestFits
+                        ? deviceMemory
                         : defaultDeviceMemory(info,
                                               b.frameBytes + b.workReserveBytes +
                                                   perSlot * std::max<std::uint64_t>(bricks, 1),
                                               minimum, hostAvailable);
     if (b.budgetBytes < minimum) {
-        MC_THROW(InputError, deviceMemory > 0 ? "--device-memory " : "the device's memory ",
+        MC_THROW(InputError, requestFits ? "--device-memory " : "the device's memory ",
                  mib(b.budgetBytes), " is too small for this frame: it needs at least ",
                  mib(minimum), " (", mib(b.frameBytes), " of frame buffers for ", width, "x",
                  height, ", ", mib(b.workReserveBytes), " of work lists, ", mib(b.slotBytes),

@@ -47,7 +47,7 @@ TEST(CliBudget, BadSizesAndTooSmallBudgetsAreRefused) {
 }
 
 // A device budget larger than the device is not taken at its word: a warning names the device
-// and what is used instead (three quarters of its memory, as without the option).
+// and what is used instead: the default, as without the option.
 TEST(CliBudget, ADeviceBudgetLargerThanTheDeviceWarnsAndUsesTheDefault) {
     test::TempDir dir;
     const std::string out = dir.file("out.exr"), json = dir.file("stats.json");
@@ -65,7 +65,7 @@ TEST(CliBudget, ADeviceBudgetLargerThanTheDeviceWarnsAndUsesTheDefault) {
     ASSERT_GT(fallback, 0u) << plainOutput;
     const auto [hugeOutput, hugeBudget] = render("--device-memory 1000000T");
     EXPECT_NE(hugeOutput.find("warning: --device-memory"), std::string::npos) << hugeOutput;
-    EXPECT_NE(hugeOutput.find("three quarters of it"), std::string::npos) << hugeOutput;
+    EXPECT_NE(hugeOutput.find("using the default instead"), std::string::npos) << hugeOutput;
     EXPECT_EQ(hugeBudget, fallback);
     // A budget the device has is used as given, without a word.
     const auto [fitsOutput, fitsBudget] = render("--device-memory 64M");
