@@ -63,9 +63,10 @@ TEST(CliFeatures, PrintedCameraReproducesTheFrameBitForBit) {
             const std::string a = tmp.file("a" + std::to_string(run) + ".exr");
             const std::string b = tmp.file("b" + std::to_string(run) + ".exr");
             ++run;
-            const test::CommandResult first =
-                test::runVdbmarch(std::string("render ") + scene +
-                                  " --res 37x29 -q --print-camera -o " + a + " " + camera);
+            // stdout alone: a driver compiling the program may write its warnings to stderr.
+            const test::CommandResult first = test::runVdbmarch(
+                std::string("render ") + scene + " --res 37x29 -q --print-camera -o " + a + " " +
+                camera + " 2>/dev/null");
             ASSERT_EQ(first.exitCode, kOk) << first.output;
             const std::string printed = trimmed(first.output);
             ASSERT_EQ(printed.find('\n'), std::string::npos) << printed;
