@@ -7,6 +7,8 @@
 # outside tests/skip_allowlist.txt (scripts/check_tests.py).
 #   CTEST_ARGS="-R NAME"   a subset, in both passes
 #   MC_INTEL_OPENCL=off    leaves the second pass out (said in the output; CI never sets it)
+#   MC_INTEL_TESTS=REGEX   narrows the second pass to the tests matching REGEX (said in the
+#                          output; .ci/run sets it to the bit-for-bit path tests)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/setup.sh
@@ -40,7 +42,13 @@ run_pass "PoCL (Debian), every test" "$build/test-results.xml" "" || status=1
 if [ "${MC_INTEL_OPENCL:-on}" = off ]; then
     echo "test: Intel's CPU OpenCL runtime pass LEFT OUT (MC_INTEL_OPENCL=off)"
 else
-    run_pass "Intel CPU OpenCL runtime, labels opencl and cli" "$build/test-results-intel.xml" \
-        ./scripts/intel_opencl.sh -L 'opencl|cli' || status=1
+    intel_subset=()
+    intel_name="labels opencl and cli"
+    if [ -n "${MC_INTEL_TESTS:-}" ]; then
+        intel_subset=(-R "$MC_INTEL_TESTS")
+        intel_name="$intel_name, only tests matching '$MC_INTEL_TESTS' (MC_INTEL_TESTS)"
+    fi
+    run_pass "Intel CPU OpenCL runtime, $intel_name" "$build/test-results-intel.xml" \
+        ./scripts/intel_opencl.sh -L 'opencl|cli' "${intel_subset[@]}" || status=1
 fi
 exit "$status"
