@@ -164,7 +164,10 @@ TEST(OutOfCore, AnOpaqueWallHidesTheBricksBehindIt) {
         const std::string what = ortho ? "ortho" : "persp";
         // The block's bricks (8, plus halo neighbours) are never uploaded.
         EXPECT_GE(culled.bricksCulledOccluded, 8u) << what;
-        EXPECT_EQ(culled.bricksUploaded + culled.bricksCulledOccluded, all.bricksUploaded) << what;
+        // Every brick is uploaded, read from a shared constant slot, or culled as occluded.
+        EXPECT_EQ(culled.bricksUploaded + culled.bricksConstant + culled.bricksCulledOccluded,
+                  all.bricksUploaded + all.bricksConstant)
+            << what;
         EXPECT_LT(culled.workGroups, all.workGroups) << what;
         EXPECT_EQ(culled.samples, all.samples) << what << ": stopped rays take no samples";
         EXPECT_EQ(all.bricksCulledOccluded, 0u);
