@@ -33,6 +33,13 @@
  * next (each touches its own ray; the ring, sums and table are only read), which is what the
  * pragma asserts, and are written as straight-line code so that they vectorise across rays,
  * sixteen float lanes (AVX-512; two halves on narrower vector units). */
+/* In some variants (trilinear with plane sums among them) clang cannot widen the two loops
+ * that sample and shade, and says so with a warning per axis copy, which a driver prints to the
+ * user's terminal on every cold build. The request stays (other variants are widened); the
+ * warning is silenced, as it changes nothing in the code. */
+#ifdef __clang__
+#pragma clang diagnostic ignored "-Wpass-failed"
+#endif
 #if MC_MARCH_RAYS >= 16
 #define MC_ACROSS_RAYS _Pragma("clang loop vectorize(assume_safety) vectorize_width(16)")
 #else

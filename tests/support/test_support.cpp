@@ -168,7 +168,9 @@ std::string realDataFile(const std::string& name) {
 
 CommandResult runShell(const std::string& command) {
     CommandResult r;
-    FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+    // In a group, so that a redirection the command makes of its own (say 2>/dev/null) is
+    // applied after this one and wins.
+    FILE* pipe = ::popen(("{ " + command + "\n} 2>&1").c_str(), "r");
     if (!pipe)
         return r;
     std::array<char, 4096> buf;
