@@ -52,6 +52,7 @@ include(Warnings)
 include(Sanitizers)
 include(EmbedOpenCL)
 
+add_subdirectory(base)
 add_subdirectory(io)
 add_subdirectory(filters)
 add_subdirectory(brick)
@@ -70,7 +71,7 @@ include(CheckIncludes)
 mc_check_includes(TARGET mc_include_rules RULES
     base=
     io=base
-    filters=base,io
+    filters=base
     brick=base,io,filters
     samples=base,io
     device=base,io,filters,brick
@@ -82,7 +83,7 @@ mc_check_includes(TARGET mc_include_rules RULES
 # Everything a test or tool may link.
 add_library(mc_all INTERFACE)
 target_link_libraries(mc_all INTERFACE mc_render mc_device mc_brick mc_filters mc_io mc_samples mc_tools
-    mc_distributed)
+    mc_distributed mc_base)
 
 if(MC_BUILD_TESTS)
     enable_testing()

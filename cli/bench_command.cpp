@@ -7,7 +7,7 @@
 #include "device/context.h"
 #include "filters/filter.h"
 #include "io/atomic_file.h"
-#include "io/errors.h"
+#include "base/errors.h"
 #include "io/image.h"
 #include "tools/bench.h"
 

@@ -5,7 +5,7 @@
 #include "cli/options.h"
 #include "device/context.h"
 #include "filters/filter.h"
-#include "io/errors.h"
+#include "base/errors.h"
 #include "io/vdb_reader.h"
 
 #include <boost/program_options.hpp>

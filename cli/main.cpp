@@ -2,7 +2,7 @@
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
 #include "distributed/session.h"
-#include "io/errors.h"
+#include "base/errors.h"
 
 #include <boost/program_options/errors.hpp>
 

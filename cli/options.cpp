@@ -1,6 +1,6 @@
 #include "cli/options.h"
 
-#include "io/errors.h"
+#include "base/errors.h"
 
 #include <cctype>
 #include <cmath>

@@ -10,7 +10,7 @@
 #include "distributed/session.h"
 #include "filters/filter.h"
 #include "io/atomic_file.h"
-#include "io/errors.h"
+#include "base/errors.h"
 #include "io/grid_source.h"
 #include "io/image.h"
 #include "io/vdb_reader.h"

@@ -6,7 +6,7 @@
 #include "device/context.h"
 #include "filters/filter.h"
 #include "io/atomic_file.h"
-#include "io/errors.h"
+#include "base/errors.h"
 #include "render/renderer.h"
 #include "render/tuned_paths.h"
 #include "tools/tune.h"

@@ -2,7 +2,7 @@
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
 #include "cli/options.h"
-#include "io/errors.h"
+#include "base/errors.h"
 #include "viewer/server.h"
 
 #include <boost/program_options.hpp>

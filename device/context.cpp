@@ -1,6 +1,6 @@
 #include "device/context.h"
 
-#include "io/errors.h"
+#include "base/errors.h"
 
 #include <algorithm>
 #include <cctype>

@@ -1,7 +1,7 @@
 #include "device/program.h"
 
 #include "io/atomic_file.h"
-#include "io/errors.h"
+#include "base/errors.h"
 
 #include <algorithm>
 #include <chrono>

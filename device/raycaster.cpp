@@ -1,6 +1,6 @@
 #include "device/raycaster.h"
 
-#include "io/errors.h"
+#include "base/errors.h"
 
 #include <algorithm>
 #include <chrono>

@@ -3,7 +3,7 @@
 #include "device/context.h"
 #include "distributed/composite.h"
 #include "distributed/kd_tree.h"
-#include "io/errors.h"
+#include "base/errors.h"
 
 #include <algorithm>
 #include <chrono>

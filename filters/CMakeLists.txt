@@ -2,4 +2,4 @@
 add_library(mc_filters STATIC filter.cpp)
 add_library(vdbmarch::filters ALIAS mc_filters)
 target_include_directories(mc_filters PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(mc_filters PUBLIC mc_io PRIVATE mc_warnings mc_sanitizers)
+target_link_libraries(mc_filters PUBLIC mc_base PRIVATE mc_warnings mc_sanitizers)

@@ -1,7 +1,7 @@
 #include "filters/filter.h"
 
 #include "base/cl_compat.h"  // before the namespaces below: it includes <cmath>
-#include "io/errors.h"
+#include "base/errors.h"
 
 #include <algorithm>
 

@@ -1,7 +1,6 @@
-# mc_io: reading .vdb files and writing images. The bottom of the dependency chain: it links no
-# other project library, and every other library may link it.
+# mc_io: reading .vdb files and writing images. It links only mc_base, and every other library
+# may link it.
 add_library(mc_io STATIC
-    errors.cpp
     vdb_reader.cpp
     vdb_precheck.cpp
     image.cpp
@@ -12,5 +11,5 @@ add_library(vdbmarch::io ALIAS mc_io)
 # Includes are written from the project root: #include "io/vdb_reader.h".
 target_include_directories(mc_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(mc_io
-    PUBLIC OpenVDB::openvdb TBB::tbb
+    PUBLIC mc_base OpenVDB::openvdb TBB::tbb
     PRIVATE OpenEXR::OpenEXR PNG::PNG mc_warnings mc_sanitizers)

@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "io/errors.h"
+#include "base/errors.h"
 
 namespace vdbmarch::io {
 

@@ -2,7 +2,7 @@
 // layout before OpenVDB, which trusts every count and size it reads, parses it.
 #include "io/vdb_precheck.h"
 
-#include "io/errors.h"
+#include "base/errors.h"
 
 #include <openvdb/io/GridDescriptor.h>
 #include <openvdb/openvdb.h>
@@ -331,11 +331,11 @@ class TreeWalk {
     TreeWalk(BoundedReader& r,
              const TreeShape& shape,
              std::uint32_t compression,
-             bool half,
+             bool savedAsHalf,
              const std::string& gridName)
         : r_(r), shape_(shape), compression_(compression), gridName_(gridName) {
-        elementBytes_ = (half && shape.halfBytes > 0) ? shape.halfBytes : shape.valueBytes;
-        halfReader_ = half && shape.halfBytes > 0;
+        elementBytes_ = (savedAsHalf && shape.halfBytes > 0) ? shape.halfBytes : shape.valueBytes;
+        halfReader_ = savedAsHalf && shape.halfBytes > 0;
     }
 
     /// Walks the topology, which ends at or before the current end of the reader.

@@ -1,6 +1,6 @@
 #include "io/vdb_reader.h"
 
-#include "io/errors.h"
+#include "base/errors.h"
 #include "io/vdb_precheck.h"
 
 #include <openvdb/io/File.h>

@@ -1,6 +1,6 @@
 #include "render/camera.h"
 
-#include "io/errors.h"
+#include "base/errors.h"
 
 #include <openvdb/math/Mat.h>
 

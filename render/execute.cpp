@@ -1,6 +1,6 @@
 #include "render/execute.h"
 
-#include "io/errors.h"
+#include "base/errors.h"
 
 #include <algorithm>
 #include <cstring>

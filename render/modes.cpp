@@ -1,6 +1,6 @@
 #include "render/modes.h"
 
-#include "io/errors.h"
+#include "base/errors.h"
 
 #include <cmath>
 #include <limits>

@@ -1,7 +1,7 @@
 #include "render/transfer_function.h"
 
 #include "filters/filter.h"
-#include "io/errors.h"
+#include "base/errors.h"
 
 #include <algorithm>
 #include <array>

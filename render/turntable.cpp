@@ -1,6 +1,6 @@
 #include "render/turntable.h"
 
-#include "io/errors.h"
+#include "base/errors.h"
 #include "render/frame.h"
 
 #include <cmath>

@@ -4,7 +4,7 @@
 //   marschner_lobb_<N>.vdb (one per --ml, default 64), fog_sphere.vdb (radius 32 voxels),
 //   noise_cloud.vdb (128^3), sparse_scene.vdb (extent 256, 64 blobs), and sparse_<N>.vdb
 //   (extent N, 64 blobs) per --sparse.
-#include "io/errors.h"
+#include "base/errors.h"
 #include "io/vdb_reader.h"
 #include "samples/synthetic.h"
 

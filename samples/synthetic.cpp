@@ -1,6 +1,6 @@
 #include "samples/synthetic.h"
 
-#include "io/errors.h"
+#include "base/errors.h"
 #include "io/vdb_reader.h"
 
 #include <openvdb/tools/LevelSetSphere.h>

@@ -1,7 +1,7 @@
 // The bench tool on the device against the analytic Marschner-Lobb reference: error falls as
 // the step falls until the filter's own error dominates, Catmull-Rom beats trilinear once the
 // step is fine, and the paths agree.
-#include "io/errors.h"
+#include "base/errors.h"
 #include "samples/synthetic.h"
 #include "tests/support/test_support.h"
 #include "tools/bench.h"

@@ -3,7 +3,7 @@
 // on a finely sampled grid of the same function, and the image metrics are what they say.
 #include "tools/bench.h"
 
-#include "io/errors.h"
+#include "base/errors.h"
 #include "render/renderer.h"
 #include "samples/synthetic.h"
 #include "tests/support/test_support.h"

@@ -4,7 +4,7 @@
 // returns 0 without throwing (a crash or a sanitizer report, under scripts/sanitize.sh, ends
 // the test). Every file of the corpus is replayed, and the valid seeds are read back directly
 // to show the replay reaches the reader and not only its rejections.
-#include "io/errors.h"
+#include "base/errors.h"
 #include "io/vdb_reader.h"
 
 #include <gtest/gtest.h>

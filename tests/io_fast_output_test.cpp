@@ -1,6 +1,6 @@
 // Fast output: every EXR compression read back (headers and pixels), the zip level, PNG's
 // deflate level, and several outputs of one render written together, all or none.
-#include "io/errors.h"
+#include "base/errors.h"
 #include "io/image.h"
 #include "tests/support/test_support.h"
 

@@ -1,6 +1,6 @@
 // Writing images: EXR round trips (float, half, depth, attributes), PNG and PPM contents,
 // atomic writes that leave the target alone on failure, and checkWritable.
-#include "io/errors.h"
+#include "base/errors.h"
 #include "io/image.h"
 
 #include <gtest/gtest.h>

@@ -1,6 +1,6 @@
 // Reading .vdb files: errors for missing, foreign, truncated files and wrong grids; the real
 // data set (blosc, half floats, non-cubic voxels).
-#include "io/errors.h"
+#include "base/errors.h"
 #include "io/vdb_precheck.h"
 #include "io/vdb_reader.h"
 #include "tests/support/test_support.h"

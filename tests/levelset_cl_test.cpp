@@ -1,7 +1,7 @@
 // Level sets render as surfaces: a level-set sphere (openvdb::tools::createLevelSetSphere) has
 // the silhouette, hit depth and normals of the analytic sphere; the paths agree bit for bit and
 // bricking changes nothing, with the sphere's inactive inside tiles in the tree.
-#include "io/errors.h"
+#include "base/errors.h"
 #include "render/renderer.h"
 #include "samples/synthetic.h"
 #include "tests/support/test_support.h"

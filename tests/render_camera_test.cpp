@@ -1,6 +1,6 @@
 // Cameras mean what vdb_render's options mean: compared ray for ray with OpenVDB's own cameras
 // (openvdb/tools/RayTracer.h), plus the default framing and the transfer functions.
-#include "io/errors.h"
+#include "base/errors.h"
 #include "render/camera.h"
 #include "render/transfer_function.h"
 #include "tests/support/test_support.h"

@@ -1,6 +1,6 @@
 // Out of core: a device pool of a few bricks, bricks resident across frames, occlusion culling
 // and a host budget smaller than the file all give the in-core image, bit for bit.
-#include "io/errors.h"
+#include "base/errors.h"
 #include "io/grid_source.h"
 #include "io/vdb_reader.h"
 #include "render/renderer.h"

@@ -2,7 +2,7 @@
 // view and their layers, the device and host budgets against their closed forms, batches that
 // fit the pool, the work lists and the host budget, the culling decisions, and the routing of
 // tiles to the kernel paths.
-#include "io/errors.h"
+#include "base/errors.h"
 #include "render/plan.h"
 #include "render/schedule.h"
 #include "samples/synthetic.h"

@@ -1,7 +1,7 @@
 // The store of measured kernel paths (render/tuned_paths.h): what is stored is found again for
 // the same device and program only, entries of other keys survive a store, and a corrupt file
 // is an error naming the file and line that leaves the file as it was.
-#include "io/errors.h"
+#include "base/errors.h"
 #include "render/tuned_paths.h"
 #include "tests/support/test_support.h"
 

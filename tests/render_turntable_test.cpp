@@ -1,6 +1,6 @@
 // The cameras of a turntable orbit: frame 0 is the requested camera, the eye keeps its
 // distance to the pivot and turns about the up axis by the stated angle.
-#include "io/errors.h"
+#include "base/errors.h"
 #include "render/turntable.h"
 
 #include <gtest/gtest.h>

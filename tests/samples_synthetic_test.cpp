@@ -1,5 +1,5 @@
 // Synthetic grids: values against the analytic functions, transforms, determinism, topology.
-#include "io/errors.h"
+#include "base/errors.h"
 #include "samples/synthetic.h"
 
 #include <gtest/gtest.h>

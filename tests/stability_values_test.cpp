@@ -6,7 +6,7 @@
 #include "base/expm1_shared.h"
 #include "filters/filter.h"
 #include "filters/voxel_policy.h"
-#include "io/errors.h"
+#include "base/errors.h"
 #include "io/vdb_reader.h"
 #include "render/renderer.h"
 #include "render/transfer_function.h"

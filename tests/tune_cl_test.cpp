@@ -1,7 +1,7 @@
 // The tune tool on the device: the recommendation is the fastest measured configuration,
 // impossible configurations are skipped with their reason (and the device keeps working), and
 // the early-stop rule drops configurations far slower than the best.
-#include "io/errors.h"
+#include "base/errors.h"
 #include "samples/synthetic.h"
 #include "tests/support/test_support.h"
 #include "tools/tune.h"

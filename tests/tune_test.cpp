@@ -1,7 +1,7 @@
 // The tune tool without a device: orbit cameras and the recommendation file.
 #include "tools/tune.h"
 
-#include "io/errors.h"
+#include "base/errors.h"
 #include "render/camera.h"
 #include "render/frame.h"
 #include "samples/synthetic.h"

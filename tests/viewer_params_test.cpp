@@ -1,7 +1,7 @@
 // The viewer's request parameters (viewer/params.h): what a page may ask for becomes the same
 // RenderSettings the render command line gives, anything else is refused with a message that
 // names the parameter, and the saved command survives a shell.
-#include "io/errors.h"
+#include "base/errors.h"
 #include "render/camera.h"
 #include "tests/support/test_support.h"
 #include "viewer/params.h"

@@ -1,6 +1,6 @@
 #include "tools/analytic_reference.h"
 
-#include "io/errors.h"
+#include "base/errors.h"
 #include "samples/synthetic.h"
 
 #include <tbb/blocked_range.h>

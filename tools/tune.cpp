@@ -1,6 +1,6 @@
 #include "tools/tune.h"
 
-#include "io/errors.h"
+#include "base/errors.h"
 #include "render/camera.h"
 #include "render/frame.h"
 

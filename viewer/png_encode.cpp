@@ -1,6 +1,6 @@
 #include "viewer/png_encode.h"
 
-#include "io/errors.h"
+#include "base/errors.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

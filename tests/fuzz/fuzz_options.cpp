@@ -4,7 +4,7 @@
 // render::validateSettings (step, tile and brick sizes, cutoff, camera). InputError and Boost's
 // option errors are the expected rejections; anything else is a finding.
 #include "cli/options.h"
-#include "io/errors.h"
+#include "base/errors.h"
 #include "render/renderer.h"
 
 #include <cstdint>

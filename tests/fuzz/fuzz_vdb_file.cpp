@@ -4,7 +4,7 @@
 // A clean InputError is the expected outcome for most inputs; anything else (a crash, a
 // sanitizer report, a hang, another exception type) is a finding.
 #include "brick/brick.h"
-#include "io/errors.h"
+#include "base/errors.h"
 #include "io/vdb_precheck.h"
 #include "io/vdb_reader.h"
 

@@ -1,4 +1,4 @@
-// Error types of the whole project. io/ is the bottom of the dependency chain, so every library
+// Error types of the whole project. base/ is the bottom of the include graph, so every folder
 // can include this. Library code throws these and never terminates the process; the CLI maps
 // them to the documented exit codes (see cli/exit_codes.h).
 #pragma once

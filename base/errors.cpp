@@ -1,4 +1,4 @@
-#include "io/errors.h"
+#include "base/errors.h"
 
 #include <cstdio>
 #include <cstdlib>
