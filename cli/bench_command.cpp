@@ -21,10 +21,40 @@ namespace po = boost::program_options;
 
 namespace vdbmarch::cli {
 
+namespace {
+
+// The paper's Figure-1 comparison on the Marschner-Lobb function (docs/TOOLS.md): a band
+// around its iso-value 0.5 made opaque, seen from above through an orthographic frame inside
+// the cube, where the filters' errors differ; with the density preset they are all alike.
+// Only what the user left at its default changes.
+void useFigureOneSetting(const po::variables_map& vm, render::RenderSettings& s) {
+    const auto given = [&](const char* name) { return vm.count(name) && !vm[name].defaulted(); };
+    if (!given("transfer")) {
+        s.transfer = "ml-band";
+        if (!given("tf-range"))
+            s.tfRange = std::make_pair(0.0, 1.0);
+    }
+    if (!given("density-scale"))
+        s.densityScale = 1.0;
+    if (!given("cutoff"))
+        s.cutoff = 1e-6;
+    for (const char* camera : {"camera", "frame", "translate", "rotate", "lookat", "up", "fov"}) {
+        if (given(camera))
+            return;
+    }
+    s.camera.orthographic = true;
+    s.camera.frame = 0.9;
+    s.camera.translate = openvdb::Vec3d(0.0, 1.69, 3.63);
+    s.camera.lookat = openvdb::Vec3d(0.0, 0.0, 0.0);
+}
+
+}  // namespace
+
 int runBench(int argc, char** argv) {
     SceneOptions scene(
         {"256x256", 0.0,
-         "; every configuration renders within it, and those it cannot hold are skipped"});
+         "; every configuration renders within it, and those it cannot hold are skipped",
+         "marschner-lobb"});
     std::string filterList, pathList, stepList, reference, csv, json, figure;
     double referenceStep{}, figureStep{}, gain{};
     int repeats{}, supersample{}, brick{}, tile{};
@@ -40,7 +70,12 @@ int runBench(int argc, char** argv) {
         "analytic renders, or one C++ reference render a filter at the reference step with "
         "--supersample^2 rays a pixel, which can take longer than the device renders). The "
         "count is printed before the run starts (unless -q); progress shows on a terminal "
-        "only.\n\nOptions");
+        "only.\n\n"
+        "On the marschner-lobb scene (the default), the options below that are not given take "
+        "the setting of the paper's Figure 1, where the filters differ (docs/TOOLS.md): "
+        "--transfer ml-band --tf-range 0,1 --density-scale 1 --cutoff 1e-6, and, unless a "
+        "camera option is given, --camera ortho --frame 0.9 --translate 0,1.69,3.63 --lookat "
+        "0,0,0.\n\nOptions");
     opts.add_options()("help,h", "print this help and exit");
     scene.add(opts);
     // clang-format off
@@ -67,8 +102,10 @@ int runBench(int argc, char** argv) {
         ("csv", po::value(&csv), "write the results as CSV to this file")
         ("json", po::value(&json), "write the results as JSON to this file")
         ("figure", po::value(&figure),
-            "write a PNG: reference and each filter's render (top), error maps (bottom)")
-        ("figure-step", po::value(&figureStep)->default_value(1.0, "1"),
+            "write a PNG: the reference and each filter's render (top), error maps (middle), "
+            "labels (the filter, step, RMSE and time), and RMSE against time with its Pareto "
+            "front (right)")
+        ("figure-step", po::value(&figureStep)->default_value(0.25, "0.25"),
             "the step the figure shows (one of --steps)")
         ("error-gain", po::value(&gain)->default_value(10.0, "10"),
             "error maps show the largest channel error times this")
@@ -84,6 +121,8 @@ int runBench(int argc, char** argv) {
 
     tools::BenchOptions o;
     scene.apply(vm, o.base);
+    if (scene.isMarschnerLobb())
+        useFigureOneSetting(vm, o.base);
     o.scene = scene.name();
     o.base.brickSize = brick;
     o.base.tile = tile;

@@ -44,7 +44,7 @@ void SceneOptions::addInput(po::options_description& opts) {
     // clang-format off
     opts.add_options()
         ("grid", po::value(&mGrid), "name of the grid to render (default: the first float grid)")
-        ("scene", po::value(&mScene)->default_value("cloud"),
+        ("scene", po::value(&mScene)->default_value(mDefaults.scene),
             ("built-in scene rendered when no FILE is given: " + builtinSceneNames()).c_str())
         ("ml-size", po::value(&mMlSize)->default_value(41),
             "voxels per side of the marschner-lobb scene (2 to 1024)");

@@ -34,6 +34,8 @@ struct SceneDefaults {
     double cutoff = 1e-3;
     /// Appended to --device-memory's help: what the command does with the budget.
     std::string deviceMemoryNote;
+    /// The built-in scene rendered when no file is given.
+    std::string scene = "cloud";
 };
 
 /// The shared options. Add them (all with add(), or in groups where a command's help orders

@@ -76,6 +76,14 @@ std::vector<ControlPoint> presetPoints(const std::string& name,
                 {0.5, 0.75, 0.72, 0.7, 0.3 * k},
                 {1.0, 1, 1, 1, 1.0 * k}};
     }
+    if (name == "ml-band") {
+        // The band of samples/tf_ml_band.txt around the Marschner-Lobb function's iso-value 0.5,
+        // the same points as fractions of the range (vdbmarch bench's default, over 0..1).
+        return {{0.00, 0.2, 0.4, 1.0, 0.0},         {0.40, 0.2, 0.4, 1.0, 0.0},
+                {0.44, 0.3, 0.5, 1.0, 0.5 * scale}, {0.47, 1.0, 1.0, 1.0, 2.0 * scale},
+                {0.50, 1.0, 0.5, 0.1, 4.0 * scale}, {0.54, 1.0, 0.5, 0.1, 2.0 * scale},
+                {0.58, 1.0, 0.5, 0.1, 0.0},         {1.00, 1.0, 0.5, 0.1, 0.0}};
+    }
     return {};
 }
 }  // namespace
@@ -99,8 +107,21 @@ double TransferFunction::maxSigma(double a, double b) const {
     return m;
 }
 
+const std::vector<std::string>& transferPresets() {
+    static const std::vector<std::string> names{"density", "heat", "ct", "mri", "ml-band"};
+    return names;
+}
+
+bool isTransferPreset(const std::string& name) {
+    const std::vector<std::string>& names = transferPresets();
+    return std::find(names.begin(), names.end(), name) != names.end();
+}
+
 std::string transferPresetNames() {
-    return "density, heat, ct, mri";
+    std::string list;
+    for (const std::string& name : transferPresets())
+        list += (list.empty() ? "" : ", ") + name;
+    return list;
 }
 
 TransferFunction makeTransferPreset(const std::string& name, double lo, double hi, double scale) {

@@ -40,6 +40,10 @@ struct TransferFunction {
     double maxSigma(double a, double b) const;
 };
 
+/// The presets' names, in the order help texts list them.
+const std::vector<std::string>& transferPresets();
+/// True when `name` is a preset's name.
+bool isTransferPreset(const std::string& name);
 /// Names of the presets, comma-separated.
 std::string transferPresetNames();
 

@@ -92,8 +92,9 @@ TEST(Bench, PathsGiveTheSameErrorAndTheFigureHasItsLayout) {
         EXPECT_EQ(r.runs[i].times.size(), 1u);
     }
     const io::Image fig = tools::benchFigure(r, 1.0, 10.0);
-    EXPECT_EQ(fig.width, 3 * 40 + 2 * 4);
-    EXPECT_EQ(fig.height, 2 * 40 + 4);
+    // Three columns and the plot (two panels high, square); under them four lines of labels.
+    EXPECT_EQ(fig.width, 3 * (40 + 4) + (2 * 40 + 4));
+    EXPECT_EQ(fig.height, 2 * 40 + 4 + 4 * (7 + 3) + 4);
     // The top-right tile is the Catmull-Rom render itself.
     const io::Image& cr = r.images.back().image;
     EXPECT_EQ(fig.pixel(2 * 44 + 7, 9)[1], cr.pixel(7, 9)[1]);

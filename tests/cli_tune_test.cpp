@@ -171,6 +171,56 @@ TEST(CliBench, WritesTableCsvJsonAndFigure) {
     EXPECT_GT(fs::file_size(fig), 100u);
 }
 
+// With no scene and no transfer or camera options, bench runs the paper's Figure-1
+// comparison: the Marschner-Lobb function behind the ml-band transfer function, where
+// Catmull-Rom is more accurate than trilinear (with the density preset the two were alike).
+TEST(CliBench, TheDefaultIsTheFigureOneComparisonWhereCatmullRomWins) {
+    test::TempDir dir;
+    const std::string json = dir.file("b.json"), fig = dir.file("f.png");
+    const test::CommandResult r = test::runVdbmarch(
+        "bench --res 48x48 --steps 0.5 --paths lockstep --filters trilinear,catmull-rom "
+        "--repeats 1 -q --json " +
+        quote(json) + " --figure " + quote(fig) + " --figure-step 0.5");
+    MC_ASSERT_RAN_ON_DEVICE(r);
+    ASSERT_EQ(r.exitCode, kOk) << r.output;
+    const nlohmann::json j = nlohmann::json::parse(readText(json));
+    EXPECT_EQ(j["scene"], "marschner-lobb 41^3");
+    ASSERT_EQ(j["runs"].size(), 2u);
+    EXPECT_EQ(j["runs"][0]["filter"], "trilinear");
+    EXPECT_EQ(j["runs"][1]["filter"], "catmull-rom");
+    const double trilinear = j["runs"][0]["rmse"], catmullRom = j["runs"][1]["rmse"];
+    EXPECT_LT(catmullRom, 0.9 * trilinear) << trilinear << " " << catmullRom;
+    EXPECT_GT(fs::file_size(fig), 100u);
+    // The setting is what the help says it is.
+    const test::CommandResult help = test::runVdbmarch("bench --help");
+    EXPECT_NE(help.output.find("--transfer ml-band --tf-range 0,1 --density-scale 1"),
+              std::string::npos)
+        << help.output;
+}
+
+// The ml-band preset is the sample file's band, bit for bit.
+TEST(CliBench, TheMlBandPresetIsTheSampleFile) {
+    test::TempDir dir;
+    const std::string a = dir.file("a.exr"), b = dir.file("b.exr");
+    const std::string common =
+        "render --scene marschner-lobb --ml-size 21 --res 24x24 --density-scale 1 -q ";
+    const test::CommandResult preset =
+        test::runVdbmarch(common + "-t ml-band --tf-range 0,1 -o " + quote(a));
+    MC_ASSERT_RAN_ON_DEVICE(preset);
+    ASSERT_EQ(preset.exitCode, kOk) << preset.output;
+    const test::CommandResult file = test::runVdbmarch(
+        common + "-t " + quote(std::string(MC_SOURCE_DIR) + "/samples/tf_ml_band.txt") + " -o " +
+        quote(b));
+    ASSERT_EQ(file.exitCode, kOk) << file.output;
+    const io::Image ia = io::readExr(a), ib = io::readExr(b);
+    ASSERT_EQ(ia.rgba.size(), ib.rgba.size());
+    EXPECT_EQ(ia.rgba, ib.rgba);
+    double alpha = 0.0;
+    for (std::size_t i = 3; i < ia.rgba.size(); i += 4)
+        alpha += ia.rgba[i];
+    EXPECT_GT(alpha, 1.0);  // the band is in the picture
+}
+
 TEST(CliBench, BadInputIsAUsageError) {
     test::TempDir dir;
     const std::string fig = dir.file("f.png");

@@ -1,6 +1,7 @@
 #include "tools/bench.h"
 
 #include "base/errors.h"
+#include "tools/figure_text.h"
 
 #include <algorithm>
 #include <cmath>
@@ -312,6 +313,124 @@ std::string benchJson(const BenchReport& r) {
     return j.dump(2) + "\n";
 }
 
+std::vector<std::size_t> paretoFront(const std::vector<BenchRun>& runs) {
+    std::vector<std::size_t> front;
+    for (std::size_t i = 0; i < runs.size(); ++i) {
+        bool beaten = false;
+        for (std::size_t j = 0; j < runs.size() && !beaten; ++j) {
+            const BenchRun &a = runs[j], &b = runs[i];
+            beaten = a.median <= b.median && a.error.rmse <= b.error.rmse &&
+                     (a.median < b.median || a.error.rmse < b.error.rmse);
+        }
+        if (!beaten)
+            front.push_back(i);
+    }
+    std::sort(front.begin(), front.end(), [&](std::size_t a, std::size_t b) {
+        return runs[a].median < runs[b].median ||
+               (runs[a].median == runs[b].median && runs[a].error.rmse < runs[b].error.rmse);
+    });
+    return front;
+}
+
+const float* benchFilterColour(filters::FilterKind kind) {
+    static const float trilinear[3] = {0.35f, 0.65f, 1.0f}, catmullRom[3] = {1.0f, 0.6f, 0.2f},
+                       bspline[3] = {0.45f, 0.9f, 0.45f}, other[3] = {0.9f, 0.45f, 0.9f};
+    switch (kind) {
+        case filters::FilterKind::Trilinear:
+            return trilinear;
+        case filters::FilterKind::CatmullRom:
+            return catmullRom;
+        case filters::FilterKind::BSpline:
+            return bspline;
+        default:
+            return other;
+    }
+}
+
+namespace {
+
+// The fastest path's run of a filter at a step; null when there is none.
+const BenchRun* fastestRun(const BenchReport& r, filters::FilterKind filter, double step) {
+    const BenchRun* best = nullptr;
+    for (const BenchRun& run : r.runs) {
+        if (run.filter == filter && run.step == step && (!best || run.median < best->median))
+            best = &run;
+    }
+    return best;
+}
+
+// Error against time, both on log scales: every run a square in its filter's colour, the
+// Pareto front joined by a white line, the axes' ranges written at their ends.
+void drawParetoPlot(io::Image& fig, const BenchReport& r, int x0, int y0, int w, int h,
+                    int scale) {
+    static const float white[3] = {1, 1, 1}, grey[3] = {0.5f, 0.5f, 0.5f};
+    const int line = (kGlyphHeight + 3) * scale;
+    drawText(fig, x0, y0, "RMSE AGAINST TIME, LOG SCALES", scale, white, w);
+    // The plot's box, inside margins for the labels.
+    const int bx0 = x0 + 2 * scale, bx1 = x0 + w - 2 * scale;
+    const int by0 = y0 + 2 * line, by1 = y0 + h - 2 * line;
+    if (bx1 - bx0 < 8 || by1 - by0 < 8)
+        return;
+    drawLine(fig, bx0, by1, bx1, by1, grey);
+    drawLine(fig, bx0, by0, bx0, by1, grey);
+    double t0 = std::numeric_limits<double>::infinity(), t1 = 0.0, e0 = t0, e1 = 0.0;
+    for (const BenchRun& run : r.runs) {
+        if (run.median > 0.0 && run.error.rmse > 0.0) {
+            t0 = std::min(t0, run.median);
+            t1 = std::max(t1, run.median);
+            e0 = std::min(e0, run.error.rmse);
+            e1 = std::max(e1, run.error.rmse);
+        }
+    }
+    if (!(t1 > 0.0))
+        return;  // no run with a time and an error to place
+    // A range of one value is widened so that its point sits in the middle.
+    if (t1 <= t0) {
+        t0 /= 2;
+        t1 *= 2;
+    }
+    if (e1 <= e0) {
+        e0 /= 2;
+        e1 *= 2;
+    }
+    const int m = 3 * scale;  // markers stay inside the box
+    auto px = [&](double t) {
+        return bx0 + m + static_cast<int>(std::lround((std::log(t) - std::log(t0)) /
+                                                      (std::log(t1) - std::log(t0)) *
+                                                      (bx1 - bx0 - 2 * m)));
+    };
+    auto py = [&](double e) {
+        return by1 - m - static_cast<int>(std::lround((std::log(e) - std::log(e0)) /
+                                                      (std::log(e1) - std::log(e0)) *
+                                                      (by1 - by0 - 2 * m)));
+    };
+    const std::vector<std::size_t> front = paretoFront(r.runs);
+    std::vector<std::size_t> placed;
+    for (std::size_t i : front) {
+        if (r.runs[i].median > 0.0 && r.runs[i].error.rmse > 0.0)
+            placed.push_back(i);
+    }
+    for (std::size_t k = 1; k < placed.size(); ++k) {
+        const BenchRun &a = r.runs[placed[k - 1]], &b = r.runs[placed[k]];
+        drawLine(fig, px(a.median), py(a.error.rmse), px(b.median), py(b.error.rmse), white);
+    }
+    const int half = std::max(1, scale);
+    for (const BenchRun& run : r.runs) {
+        if (!(run.median > 0.0 && run.error.rmse > 0.0))
+            continue;
+        const int x = px(run.median), y = py(run.error.rmse);
+        fillRect(fig, x - half, y - half, x + half + 1, y + half + 1,
+                 benchFilterColour(run.filter));
+    }
+    drawText(fig, bx0, by0 - line, "RMSE " + num(e1, "%.2e"), scale, grey, w);
+    drawText(fig, bx0, by1 + scale * 2, num(t0, "%.3g") + " S", scale, grey, w / 2);
+    const std::string tMax = num(t1, "%.3g") + " S";
+    drawText(fig, bx1 - textWidth(tMax, scale), by1 + scale * 2, tMax, scale, grey);
+    drawText(fig, bx0, by1 + scale * 2 + line, "BOTTOM: RMSE " + num(e0, "%.2e"), scale, grey, w);
+}
+
+}  // namespace
+
 io::Image benchFigure(const BenchReport& r, double step, double gain) {
     std::vector<const BenchImage*> shown;
     for (const BenchImage& b : r.images) {
@@ -322,9 +441,13 @@ io::Image benchFigure(const BenchReport& r, double step, double gain) {
         MC_THROW(InputError, "the figure's step ", step, " was not benched");
     const int w = shown.front()->image.width, h = shown.front()->image.height;
     const int gap = 4, cols = static_cast<int>(shown.size()) + 1;
+    // Labels in a strip under the panels: four lines of text scaled with the panels.
+    const int scale = std::max(1, w / 96);
+    const int line = (kGlyphHeight + 3) * scale, strip = 4 * line + gap;
+    const int plotW = 2 * h + gap;
     io::Image fig;
-    fig.width = cols * w + (cols - 1) * gap;
-    fig.height = 2 * h + gap;
+    fig.width = cols * w + (cols - 1) * gap + gap + plotW;
+    fig.height = 2 * h + gap + strip;
     fig.rgba.assign(static_cast<std::size_t>(fig.width) * fig.height * 4, 0.0f);
     for (std::size_t i = 3; i < fig.rgba.size(); i += 4)
         fig.rgba[i] = 1.0f;
@@ -335,8 +458,13 @@ io::Image benchFigure(const BenchReport& r, double step, double gain) {
                 for (int c = 0; c < 3; ++c)
                     fig.pixel(col * (w + gap) + x, y)[c] = src.pixel(x, y)[c];
     };
+    static const float white[3] = {1, 1, 1};
+    const int labelY = 2 * h + 2 * gap;
     const io::Image& firstRef = r.references.front().second;
     blit(firstRef, 0);
+    drawText(fig, 0, labelY, "REFERENCE", scale, white, w);
+    drawText(fig, 0, labelY + line, r.referenceChange >= 0.0 ? "ANALYTIC" : "C++ RENDERER", scale, white, w);
+    drawText(fig, 0, labelY + 2 * line, "STEP " + num(r.referenceStep, "%.3g"), scale, white, w);
     for (std::size_t i = 0; i < shown.size(); ++i) {
         blit(shown[i]->image, static_cast<int>(i) + 1);
         const io::Image* ref = &firstRef;
@@ -355,6 +483,27 @@ io::Image benchFigure(const BenchReport& r, double step, double gain) {
                 heat(e * gain, fig.pixel(x0 + x, y0 + y));
             }
         }
+        const float* colour = benchFilterColour(shown[i]->filter);
+        drawText(fig, x0, labelY, filters::filterInfo(shown[i]->filter).name, scale, colour, w);
+        drawText(fig, x0, labelY + line, "STEP " + num(step, "%.3g"), scale, white, w);
+        if (const BenchRun* run = fastestRun(r, shown[i]->filter, step)) {
+            drawText(fig, x0, labelY + 2 * line, "RMSE " + num(run->error.rmse, "%.2e"), scale,
+                     white, w);
+            drawText(fig, x0, labelY + 3 * line,
+                     num(run->median, "%.3g") + " S " + device::pathName(run->path), scale, white,
+                     w);
+        }
+    }
+    drawParetoPlot(fig, r, cols * (w + gap), 0, plotW, 2 * h + gap, scale);
+    // The plot's legend, under it: each filter's name in its colour.
+    std::vector<filters::FilterKind> legend;
+    for (const BenchRun& run : r.runs) {
+        if (std::find(legend.begin(), legend.end(), run.filter) == legend.end())
+            legend.push_back(run.filter);
+    }
+    for (std::size_t i = 0; i < legend.size() && i < 4; ++i) {
+        drawText(fig, cols * (w + gap), labelY + static_cast<int>(i) * line,
+                 filters::filterInfo(legend[i]).name, scale, benchFilterColour(legend[i]), plotW);
     }
     return fig;
 }

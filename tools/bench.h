@@ -118,10 +118,19 @@ std::string benchTable(const BenchReport& report);
 std::string benchCsv(const BenchReport& report);
 std::string benchJson(const BenchReport& report);
 
+/// The runs no other run beats on both counts (a median time and a colour RMSE each at most
+/// its own, one of them smaller): indices into `runs`, fastest first.
+std::vector<std::size_t> paretoFront(const std::vector<BenchRun>& runs);
+/// The colour a filter's label and points have in the figure.
+const float* benchFilterColour(filters::FilterKind kind);
+
 /// A figure like the paper's Figure 1: the top row holds the reference and each filter's render
-/// at `step` (over black), the bottom row the error maps (largest channel difference times
-/// `gain`, on a black-red-yellow-white ramp) under each render. Throws InputError when `step`
-/// was not benched.
+/// at `step` (over black), the middle row the error maps (largest channel difference times
+/// `gain`, on a black-red-yellow-white ramp) under each render, and a strip of labels under
+/// each column (the filter, the step, the colour RMSE, the fastest path's median time). On
+/// the right, every run's RMSE against its median time (log scales, a colour per filter) with
+/// the Pareto front joined, and under it the legend. Throws InputError when `step` was not
+/// benched.
 io::Image benchFigure(const BenchReport& report, double step, double gain);
 
 }  // namespace vdbmarch::tools

@@ -20,7 +20,6 @@ namespace vdbmarch::viewer {
 
 namespace {
 
-const std::set<std::string> kPresets = {"density", "heat", "ct", "mri"};
 const std::set<std::string> kKnown = {"grid", "res",      "div",     "eye",     "lookat", "up",
                                       "fov",  "transfer", "tfrange", "density", "filter", "shading",
                                       "mode", "isovalue", "step",    "client",  "token"};
@@ -150,14 +149,14 @@ ViewRequest parseViewRequest(const Query& query, const Session& session) {
     r.transferLabel = s.transfer;
     if (has("transfer")) {
         const std::string& t = q["transfer"];
-        if (kPresets.count(t)) {
+        if (render::isTransferPreset(t)) {
             s.transfer = t;
         } else {
             // Only files named on the command line: never a path from the page.
             auto f = std::find_if(session.transferFiles.begin(), session.transferFiles.end(),
                                   [&](const std::string& p) { return transferLabel(p) == t; });
             if (f == session.transferFiles.end()) {
-                std::string accepted = "density, heat, ct, mri";
+                std::string accepted = render::transferPresetNames();
                 for (const std::string& p : session.transferFiles)
                     accepted += ", " + transferLabel(p);
                 MC_THROW(InputError, "parameter 'transfer': '", t,

@@ -214,7 +214,7 @@ void Viewer::info(const httplib::Request& req, httplib::Response& res) {
             return sendText(res, 503, "the viewer is stopping");
         j["file"] = fs::path(mSession.file).filename().string();
         j["grids"] = mSession.grids;
-        j["presets"] = {"density", "heat", "ct", "mri"};
+        j["presets"] = render::transferPresets();
         json files = json::array();
         for (const std::string& f : mSession.transferFiles)
             files.push_back(transferLabel(f));
@@ -432,8 +432,7 @@ Session checkOptions(const ServeOptions& o) {
             if (transferLabel(other) == transferLabel(path))
                 MC_THROW(InputError, "two transfer files are named ", transferLabel(path));
         }
-        if (transferLabel(path) == "density" || transferLabel(path) == "heat" ||
-            transferLabel(path) == "ct" || transferLabel(path) == "mri")
+        if (render::isTransferPreset(transferLabel(path)))
             MC_THROW(InputError, "transfer file ", f, " has a preset's name");
         s.transferFiles.push_back(path);
     }
