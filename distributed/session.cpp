@@ -89,6 +89,14 @@ Session::Session() {
             MPI_Init(nullptr, nullptr);
         MPI_Comm_rank(MPI_COMM_WORLD, &mRank);
         MPI_Comm_size(MPI_COMM_WORLD, &mSize);
+        // The rank among the processes of this node (those that share its memory), from MPI
+        // itself rather than a launcher's variable, so that any MPI gives each rank its GPU.
+        MPI_Comm node = MPI_COMM_NULL;
+        MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, mRank, MPI_INFO_NULL, &node);
+        if (node != MPI_COMM_NULL) {
+            MPI_Comm_rank(node, &mLocalRank);
+            MPI_Comm_free(&node);
+        }
     }
 #endif
 }
@@ -154,19 +162,28 @@ void Session::collective(const std::function<void()>& fn) {
 #endif
 }
 
-std::string Session::deviceSelector(const std::string& selector) const {
-    if (!active() || !selector.empty())
+std::string rankDeviceSelector(const std::string& selector,
+                               const std::vector<std::string>& deviceTypes,
+                               int localRank) {
+    if (!selector.empty())
         return selector;
     std::vector<int> gpus;
-    const std::vector<device::DeviceInfo> devices = device::listDevices();
-    for (std::size_t i = 0; i < devices.size(); ++i) {
-        if (devices[i].type == "gpu")
+    for (std::size_t i = 0; i < deviceTypes.size(); ++i) {
+        if (deviceTypes[i] == "gpu")
             gpus.push_back(static_cast<int>(i));
     }
     if (gpus.size() < 2)
         return selector;
-    const int local = envInt("OMPI_COMM_WORLD_LOCAL_RANK");
-    return std::to_string(gpus[static_cast<std::size_t>(local) % gpus.size()]);
+    return std::to_string(gpus[static_cast<std::size_t>(std::max(0, localRank)) % gpus.size()]);
+}
+
+std::string Session::deviceSelector(const std::string& selector) const {
+    if (!active() || !selector.empty())
+        return selector;
+    std::vector<std::string> types;
+    for (const device::DeviceInfo& d : device::listDevices())
+        types.push_back(d.type);
+    return rankDeviceSelector(selector, types, mLocalRank);
 }
 
 io::Image Session::render(render::Renderer& renderer,

@@ -15,6 +15,7 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace vdbmarch::distributed {
 
@@ -24,6 +25,13 @@ struct CompositeStats {
     std::uint64_t bytesSent = 0;  ///< this rank's partial image (what a reduction sends at least)
     std::uint64_t domainBricks = 0;  ///< bricks of the topology in this rank's domain
 };
+
+/// The device selector of a rank: `selector` where given; else, with several GPUs among
+/// `deviceTypes` (device::DeviceInfo::type of each listed device, in order), the index of the
+/// GPU of node-local rank `localRank`, round robin; else "" (the default device).
+std::string rankDeviceSelector(const std::string& selector,
+                               const std::vector<std::string>& deviceTypes,
+                               int localRank);
 
 class Session {
   public:
@@ -72,7 +80,7 @@ class Session {
     struct Gathered;
     Gathered gather(const render::RenderStats& stats, const render::OuterTimes& outer);
 
-    int mRank = 0, mSize = 1;
+    int mRank = 0, mSize = 1, mLocalRank = 0;
     CompositeStats mComposite;
     /// A transfer preset's range over a delayed-loading source, read by the ranks in parts.
     std::optional<std::pair<double, double>> mRange;

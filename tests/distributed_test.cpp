@@ -6,6 +6,7 @@
 #include "brick/order.h"
 #include "distributed/composite.h"
 #include "distributed/kd_tree.h"
+#include "distributed/session.h"
 
 #include <gtest/gtest.h>
 
@@ -223,4 +224,19 @@ TEST(Composite, IsoTakesTheFrontHit) {
     distributed::compositeOver(rule, f2, b2, 1);
     EXPECT_EQ(b2[5], 8.0f);
     EXPECT_EQ(b2[3], 1.0f);
+}
+
+// Each rank its device: with several GPUs the node-local ranks take them round robin, in the
+// order the devices are listed (CPU devices left out); one GPU or none, or a --device given,
+// and every rank takes what one process would.
+TEST(RankDevice, NodeLocalRanksTakeTheGpusRoundRobin) {
+    const std::vector<std::string> mixed = {"cpu", "gpu", "gpu", "accelerator", "gpu"};
+    const char* expected[] = {"1", "2", "4", "1", "2", "4"};
+    for (int local = 0; local < 6; ++local)
+        EXPECT_EQ(distributed::rankDeviceSelector("", mixed, local), expected[local]) << local;
+    EXPECT_EQ(distributed::rankDeviceSelector("cpu", mixed, 2), "cpu");
+    EXPECT_EQ(distributed::rankDeviceSelector("0", mixed, 1), "0");
+    EXPECT_EQ(distributed::rankDeviceSelector("", {"cpu", "gpu"}, 3), "");
+    EXPECT_EQ(distributed::rankDeviceSelector("", {"cpu"}, 1), "");
+    EXPECT_EQ(distributed::rankDeviceSelector("", {}, 0), "");
 }
