@@ -12,26 +12,26 @@ namespace vdbmarch {
 /// Bad input from the user: a file that is missing, not a VDB, corrupt, a wrong grid name or
 /// type, an option value out of range. Exit code 2.
 class InputError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
 /// A run-time failure that is not the input's fault: a write that failed, a read error.
 /// Exit code 1.
 class IoError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
 /// No usable OpenCL platform or device, or a kernel build failure. Exit code 3.
 class NoDeviceError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
 /// An OpenCL call failed at run time (out of resources, launch failure). Exit code 1.
 class DeviceError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
@@ -50,9 +50,10 @@ std::string concat(const Args&... args) {
 #define MC_THROW(Type, ...) throw ::vdbmarch::Type(::vdbmarch::detail::concat(__VA_ARGS__))
 
 /// Always-on check of an internal invariant (never for bad input): prints and aborts.
-#define MC_CHECK(cond)                                                                          \
-    do {                                                                                        \
-        if (!(cond)) ::vdbmarch::detail::checkFailed(#cond, __FILE__, __LINE__);                \
+#define MC_CHECK(cond)                                                  \
+    do {                                                                \
+        if (!(cond))                                                    \
+            ::vdbmarch::detail::checkFailed(#cond, __FILE__, __LINE__); \
     } while (0)
 
 namespace vdbmarch::detail {

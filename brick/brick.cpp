@@ -1,7 +1,7 @@
 #include "brick/brick.h"
 
-#include "filters/voxel_policy.h"
 #include "base/errors.h"
+#include "filters/voxel_policy.h"
 
 #include <openvdb/tools/Dense.h>
 #include <tbb/blocked_range.h>

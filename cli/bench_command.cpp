@@ -1,4 +1,5 @@
 // vdbmarch bench: options -> tools::BenchOptions -> tools::runBench -> table, CSV, JSON, figure.
+#include "base/errors.h"
 #include "brick/brick.h"
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
@@ -7,7 +8,6 @@
 #include "device/context.h"
 #include "filters/filter.h"
 #include "io/atomic_file.h"
-#include "base/errors.h"
 #include "io/image.h"
 #include "tools/bench.h"
 

@@ -1,11 +1,11 @@
 // vdbmarch info: what is in a .vdb file, and which OpenCL devices there are.
+#include "base/errors.h"
 #include "brick/brick.h"
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
 #include "cli/options.h"
 #include "device/context.h"
 #include "filters/filter.h"
-#include "base/errors.h"
 #include "io/vdb_reader.h"
 
 #include <boost/program_options.hpp>

@@ -1,8 +1,8 @@
 // vdbmarch: one executable, one subcommand per job. Maps errors to the documented exit codes.
+#include "base/errors.h"
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
 #include "distributed/session.h"
-#include "base/errors.h"
 
 #include <boost/program_options/errors.hpp>
 

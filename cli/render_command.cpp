@@ -1,5 +1,6 @@
 // vdbmarch render: options -> render::RenderSettings -> render::Renderer::render (each frame of
 // a turntable on one renderer) -> io::writeImage.
+#include "base/errors.h"
 #include "brick/brick.h"
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
@@ -10,7 +11,6 @@
 #include "distributed/session.h"
 #include "filters/filter.h"
 #include "io/atomic_file.h"
-#include "base/errors.h"
 #include "io/grid_source.h"
 #include "io/image.h"
 #include "io/vdb_reader.h"
@@ -266,7 +266,8 @@ int runRender(int argc, char** argv) {
     const std::string& input = scene.input;
     std::optional<io::GridSource> opened;
     session.collective([&] {
-        opened.emplace(input.empty() ? io::GridSource(makeBuiltinScene(scene.scene(), scene.mlSize()))
+        opened.emplace(input.empty()
+                           ? io::GridSource(makeBuiltinScene(scene.scene(), scene.mlSize()))
                        : s.hostMemory > 0 || session.active()
                            ? io::GridSource::openDelayed(input, scene.grid())
                            : io::GridSource(io::readFloatGrid(input, scene.grid())));

@@ -1,7 +1,7 @@
 #include "cli/scene_options.h"
 
-#include "cli/options.h"
 #include "base/errors.h"
+#include "cli/options.h"
 #include "io/vdb_reader.h"
 #include "render/transfer_function.h"
 #include "samples/synthetic.h"

@@ -1,4 +1,5 @@
 // vdbmarch tune: options -> tools::TuneOptions -> tools::runTune -> table, CSV, JSON, config.
+#include "base/errors.h"
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
 #include "cli/options.h"
@@ -6,7 +7,6 @@
 #include "device/context.h"
 #include "filters/filter.h"
 #include "io/atomic_file.h"
-#include "base/errors.h"
 #include "render/renderer.h"
 #include "render/tuned_paths.h"
 #include "tools/tune.h"

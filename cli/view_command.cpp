@@ -1,8 +1,8 @@
 // vdbmarch view: options -> viewer::ServeOptions -> viewer::serve.
+#include "base/errors.h"
 #include "cli/commands.h"
 #include "cli/exit_codes.h"
 #include "cli/options.h"
-#include "base/errors.h"
 #include "viewer/server.h"
 
 #include <boost/program_options.hpp>

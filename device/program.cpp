@@ -1,7 +1,7 @@
 #include "device/program.h"
 
-#include "io/atomic_file.h"
 #include "base/errors.h"
+#include "io/atomic_file.h"
 
 #include <algorithm>
 #include <chrono>
@@ -282,7 +282,8 @@ cl::Program& ProgramCache::get(const std::string& options, ProgramFile file) {
         entryPath = mCacheFolder + "/" + programEntryName(identity);
         if (std::optional<cl::Program> cached = loadCached(entryPath, identity, fullOptions)) {
             mLastSource = ProgramSource::Hit;
-            return mPrograms.emplace(std::make_pair(file, options), std::move(*cached)).first->second;
+            return mPrograms.emplace(std::make_pair(file, options), std::move(*cached))
+                .first->second;
         }
     }
     cl::Program program(mContext.context(), source);

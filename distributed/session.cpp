@@ -1,9 +1,9 @@
 #include "distributed/session.h"
 
+#include "base/errors.h"
 #include "device/context.h"
 #include "distributed/composite.h"
 #include "distributed/kd_tree.h"
-#include "base/errors.h"
 
 #include <algorithm>
 #include <chrono>

@@ -30,9 +30,9 @@ struct FilterInfo {
     FilterKind kind;
     const char* name;  ///< the --filter value
     FilterPart part;
-    int id;            ///< MC_VALUE_* or MC_GRADIENT_* of the component (0 for occlusion)
-    int lo;            ///< taps before the sample's cell along each axis
-    int hi;            ///< taps after the cell's base voxel
+    int id;  ///< MC_VALUE_* or MC_GRADIENT_* of the component (0 for occlusion)
+    int lo;  ///< taps before the sample's cell along each axis
+    int hi;  ///< taps after the cell's base voxel
     bool separable;
     double overshoot;  ///< value filters: bound of the result outside its taps' range
     bool listed;       ///< offered by --filter (false: a filter only tests select)

@@ -1,6 +1,6 @@
 #include "io/atomic_file.h"
 
-#include <unistd.h>
+#include "base/errors.h"
 
 #include <atomic>
 #include <cerrno>
@@ -8,8 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-
-#include "base/errors.h"
+#include <unistd.h>
 
 namespace vdbmarch::io {
 
@@ -49,10 +48,12 @@ void checkCanCreate(const std::string& path) {
 void writeTextAtomically(const std::string& path, const std::string& text) {
     writeAtomically(path, [&](const std::string& temp) {
         std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-        if (!out) MC_THROW(IoError, "cannot write '", path, "': ", std::strerror(errno));
+        if (!out)
+            MC_THROW(IoError, "cannot write '", path, "': ", std::strerror(errno));
         out << text;
         out.flush();
-        if (!out) MC_THROW(IoError, "cannot write '", path, "': write failed");
+        if (!out)
+            MC_THROW(IoError, "cannot write '", path, "': write failed");
     });
 }
 

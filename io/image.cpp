@@ -1,7 +1,7 @@
 #include "io/image.h"
 
-#include "io/atomic_file.h"
 #include "base/errors.h"
+#include "io/atomic_file.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>

@@ -93,15 +93,15 @@ ModePlan planMode(const openvdb::FloatGrid& grid,
     return p;
 }
 
-void setSurfaceShading(McShading& sh,
+void setSurfaceShading(McShading& shading,
                        SurfaceShader shader,
-                       const openvdb::math::Transform& xform,
+                       const openvdb::math::Transform& transform,
                        const openvdb::Coord& origin,
-                       const openvdb::BBoxd& box) {
-    sh.shader = static_cast<mc_i32>(shader);
-    const openvdb::Vec3d o = xform.indexToWorld(origin);
-    const openvdb::Vec3d e = box.isSorted() ? box.extents() : openvdb::Vec3d(1.0);
-    const openvdb::Vec3d mn = box.isSorted() ? box.min() : openvdb::Vec3d(0.0);
+                       const openvdb::BBoxd& worldBox) {
+    shading.shader = static_cast<mc_i32>(shader);
+    const openvdb::Vec3d o = transform.indexToWorld(origin);
+    const openvdb::Vec3d e = worldBox.isSorted() ? worldBox.extents() : openvdb::Vec3d(1.0);
+    const openvdb::Vec3d mn = worldBox.isSorted() ? worldBox.min() : openvdb::Vec3d(0.0);
     for (int r = 0; r < 3; ++r) {
         const double inv = e[r] > 0.0 ? 1.0 / e[r] : 0.0;
         // world = o + M p for p relative to the origin: the columns of M are the images of the
@@ -109,26 +109,26 @@ void setSurfaceShading(McShading& sh,
         for (int c = 0; c < 3; ++c) {
             openvdb::Vec3d axis(0.0);
             axis[c] = 1.0;
-            const openvdb::Vec3d image = xform.indexToWorld(origin.asVec3d() + axis) - o;
-            sh.positionColour[4 * r + c] = static_cast<float>(image[r] * inv);
+            const openvdb::Vec3d image = transform.indexToWorld(origin.asVec3d() + axis) - o;
+            shading.positionColour[4 * r + c] = static_cast<float>(image[r] * inv);
         }
-        sh.positionColour[4 * r + 3] = static_cast<float>((o[r] - mn[r]) * inv);
+        shading.positionColour[4 * r + 3] = static_cast<float>((o[r] - mn[r]) * inv);
     }
 }
 
-void setDeviceMode(McFrame& frame, const ModePlan& p) {
-    frame.mode = static_cast<mc_i32>(p.mode);
+void setDeviceMode(McFrame& frame, const ModePlan& plan) {
+    frame.mode = static_cast<mc_i32>(plan.mode);
     // A ray has stopped once acc[3] > tauMax, in every mode: iso rays at their hit (acc[3]
     // goes from 0 to 1), mip rays never; dvr keeps the cutoff's optical depth.
-    if (p.mode == RenderMode::Iso)
+    if (plan.mode == RenderMode::Iso)
         frame.tauMax = 0.5f;
-    else if (p.mode == RenderMode::Mip)
+    else if (plan.mode == RenderMode::Mip)
         frame.tauMax = std::numeric_limits<float>::infinity();
-    frame.isovalue = static_cast<float>(p.isovalue);
-    frame.insideSign = static_cast<float>(p.insideSign);
-    frame.background = static_cast<float>(p.background);
-    frame.depthTau = static_cast<float>(p.depthTau());
-    frame.mipAlphaScale = static_cast<float>(p.mipAlphaScale);
+    frame.isovalue = static_cast<float>(plan.isovalue);
+    frame.insideSign = static_cast<float>(plan.insideSign);
+    frame.background = static_cast<float>(plan.background);
+    frame.depthTau = static_cast<float>(plan.depthTau());
+    frame.mipAlphaScale = static_cast<float>(plan.mipAlphaScale);
 }
 
 io::Image imageFromAccumulators(const std::vector<float>& acc,
@@ -164,21 +164,21 @@ io::Image imageFromAccumulators(const std::vector<float>& acc,
     return image;
 }
 
-void addModeAttributes(io::Image& image, const ModePlan& p) {
-    image.attributes["vdbmarch:mode"] = modeName(p.mode);
-    image.attributes["vdbmarch:grid-class"] = p.levelSet ? "level set" : "fog volume";
-    if (p.mode == RenderMode::Iso) {
-        image.attributes["vdbmarch:isovalue"] = exact(p.isovalue);
-        image.attributes["vdbmarch:shader"] = shaderName(p.shader);
+void addModeAttributes(io::Image& image, const ModePlan& plan) {
+    image.attributes["vdbmarch:mode"] = modeName(plan.mode);
+    image.attributes["vdbmarch:grid-class"] = plan.levelSet ? "level set" : "fog volume";
+    if (plan.mode == RenderMode::Iso) {
+        image.attributes["vdbmarch:isovalue"] = exact(plan.isovalue);
+        image.attributes["vdbmarch:shader"] = shaderName(plan.shader);
         image.attributes["vdbmarch:depth"] =
             "depth of the isosurface hit, world units along "
             "the view axis; inf: no hit";
-    } else if (p.mode == RenderMode::Mip) {
+    } else if (plan.mode == RenderMode::Mip) {
         image.attributes["vdbmarch:depth"] =
             "depth of the sample of largest value, world units along the view axis; inf: none "
             "or transparent";
     } else {
-        image.attributes["vdbmarch:depth-opacity"] = exact(p.depthOpacity);
+        image.attributes["vdbmarch:depth-opacity"] = exact(plan.depthOpacity);
         image.attributes["vdbmarch:depth"] =
             "depth at which the accumulated opacity reaches "
             "vdbmarch:depth-opacity, world units along the "

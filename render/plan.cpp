@@ -1,7 +1,7 @@
 #include "render/plan.h"
 
-#include "filters/voxel_policy.h"
 #include "base/errors.h"
+#include "filters/voxel_policy.h"
 #include "render/tuned_paths.h"
 
 #include <openvdb/tools/Count.h>

@@ -152,14 +152,14 @@ BrickCulling::BrickCulling(const TransferFunction& tf,
                            bool enabled)
     : mTf(tf), mOvershoot(filters::overshootBound(filters.value)), mEnabled(enabled) {}
 
-bool BrickCulling::transparentValues(double mn, double mx) const {
-    const double span = mx - mn;
+bool BrickCulling::transparentValues(double lo, double hi) const {
+    const double span = hi - lo;
     return std::isfinite(span) &&
-           mTf.maxSigma(mn - mOvershoot * span, mx + mOvershoot * span) <= 0.0;
+           mTf.maxSigma(lo - mOvershoot * span, hi + mOvershoot * span) <= 0.0;
 }
 
-bool BrickCulling::transparent(const brick::BrickRange& r) const {
-    return mEnabled && !r.nonFinite && transparentValues(r.min, r.max);
+bool BrickCulling::transparent(const brick::BrickRange& range) const {
+    return mEnabled && !range.nonFinite && transparentValues(range.min, range.max);
 }
 
 openvdb::CoordBBox BrickCulling::cellsToSample(const brick::BrickSet& set,

@@ -79,12 +79,12 @@ DeviceBudget planDeviceBudget(std::uint64_t deviceMemory,
 
 /// Bricks one batch may extract within a host budget (0: no limit) beside `baseBytes` (the grid
 /// as loaded, or its topology when it loads voxels on demand), each taking its slot's staging
-/// and at most `leafBytesPerBrick` of leaves. Throws InputError when not even one fits.
+/// and at most `leafBytes` of leaves. Throws InputError when not even one fits.
 std::size_t hostBatchBricks(std::uint64_t hostBudget,
                             std::uint64_t baseBytes,
                             bool delayed,
                             std::uint64_t slotBytes,
-                            std::uint64_t leafBytesPerBrick);
+                            std::uint64_t leafBytes);
 
 /// Upper bound of the leaf bytes one brick's extraction loads from a delayed-loading grid:
 /// every leaf node its dense block can touch.
@@ -124,7 +124,7 @@ class BrickCulling {
     /// The range a filter can reconstruct from a brick's taps is its value range widened by
     /// the filter's overshoot (cubic interpolation leaves the data range).
     BrickCulling(const TransferFunction& tf, const filters::FilterConfig& filters, bool enabled);
-    bool transparentValues(double min, double max) const;
+    bool transparentValues(double lo, double hi) const;
     bool transparent(const brick::BrickRange& range) const;
     /// The cells of brick `key` to sample: the bounding box of the cells that are not
     /// transparent (their samples of zero extinction add nothing to the image); everything it

@@ -1,7 +1,7 @@
 #include "render/transfer_function.h"
 
-#include "filters/filter.h"
 #include "base/errors.h"
+#include "filters/filter.h"
 
 #include <algorithm>
 #include <array>

@@ -1,7 +1,7 @@
 #include "render/tuned_paths.h"
 
-#include "io/atomic_file.h"
 #include "base/errors.h"
+#include "io/atomic_file.h"
 
 #include <algorithm>
 #include <filesystem>

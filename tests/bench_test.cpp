@@ -124,8 +124,7 @@ TEST(BenchFigure, ParetoFrontIsTheRunsNoOtherRunBeats) {
         for (std::size_t k = 1; k < front.size(); ++k) {
             EXPECT_LE(runs[front[k - 1]].median, runs[front[k]].median) << "seed " << seed;
             // Along the front, slower runs are more accurate.
-            EXPECT_GE(runs[front[k - 1]].error.rmse, runs[front[k]].error.rmse)
-                << "seed " << seed;
+            EXPECT_GE(runs[front[k - 1]].error.rmse, runs[front[k]].error.rmse) << "seed " << seed;
         }
     }
 }
@@ -168,8 +167,8 @@ TEST(BenchFigure, LabelsAndThePlotOfErrorAgainstTime) {
     r.references.push_back({filters::FilterKind::Trilinear, image(0.5f)});
     const filters::FilterKind kinds[] = {filters::FilterKind::Trilinear,
                                          filters::FilterKind::CatmullRom};
-    const double medians[2][2] = {{0.1, 0.2}, {0.4, 0.8}}, errors[2][2] = {{0.1, 0.05},
-                                                                         {0.04, 0.01}};
+    const double medians[2][2] = {{0.1, 0.2}, {0.4, 0.8}},
+                 errors[2][2] = {{0.1, 0.05}, {0.04, 0.01}};
     const double steps[2] = {1.0, 0.5};
     for (int f = 0; f < 2; ++f) {
         for (int s = 0; s < 2; ++s) {
@@ -188,8 +187,8 @@ TEST(BenchFigure, LabelsAndThePlotOfErrorAgainstTime) {
     const int plotX = 3 * (w + gap), plotW = 2 * h + gap;
     ASSERT_EQ(fig.width, plotX + plotW);
     ASSERT_EQ(fig.height, 2 * h + gap + 4 * line + gap);
-    EXPECT_EQ(fig.pixel(5, 5)[0], 0.5f);                 // the reference
-    EXPECT_EQ(fig.pixel(w + gap + 5, 5)[0], 0.3f);       // trilinear
+    EXPECT_EQ(fig.pixel(5, 5)[0], 0.5f);                   // the reference
+    EXPECT_EQ(fig.pixel(w + gap + 5, 5)[0], 0.3f);         // trilinear
     EXPECT_EQ(fig.pixel(2 * (w + gap) + 5, 5)[0], 0.52f);  // Catmull-Rom
     // Error maps on the black-red-yellow-white ramp: |0.3 - 0.5| x 10 is past its top (white),
     // |0.52 - 0.5| x 10 = 0.2 in its red third.

@@ -2,11 +2,11 @@
 // filters and shading fed with the largest values the policy lets through, transfer functions
 // with zero and infinite extinction, Catmull-Rom overshoot against the clamped lookup, and the
 // accepted --step range. Each check states the expected value, not only "no crash".
-#include "brick/brick.h"
+#include "base/errors.h"
 #include "base/expm1_shared.h"
+#include "brick/brick.h"
 #include "filters/filter.h"
 #include "filters/voxel_policy.h"
-#include "base/errors.h"
 #include "io/vdb_reader.h"
 #include "render/renderer.h"
 #include "render/transfer_function.h"

@@ -361,8 +361,7 @@ const BenchRun* fastestRun(const BenchReport& r, filters::FilterKind filter, dou
 
 // Error against time, both on log scales: every run a square in its filter's colour, the
 // Pareto front joined by a white line, the axes' ranges written at their ends.
-void drawParetoPlot(io::Image& fig, const BenchReport& r, int x0, int y0, int w, int h,
-                    int scale) {
+void drawParetoPlot(io::Image& fig, const BenchReport& r, int x0, int y0, int w, int h, int scale) {
     static const float white[3] = {1, 1, 1}, grey[3] = {0.5f, 0.5f, 0.5f};
     const int line = (kGlyphHeight + 3) * scale;
     drawText(fig, x0, y0, "RMSE AGAINST TIME, LOG SCALES", scale, white, w);
@@ -395,14 +394,14 @@ void drawParetoPlot(io::Image& fig, const BenchReport& r, int x0, int y0, int w,
     }
     const int m = 3 * scale;  // markers stay inside the box
     auto px = [&](double t) {
-        return bx0 + m + static_cast<int>(std::lround((std::log(t) - std::log(t0)) /
-                                                      (std::log(t1) - std::log(t0)) *
-                                                      (bx1 - bx0 - 2 * m)));
+        return bx0 + m +
+               static_cast<int>(std::lround((std::log(t) - std::log(t0)) /
+                                            (std::log(t1) - std::log(t0)) * (bx1 - bx0 - 2 * m)));
     };
     auto py = [&](double e) {
-        return by1 - m - static_cast<int>(std::lround((std::log(e) - std::log(e0)) /
-                                                      (std::log(e1) - std::log(e0)) *
-                                                      (by1 - by0 - 2 * m)));
+        return by1 - m -
+               static_cast<int>(std::lround((std::log(e) - std::log(e0)) /
+                                            (std::log(e1) - std::log(e0)) * (by1 - by0 - 2 * m)));
     };
     const std::vector<std::size_t> front = paretoFront(r.runs);
     std::vector<std::size_t> placed;
@@ -463,7 +462,8 @@ io::Image benchFigure(const BenchReport& r, double step, double gain) {
     const io::Image& firstRef = r.references.front().second;
     blit(firstRef, 0);
     drawText(fig, 0, labelY, "REFERENCE", scale, white, w);
-    drawText(fig, 0, labelY + line, r.referenceChange >= 0.0 ? "ANALYTIC" : "C++ RENDERER", scale, white, w);
+    drawText(fig, 0, labelY + line, r.referenceChange >= 0.0 ? "ANALYTIC" : "C++ RENDERER", scale,
+             white, w);
     drawText(fig, 0, labelY + 2 * line, "STEP " + num(r.referenceStep, "%.3g"), scale, white, w);
     for (std::size_t i = 0; i < shown.size(); ++i) {
         blit(shown[i]->image, static_cast<int>(i) + 1);

@@ -105,8 +105,13 @@ int textWidth(const std::string& text, int scale) {
     return static_cast<int>(text.size()) * (kGlyphWidth + 1) * scale - scale;
 }
 
-void drawText(io::Image& image, int x, int y, const std::string& text, int scale,
-              const float rgb[3], int maxWidth) {
+void drawText(io::Image& image,
+              int x,
+              int y,
+              const std::string& text,
+              int scale,
+              const float rgb[3],
+              int maxWidth) {
     const int right = maxWidth > 0 ? x + maxWidth : image.width;
     for (std::size_t i = 0; i < text.size(); ++i) {
         const unsigned char* rows = glyphRows(text[i]);

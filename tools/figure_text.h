@@ -25,8 +25,13 @@ int textWidth(const std::string& text, int scale);
 /// Draws `text` with the top-left corner of its first glyph at (x, y), each font pixel a
 /// scale x scale square of `rgb` (opaque). Nothing is drawn right of `x + maxWidth` (when
 /// maxWidth > 0) or outside the image.
-void drawText(io::Image& image, int x, int y, const std::string& text, int scale,
-              const float rgb[3], int maxWidth = 0);
+void drawText(io::Image& image,
+              int x,
+              int y,
+              const std::string& text,
+              int scale,
+              const float rgb[3],
+              int maxWidth = 0);
 
 /// Fills [x0, x1) x [y0, y1) with `rgb`, clipped to the image.
 void fillRect(io::Image& image, int x0, int y0, int x1, int y1, const float rgb[3]);

@@ -1,7 +1,7 @@
 #include "viewer/params.h"
 
-#include "filters/filter.h"
 #include "base/errors.h"
+#include "filters/filter.h"
 #include "render/modes.h"
 #include "render/transfer_function.h"
 

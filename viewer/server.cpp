@@ -1,10 +1,10 @@
 #include "viewer/server.h"
 
+#include "base/errors.h"
 #include "device/context.h"
 #include "device/program.h"
 #include "filters/filter.h"
 #include "io/atomic_file.h"
-#include "base/errors.h"
 #include "io/grid_source.h"
 #include "io/image.h"
 #include "io/vdb_reader.h"

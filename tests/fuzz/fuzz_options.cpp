@@ -3,8 +3,8 @@
 // (split at spaces) through parseWithInput with typed options, whose values then go through
 // render::validateSettings (step, tile and brick sizes, cutoff, camera). InputError and Boost's
 // option errors are the expected rejections; anything else is a finding.
-#include "cli/options.h"
 #include "base/errors.h"
+#include "cli/options.h"
 #include "render/renderer.h"
 
 #include <cstdint>

@@ -3,8 +3,8 @@
 // renderer uses it (listing grids, reading the first float grid, its value range and bricks).
 // A clean InputError is the expected outcome for most inputs; anything else (a crash, a
 // sanitizer report, a hang, another exception type) is a finding.
-#include "brick/brick.h"
 #include "base/errors.h"
+#include "brick/brick.h"
 #include "io/vdb_precheck.h"
 #include "io/vdb_reader.h"
 
