@@ -62,8 +62,20 @@ TEST(CliSceneOptions, RenderTuneAndBenchDescribeEachSharedOptionTheSame) {
         helps.push_back(r.output);
     }
     // --res and --cutoff differ only in their defaults (bench renders small images to the
-    // end of every ray), --device-memory in what the command does with the budget.
-    for (const char* option : {"--grid", "--scene", "--ml-size", "--transfer", "--tf-range",
+    // end of every ray), --device-memory in what the command does with the budget, --scene in
+    // its default (bench compares the filters on the Marschner-Lobb function).
+    const auto withoutDefault = [](std::string entry) {
+        const std::size_t open = entry.find(" (="), close = entry.find(')', open);
+        if (open != std::string::npos && close != std::string::npos)
+            entry.erase(open, close + 1 - open);
+        return entry;
+    };
+    const std::string scene = withoutDefault(helpWords(helps[0], "--scene"));
+    ASSERT_FALSE(scene.empty());
+    for (std::size_t i = 1; i < helps.size(); ++i)
+        EXPECT_EQ(withoutDefault(helpWords(helps[i], "--scene")), scene) << kCommands[i];
+    EXPECT_NE(helps[0].find("--scene arg (=cloud)"), std::string::npos);
+    for (const char* option : {"--grid", "--ml-size", "--transfer", "--tf-range",
                                "--density-scale", "--camera", "--translate", "--rotate", "--lookat",
                                "--up", "--fov", "--frame", "--near", "--far", "--device"}) {
         const std::string entry = helpWords(helps[0], option);
