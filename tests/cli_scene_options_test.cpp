@@ -75,9 +75,9 @@ TEST(CliSceneOptions, RenderTuneAndBenchDescribeEachSharedOptionTheSame) {
     for (std::size_t i = 1; i < helps.size(); ++i)
         EXPECT_EQ(withoutDefault(helpWords(helps[i], "--scene")), scene) << kCommands[i];
     EXPECT_NE(helps[0].find("--scene arg (=cloud)"), std::string::npos);
-    for (const char* option : {"--grid", "--ml-size", "--transfer", "--tf-range",
-                               "--density-scale", "--camera", "--translate", "--rotate", "--lookat",
-                               "--up", "--fov", "--frame", "--near", "--far", "--device"}) {
+    for (const char* option : {"--grid", "--ml-size", "--transfer", "--tf-range", "--density-scale",
+                               "--camera", "--translate", "--rotate", "--lookat", "--up", "--fov",
+                               "--frame", "--near", "--far", "--device"}) {
         const std::string entry = helpWords(helps[0], option);
         ASSERT_FALSE(entry.empty()) << option << " is not in render --help";
         for (std::size_t i = 1; i < helps.size(); ++i)
