@@ -3,6 +3,7 @@
 # $ASAN_BUILD_DIR) and runs the whole test suite there, with the checks of scripts/test.sh (a
 # usable device and the shared data first, no skip outside tests/skip_allowlist.txt). Leak
 # checking is off: the OpenCL runtime keeps allocations until exit.
+#   SANITIZE_CTEST_ARGS="-L unit|cli"   a subset (ctest's arguments, split at spaces), same checks
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=${ASAN_BUILD_DIR:-build-asan}
@@ -15,6 +16,6 @@ junit="$(cd "$BUILD_DIR" && pwd)/test-results.xml"
 rm -f "$junit"
 status=0
 ctest --test-dir "$BUILD_DIR" --output-on-failure --no-tests=error -j "$(nproc)" \
-    --output-junit "$junit" || status=$?
+    --output-junit "$junit" ${SANITIZE_CTEST_ARGS:-} || status=$?
 ./scripts/check_tests.py results "$junit" || status=1
 exit "$status"
