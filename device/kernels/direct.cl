@@ -12,20 +12,19 @@ MC_FN void mc_render_direct_axis(__global const float* restrict pool,
                                  __global float4* restrict accum,
                                  __global uint* restrict counters,
                                  const int axis) {
-    const McWork w = work[get_group_id(0)];
-    const int lid = (int)get_local_id(0);
-    const int px = w.tileX + lid % frame->tile, py = w.tileY + lid / frame->tile;
-    const McBrick b = bricks[w.brick];
-    /* The box the brick owns (McBrick). */
-    const float lo[3] = {(float)b.ownMin[0], (float)b.ownMin[1], (float)b.ownMin[2]};
-    const float hi[3] = {(float)b.ownMax[0], (float)b.ownMax[1], (float)b.ownMax[2]};
+    McWork w;
+    McBrick b;
+    float lo[3], hi[3];
+    mc_group_begin(bricks, work, &w, &b, lo, hi);
+    int px, py;
+    mc_tile_pixel(frame, &w, (int)get_local_id(0), &px, &py);
     McRay r;
     mc_ray_begin(frame, accum, px, py, axis, 0, lo, hi, &r);
     if (!r.active)
         return;
 
     const int dim = frame->brickDim;
-    __global const float* vox = pool + (ulong)b.slot * (ulong)(dim * dim * dim);
+    __global const float* vox = mc_brick_voxels(frame, pool, &b);
     const int step = r.invDa > 0.0f ? 1 : -1;
     const int kFirst = step > 0 ? r.k0 : r.k1;
     const int count = r.k1 - r.k0 + 1;
@@ -50,16 +49,8 @@ __kernel void mc_render_direct(__global const float* restrict pool,
                                __global float4* restrict accum,
                                __global uint* restrict counters) {
     const int axis = mc_work_axis(work[get_group_id(0)].march);
-#if MC_PLANE_SUMS
-    /* Small programs: one copy per sampling axis, so that the axis and everything that
-     * depends on it (tap order, strides) are constants in each. */
-    if (axis == 0)
-        mc_render_direct_axis(pool, bricks, work, frame, tf, accum, counters, 0);
-    else if (axis == 1)
-        mc_render_direct_axis(pool, bricks, work, frame, tf, accum, counters, 1);
-    else
-        mc_render_direct_axis(pool, bricks, work, frame, tf, accum, counters, 2);
-#else
-    mc_render_direct_axis(pool, bricks, work, frame, tf, accum, counters, axis);
-#endif
+    /* Small programs (MC_PLANE_SUMS) come in one copy per sampling axis. */
+#define MC_DIRECT(a) mc_render_direct_axis(pool, bricks, work, frame, tf, accum, counters, a)
+    MC_AXIS_DISPATCH(MC_PLANE_SUMS, axis, MC_DIRECT);
+#undef MC_DIRECT
 }

@@ -24,19 +24,19 @@ MC_FN void mc_render_lockstep_axis(__global const float* restrict pool,
                                    __global uint* restrict counters,
                                    __local int* live,
                                    const int axis) {
-    const McWork w = work[get_group_id(0)];
+    McWork w;
+    McBrick b;
+    float lo[3], hi[3];
+    mc_group_begin(bricks, work, &w, &b, lo, hi);
     const int lid = (int)get_local_id(0);
-    const int px = w.tileX + lid % frame->tile, py = w.tileY + lid / frame->tile;
-    const McBrick b = bricks[w.brick];
+    int px, py;
+    mc_tile_pixel(frame, &w, lid, &px, &py);
     const int step = mc_work_step(w.march);
-    /* The box the brick owns (McBrick). */
-    const float lo[3] = {(float)b.ownMin[0], (float)b.ownMin[1], (float)b.ownMin[2]};
-    const float hi[3] = {(float)b.ownMax[0], (float)b.ownMax[1], (float)b.ownMax[2]};
     McRay r;
     mc_ray_begin(frame, accum, px, py, axis, step, lo, hi, &r);
 
     const int dim = frame->brickDim;
-    __global const float* vox = pool + (ulong)b.slot * (ulong)(dim * dim * dim);
+    __global const float* vox = mc_brick_voxels(frame, pool, &b);
     int kA, kB;
     mc_group_planes(frame, lo, hi, axis, &kA, &kB);
     const int count = kB - kA + 1;
@@ -76,16 +76,9 @@ __kernel void mc_render_lockstep(__global const float* restrict pool,
                                  __global uint* restrict counters) {
     __local int live[3];
     const int axis = mc_work_axis(work[get_group_id(0)].march);
-#if MC_PLANE_SUMS
-    /* Small programs: one copy per sampling axis, so that the axis and everything that
-     * depends on it (tap order, strides) are constants in each. */
-    if (axis == 0)
-        mc_render_lockstep_axis(pool, bricks, work, frame, tf, accum, counters, live, 0);
-    else if (axis == 1)
-        mc_render_lockstep_axis(pool, bricks, work, frame, tf, accum, counters, live, 1);
-    else
-        mc_render_lockstep_axis(pool, bricks, work, frame, tf, accum, counters, live, 2);
-#else
-    mc_render_lockstep_axis(pool, bricks, work, frame, tf, accum, counters, live, axis);
-#endif
+    /* Small programs (MC_PLANE_SUMS) come in one copy per sampling axis. */
+#define MC_LOCKSTEP(a) \
+    mc_render_lockstep_axis(pool, bricks, work, frame, tf, accum, counters, live, a)
+    MC_AXIS_DISPATCH(MC_PLANE_SUMS, axis, MC_LOCKSTEP);
+#undef MC_LOCKSTEP
 }

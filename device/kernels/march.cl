@@ -291,106 +291,118 @@ MC_FN void mc_march_ray_put(const McRay* r, int q, McMarchRays* m) {
     mc_march_state_put(r, q, m);
 }
 
-MC_FN void mc_render_march_axis(__global const float* restrict pool,
-                                __global const McBrick* restrict bricks,
-                                __global const McWork* restrict work,
-                                __constant McFrame* frame,
-                                __global const float* restrict tf,
-                                __global float4* restrict accum,
-                                __global uint* restrict counters,
-                                __local float* restrict ring,
-                                int wFast,
-                                int wSlow,
-                                __local McMarchShared* shared,
-                                const int axis) {
-    __local int(*origin)[2] = shared->origin;
-    __local int(*extent)[2] = shared->extent;
-    __local int* planeRange = shared->planeRange;
+/* The march's __local slices, the parts of the one `ring` argument (MC_SLICES_*): the taps,
+ * and where the program has them the extinctions, the plane sums and the filtered slices;
+ * each wFast x wSlow. */
+typedef struct McMarchRing {
+    __local float* taps;
+    int wFast, wSlow, sliceSize;
 #if MC_AO_RADIUS > 0
-    /* The extinctions of the ring's voxels, in the same slots after it. */
-    __local float* sigmaRing = ring + MC_SLICES_SIGMA * wFast * wSlow;
+    __local float* sigma; /* the extinctions of the ring's voxels, in the same slots after it */
 #endif
 #if MC_BILATERAL_RING
-    __local float* filtered = ring + MC_SLICES_FILTERED * wFast * wSlow;
-    __local int(*filteredWindow)[4] = shared->filteredWindow;
+    __local float* filtered;
 #endif
-#if MC_MARCH_SUMS
-    __local int* sumsWindow = shared->sumsWindow;
-    /* The sums of the current plane along the axis, wFast x wSlow: of the value; of the
-     * occlusion; of the gradient (with the derivative's weights, and after it the smoothing's). */
+    /* The sums of the current plane along the axis: of the value; of the occlusion; of the
+     * gradient (with the derivative's weights, and after it the smoothing's). */
 #if MC_VALUE_SUMS
-    __local float* sums = ring + MC_SLICES_SUMS * wFast * wSlow;
+    __local float* sums;
 #endif
 #if MC_AO_RADIUS > 0
-    __local float* aoSums = ring + MC_SLICES_AO_SUMS * wFast * wSlow;
+    __local float* aoSums;
 #endif
 #if MC_GRAD_SUMS
-    __local float* gradSums = ring + MC_SLICES_GRAD * wFast * wSlow;
+    __local float* gradSums;
 #endif
+} McMarchRing;
+
+MC_FN void mc_march_ring(__local float* restrict ring, int wFast, int wSlow, McMarchRing* m) {
+    m->taps = ring;
+    m->wFast = wFast;
+    m->wSlow = wSlow;
+    m->sliceSize = wFast * wSlow;
+#if MC_AO_RADIUS > 0
+    m->sigma = ring + MC_SLICES_SIGMA * wFast * wSlow;
 #endif
-    const McWork w = work[get_group_id(0)];
-    const int lid = (int)get_local_id(0);
-    /* Work-items of the group: each marches MC_MARCH_RAYS rays of the tile (pixels
-     * lid * MC_MARCH_RAYS + q), so the per-plane work of the group is paid per item, not per ray.
-     */
-    const int groupSize = (int)get_local_size(0);
-    const McBrick b = bricks[w.brick];
-    const int step = mc_work_step(w.march);
-    const int fastAxis = axis == 0 ? 1 : 0, slowAxis = axis == 2 ? 1 : 2;
-    /* The box the brick owns (McBrick). */
-    const float lo[3] = {(float)b.ownMin[0], (float)b.ownMin[1], (float)b.ownMin[2]};
-    const float hi[3] = {(float)b.ownMax[0], (float)b.ownMax[1], (float)b.ownMax[2]};
-    McRay rays[MC_MARCH_RAYS];
-    McMarchRays lanes;
-    int taken[MC_MARCH_RAYS];
+#if MC_BILATERAL_RING
+    m->filtered = ring + MC_SLICES_FILTERED * wFast * wSlow;
+#endif
+#if MC_VALUE_SUMS
+    m->sums = ring + MC_SLICES_SUMS * wFast * wSlow;
+#endif
+#if MC_AO_RADIUS > 0
+    m->aoSums = ring + MC_SLICES_AO_SUMS * wFast * wSlow;
+#endif
+#if MC_GRAD_SUMS
+    m->gradSums = ring + MC_SLICES_GRAD * wFast * wSlow;
+#endif
+}
+
+/* Stage: the work-item's rays begin. Work-item lid marches MC_MARCH_RAYS rays of the tile
+ * (pixels lid * MC_MARCH_RAYS + q), so the per-plane work of the group is paid per item, not
+ * per ray. A ray past the tile starts outside the image: inactive. */
+MC_FN void mc_march_rays_begin(__constant McFrame* frame,
+                               __global const float4* restrict accum,
+                               const McWork* w,
+                               int lid,
+                               int axis,
+                               int step,
+                               const float* lo,
+                               const float* hi,
+                               McRay* rays,
+                               McMarchRays* lanes,
+                               int* taken) {
     for (int q = 0; q < MC_MARCH_RAYS; ++q) {
         const int idx = lid * MC_MARCH_RAYS + q;
         const int inTile = idx < frame->tile * frame->tile;
-        /* A ray past the tile starts outside the image: inactive. */
-        const int px = inTile ? w.tileX + idx % frame->tile : frame->width;
-        const int py = inTile ? w.tileY + idx / frame->tile : frame->height;
+        int px, py;
+        mc_tile_pixel(frame, w, idx, &px, &py);
+        px = inTile ? px : frame->width;
+        py = inTile ? py : frame->height;
         mc_ray_begin(frame, accum, px, py, axis, step, lo, hi, &rays[q]);
-        mc_march_ray_put(&rays[q], q, &lanes);
+        mc_march_ray_put(&rays[q], q, lanes);
         taken[q] = 0;
     }
+}
 
-    const int dim = frame->brickDim;
-    __global const float* vox = pool + (ulong)b.slot * (ulong)(dim * dim * dim);
-    int stride[3];
-    stride[0] = 1;
-    stride[1] = dim;
-    stride[2] = dim * dim;
-    const int sliceSize = wFast * wSlow;
-
-    /* Footprint of the tile on a plane s: p_b(s) = o_b + (s - o_a) * d_b / d_a for the four
-     * corner rays (uniform values; every work-item computes the same). */
-    float cornerO[4][2], cornerSlope[4][2], cornerOa[4];
+/* Stage: the footprint of the tile on a plane s, p_b(s) = o_b + (s - o_a) * d_b / d_a for the
+ * four corner rays, which bound all its rays (uniform values; every work-item computes the
+ * same); and the voxels the taps of the owned samples can reach, in block coordinates along
+ * the fast and slow axes: [ownMin - LO, ownMax - 1 + HI] relative to blockLo. Windows are
+ * clipped to them (within the block; narrower where the brick owns only part of its core). */
+MC_FN void mc_march_footprint(__constant McFrame* frame,
+                              const McWork* w,
+                              const McBrick* b,
+                              int axis,
+                              int fastAxis,
+                              int slowAxis,
+                              const int* ab,
+                              float (*cornerO)[2],
+                              float (*cornerSlope)[2],
+                              float* cornerOa,
+                              int* tapFirst,
+                              int* tapLast) {
     for (int c = 0; c < 4; ++c) {
         float co[3], cd[3];
-        mc_frame_ray(frame, w.tileX + (c & 1) * (frame->tile - 1),
-                     w.tileY + (c >> 1) * (frame->tile - 1), co, cd);
+        mc_frame_ray(frame, w->tileX + (c & 1) * (frame->tile - 1),
+                     w->tileY + (c >> 1) * (frame->tile - 1), co, cd);
         cornerOa[c] = co[axis];
         cornerO[c][0] = co[fastAxis];
         cornerO[c][1] = co[slowAxis];
         cornerSlope[c][0] = cd[fastAxis] / cd[axis];
         cornerSlope[c][1] = cd[slowAxis] / cd[axis];
     }
-    /* Block coordinates: voxel v (relative to O) sits at v - (lo - LO). */
-    const int blockLo[3] = {b.coreMin[0] - MC_FILTER_LO, b.coreMin[1] - MC_FILTER_LO,
-                            b.coreMin[2] - MC_FILTER_LO};
-    const int wSize[2] = {wFast, wSlow};
-    const int ab[2] = {fastAxis, slowAxis};
-    /* The voxels the taps of the owned samples can reach, in block coordinates along the fast
-     * and slow axes: [ownMin - LO, ownMax - 1 + HI] relative to blockLo. Windows are clipped to
-     * them (within the block; narrower where the brick owns only part of its core). */
-    int tapFirst[2], tapLast[2];
     for (int q = 0; q < 2; ++q) {
-        tapFirst[q] = b.ownMin[ab[q]] - b.coreMin[ab[q]];
-        tapLast[q] = b.ownMax[ab[q]] - 1 + MC_FILTER_HI + MC_FILTER_LO - b.coreMin[ab[q]];
+        tapFirst[q] = b->ownMin[ab[q]] - b->coreMin[ab[q]];
+        tapLast[q] = b->ownMax[ab[q]] - 1 + MC_FILTER_HI + MC_FILTER_LO - b->coreMin[ab[q]];
     }
+}
 
-    /* The planes the group marches over: the union of its rays' ranges (a local reduction),
-     * so that no slice is loaded for planes where no ray of the tile is inside the brick. */
+/* Stage: the planes the group marches over, the union of its rays' ranges (a local reduction
+ * into shared->planeRange), so that no slice is loaded for planes where no ray of the tile is
+ * inside the brick; and plane 0's live flag. */
+MC_FN void mc_march_planes(__local McMarchShared* shared, int lid, const McRay* rays) {
+    __local int* planeRange = shared->planeRange;
     if (lid == 0) {
         planeRange[0] = INT_MAX;
         planeRange[1] = INT_MIN;
@@ -404,7 +416,551 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
         }
     }
     barrier(CLK_LOCAL_MEM_FENCE);
-    const int kA = planeRange[0], kB = planeRange[1];
+}
+
+/* Stage (one work-item): the windows of the slices [jLo, jHi] that enter the ring. Planes that
+ * use slice j: floor(s') in [j - HI, j + LO] (block coords along a). The footprint of the corner
+ * rays over those planes, grown by the support and clipped to the owned samples' taps, is the
+ * part of the window that is loaded. (A ray whose taps rounding puts a voxel outside reads them
+ * from global memory.) */
+MC_FN void mc_ring_windows(__local McMarchShared* shared,
+                           int jLo,
+                           int jHi,
+                           int ringLo,
+                           int ringHi,
+                           int dim,
+                           int axis,
+                           const int* ab,
+                           const int* blockLo,
+                           const int* wSize,
+                           float (*cornerO)[2],
+                           float (*cornerSlope)[2],
+                           const float* cornerOa,
+                           const int* tapFirst,
+                           const int* tapLast) {
+    for (int j = jLo; j <= jHi; ++j) {
+        if (j >= ringLo && j <= ringHi)
+            continue; /* already in the ring */
+        const int slot = j % MC_FILTER_N;
+        const float sLo = (float)(j + blockLo[axis] - MC_FILTER_HI);
+        const float sHi = (float)(j + blockLo[axis] + MC_FILTER_LO + 1);
+        for (int q = 0; q < 2; ++q) {
+            float mn = INFINITY, mx = -INFINITY;
+            for (int c = 0; c < 4; ++c) {
+                const float pLo = cornerO[c][q] + (sLo - cornerOa[c]) * cornerSlope[c][q];
+                const float pHi = cornerO[c][q] + (sHi - cornerOa[c]) * cornerSlope[c][q];
+                mn = fmin(mn, fmin(pLo, pHi));
+                mx = fmax(mx, fmax(pLo, pHi));
+            }
+            const int first = max((int)floor(mn) - MC_FILTER_LO - blockLo[ab[q]], tapFirst[q]);
+            const int last = min((int)floor(mx) + MC_FILTER_HI - blockLo[ab[q]], tapLast[q]);
+            const int org = min(first, max(dim - wSize[q], 0));
+            shared->origin[slot][q] = org;
+            shared->extent[slot][q] = clamp(last - org + 1, 0, wSize[q]);
+        }
+    }
+}
+
+#if MC_BILATERAL_RING
+/* Stage (one work-item): the windows of the filtered slices the plane's cell corners use,
+ * j0 + LO and the next (whose three slices of neighbours the ring holds now): each one's window
+ * is where the neighbourhood is in all three slices' windows. */
+MC_FN void mc_filtered_windows(
+    __local McMarchShared* shared, int j0, int filteredLo, int filteredHi, int dim) {
+    for (int j = j0 + MC_FILTER_LO; j <= j0 + MC_FILTER_LO + 1; ++j) {
+        if (j < 1 || j > dim - 2 || (j >= filteredLo && j <= filteredHi))
+            continue;
+        for (int q = 0; q < 2; ++q) {
+            int first = 0, last = dim - 1;
+            for (int d = -1; d <= 1; ++d) {
+                const int slot = (j + d) % MC_FILTER_N;
+                first = max(first, shared->origin[slot][q] + 1);
+                last = min(last, shared->origin[slot][q] + shared->extent[slot][q] - 2);
+            }
+            shared->filteredWindow[j % MC_FILTER_N][q] = first;
+            shared->filteredWindow[j % MC_FILTER_N][2 + q] = max(last - first + 1, 0);
+        }
+    }
+}
+#endif
+
+#if MC_MARCH_SUMS
+/* Stage (one work-item): the window of the plane's sums, the corner rays' footprint on plane
+ * s grown by the support, within the window of every slice it sums over. Empty where the
+ * plane's taps leave the block (no ray of the brick samples it). */
+MC_FN void mc_sums_window(__local McMarchShared* shared,
+                          float s,
+                          int j0,
+                          int jLo,
+                          int jHi,
+                          const int* ab,
+                          const int* blockLo,
+                          float (*cornerO)[2],
+                          float (*cornerSlope)[2],
+                          const float* cornerOa,
+                          const int* tapFirst,
+                          const int* tapLast) {
+    for (int q = 0; q < 2; ++q) {
+        int first = 0, last = -1;
+        if (jLo == j0 && jHi == j0 + MC_FILTER_N - 1) {
+            float mn = INFINITY, mx = -INFINITY;
+            for (int c = 0; c < 4; ++c) {
+                const float pc = cornerO[c][q] + (s - cornerOa[c]) * cornerSlope[c][q];
+                mn = fmin(mn, pc);
+                mx = fmax(mx, pc);
+            }
+            first = max((int)floor(mn) - MC_FILTER_LO - blockLo[ab[q]], tapFirst[q]);
+            last = min((int)floor(mx) + MC_FILTER_HI - blockLo[ab[q]], tapLast[q]);
+            for (int t = 0; t < MC_FILTER_N; ++t) {
+                const int slot = (j0 + t) % MC_FILTER_N;
+                first = max(first, shared->origin[slot][q]);
+                last = min(last, shared->origin[slot][q] + shared->extent[slot][q] - 1);
+            }
+        }
+        shared->sumsWindow[q] = first;
+        shared->sumsWindow[2 + q] = max(last - first + 1, 0);
+    }
+}
+#endif
+
+/* Stage: the slices [jLo, jHi] that enter the ring, copied from the brick into their slots'
+ * windows, with their extinctions where the program has occlusion. Returns the global loads of
+ * this work-item. */
+MC_FN uint mc_ring_load(__constant McFrame* frame,
+                        __global const float* tf,
+                        __global const float* vox,
+                        const int* stride,
+                        int axis,
+                        int fastAxis,
+                        int slowAxis,
+                        int jLo,
+                        int jHi,
+                        int ringLo,
+                        int ringHi,
+                        __local McMarchShared* shared,
+                        const McMarchRing* m,
+                        int lid,
+                        int groupSize) {
+    uint reads = 0;
+    for (int j = jLo; j <= jHi; ++j) {
+        if (j >= ringLo && j <= ringHi)
+            continue;
+        const int slot = j % MC_FILTER_N;
+        const int org[2] = {shared->origin[slot][0], shared->origin[slot][1]};
+        const int ext0 = shared->extent[slot][0];
+        __local float* dst = m->taps + slot * m->sliceSize;
+        const int base = j * stride[axis] + org[0] * stride[fastAxis] + org[1] * stride[slowAxis];
+#if MC_ROW_COPIES
+        /* Row es of the window to work-item es % groupSize: one inner loop a row. */
+        const int sf = stride[fastAxis], ss = stride[slowAxis];
+        for (int es = lid; es < shared->extent[slot][1]; es += groupSize) {
+            __local float* row = dst + es * m->wFast;
+            __global const float* src = vox + base + es * ss;
+            MC_ALONG_ROW
+            for (int ef = 0; ef < ext0; ++ef)
+                row[ef] = src[ef * sf];
+#if MC_AO_RADIUS > 0
+            __local float* sigmaRow = m->sigma + slot * m->sliceSize + es * m->wFast;
+            MC_ALONG_ROW
+            for (int ef = 0; ef < ext0; ++ef) {
+                sigmaRow[ef] = mc_tf_sigma(tf, frame->tfLo, frame->tfScale, frame->tfSize, row[ef]);
+            }
+#endif
+            reads += (uint)ext0;
+        }
+#else
+        const int loadSize = ext0 * shared->extent[slot][1];
+        if (loadSize > 0) {
+            /* Element e = lid + i groupSize at (e % ext0, e / ext0), stepped without a
+             * division per element. */
+            const int df = groupSize % ext0, ds = groupSize / ext0;
+            int ef = lid % ext0, es = lid / ext0;
+            for (int e = lid; e < loadSize; e += groupSize) {
+                const float v = vox[base + ef * stride[fastAxis] + es * stride[slowAxis]];
+                dst[es * m->wFast + ef] = v;
+#if MC_AO_RADIUS > 0
+                m->sigma[slot * m->sliceSize + es * m->wFast + ef] =
+                    mc_tf_sigma(tf, frame->tfLo, frame->tfScale, frame->tfSize, v);
+#endif
+                ef += df;
+                es += ds;
+                if (ef >= ext0) {
+                    ef -= ext0;
+                    ++es;
+                }
+            }
+        }
+        reads += (uint)((loadSize - lid + groupSize - 1) / groupSize);
+#endif
+    }
+    return reads;
+}
+
+#if MC_MARCH_SUMS
+/* Stage: the plane's sums along the axis, once for the tile. Every sample on the plane shares
+ * the axis weights (its coordinate along the axis is the plane, s), and its value, occlusion
+ * and gradient are 2D sums of these over the other two axes, in the order of mc_separable_sum.
+ * Each component's slices start where its taps do among the plane's MC_FILTER_N (at LO minus
+ * its own lo), from j0. */
+MC_FN void mc_march_plane_sums(__local McMarchShared* shared,
+                               const McMarchRing* m,
+                               float s,
+                               int j0,
+                               const int* sumsOrg,
+                               const int* sumsExt,
+                               int lid,
+                               int groupSize) {
+    __local int(*origin)[2] = shared->origin;
+#if MC_VALUE_SUMS
+    float wa[MC_VALUE_N];
+    mc_plane_weights(s - floor(s), wa);
+    mc_plane_sums(m->taps, origin, m->sliceSize, m->wFast, j0 + MC_FILTER_LO - MC_VALUE_LO,
+                  MC_VALUE_N, wa, sumsOrg, sumsExt, lid, groupSize, m->sums);
+#endif
+#if MC_AO_RADIUS > 0
+    /* Of the extinctions. */
+    float wo[MC_AO_N];
+    mc_ao_weights(s - floor(s), MC_AO_RADIUS, wo);
+    mc_plane_sums(m->sigma, origin, m->sliceSize, m->wFast, j0 + MC_FILTER_LO - MC_AO_RADIUS,
+                  MC_AO_N, wo, sumsOrg, sumsExt, lid, groupSize, m->aoSums);
+#endif
+#if MC_GRAD_SUMS
+    float wd[MC_GRAD_N], ws[MC_GRAD_N];
+    mc_gradient_weights(MC_GRADIENT, s - floor(s), wd, ws);
+    const int gradFirst = j0 + MC_FILTER_LO - MC_GRAD_LO;
+    mc_plane_sums(m->taps, origin, m->sliceSize, m->wFast, gradFirst, MC_GRAD_N, wd, sumsOrg,
+                  sumsExt, lid, groupSize, m->gradSums);
+    mc_plane_sums(m->taps, origin, m->sliceSize, m->wFast, gradFirst, MC_GRAD_N, ws, sumsOrg,
+                  sumsExt, lid, groupSize, m->gradSums + m->sliceSize);
+#endif
+}
+#endif
+
+#if MC_BILATERAL_RING
+/* Stage: the filtered slices that enter (j0 + LO and the next, outside [filteredLo,
+ * filteredHi]), their rows (or elements) shared out over the group as the copies are. */
+MC_FN void mc_filtered_slices(__constant McFrame* frame,
+                              __local McMarchShared* shared,
+                              const McMarchRing* m,
+                              int j0,
+                              int filteredLo,
+                              int filteredHi,
+                              int dim,
+                              int axis,
+                              int fastAxis,
+                              int slowAxis,
+                              int lid,
+                              int groupSize) {
+    __local int(*origin)[2] = shared->origin;
+    const int wFast = m->wFast, sliceSize = m->sliceSize;
+    for (int j = j0 + MC_FILTER_LO; j <= j0 + MC_FILTER_LO + 1; ++j) {
+        if (j < 1 || j > dim - 2 || (j >= filteredLo && j <= filteredHi))
+            continue;
+        const int slot = j % MC_FILTER_N;
+        const int fo = shared->filteredWindow[slot][0], so = shared->filteredWindow[slot][1];
+        const int fe = shared->filteredWindow[slot][2], se = shared->filteredWindow[slot][3];
+        __local float* dst = m->filtered + slot * sliceSize;
+        const float rangeK = frame->shading.bilateralRangeK;
+#if MC_ROW_COPIES
+        for (int es = lid; es < se; es += groupSize) {
+            for (int ef = 0; ef < fe; ++ef) {
+                dst[es * wFast + ef] =
+                    mc_bilateral_from_ring(m->taps, origin, sliceSize, wFast, j, fo + ef, so + es,
+                                           axis, fastAxis, slowAxis, rangeK);
+            }
+        }
+#else
+        for (int e = lid; e < fe * se; e += groupSize) {
+            const int ef = e % fe, es = e / fe;
+            dst[es * wFast + ef] =
+                mc_bilateral_from_ring(m->taps, origin, sliceSize, wFast, j, fo + ef, so + es, axis,
+                                       fastAxis, slowAxis, rangeK);
+        }
+#endif
+    }
+}
+
+/* The bilateral value of a sample in cell `cell` at offset frac: its corners in the filtered
+ * slices (block coordinates cj along the axis, cf and cs across), interpolated in the order of
+ * mc_trilinear_eval (separable_shared.h): the corners laid out axis fastest, then the fast
+ * axis, then the slow, and summed in that order. Clears *inWindow where a corner is outside
+ * the filtered windows (only by rounding); the value is then not used. */
+MC_FN float mc_filtered_value(__local McMarchShared* shared,
+                              const McMarchRing* m,
+                              const float* cell,
+                              const float* frac,
+                              int cellFast,
+                              int cellSlow,
+                              float fracFast,
+                              float fracSlow,
+                              const int* blockLo,
+                              int dim,
+                              int axis,
+                              int fastAxis,
+                              int slowAxis,
+                              int* inWindow) {
+    const int wFast = m->wFast, sliceSize = m->sliceSize;
+    const float fracAxis = axis == 0 ? frac[0] : (axis == 1 ? frac[1] : frac[2]);
+    const int cellAxis = (int)(axis == 0 ? cell[0] : (axis == 1 ? cell[1] : cell[2]));
+    const int cj = cellAxis - blockLo[axis];
+    const int cf = cellFast - blockLo[fastAxis], cs = cellSlow - blockLo[slowAxis];
+    *inWindow &= (cj >= 1) & (cj + 1 <= dim - 2);
+    /* Slices cj and cj + 1: their slots, and the corners' first address in each. */
+    const int slot0 = (*inWindow ? cj : 0) % MC_FILTER_N;
+    const int slot1 = (*inWindow ? cj + 1 : 1) % MC_FILTER_N;
+    __local const int* win0 = shared->filteredWindow[slot0];
+    __local const int* win1 = shared->filteredWindow[slot1];
+    *inWindow &= (cf >= win0[0]) & (cf + 2 <= win0[0] + win0[2]) & (cs >= win0[1]) &
+                 (cs + 2 <= win0[1] + win0[3]) & (cf >= win1[0]) & (cf + 2 <= win1[0] + win1[2]) &
+                 (cs >= win1[1]) & (cs + 2 <= win1[1] + win1[3]);
+    const int base0 = slot0 * sliceSize + (*inWindow ? (cs - win0[1]) * wFast + (cf - win0[0]) : 0);
+    const int base1 = slot1 * sliceSize + (*inWindow ? (cs - win1[1]) * wFast + (cf - win1[0]) : 0);
+    float corner[8];
+    MC_UNROLL
+    for (int c = 0; c < 4; ++c) {
+        const int e = (c >> 1) * wFast + (c & 1);
+        corner[2 * c] = m->filtered[base0 + e];
+        corner[2 * c + 1] = m->filtered[base1 + e];
+    }
+    float wa[2], wu[2], wv[2];
+    mc_trilinear_weights(fracAxis, wa);
+    mc_trilinear_weights(fracFast, wu);
+    mc_trilinear_weights(fracSlow, wv);
+    return mc_separable_sum(corner, 0, 2, 1, 2, 4, wa, wu, wv);
+}
+#endif
+
+/* What the first pass over rays leaves for the others, a field an array over the rays, as in
+ * McMarchRays (in an array of McFromSums the four stores of a ray are merged into a vector
+ * store, which keeps the loop from being vectorised). */
+typedef struct McMarchSamples {
+    float value[MC_MARCH_RAYS], depth[MC_MARCH_RAYS];
+    float givenAo[MC_MARCH_RAYS], givenG[3][MC_MARCH_RAYS]; /* occlusion, gradient: the sums */
+    float looked[4][MC_MARCH_RAYS]; /* the transfer function's r, g, b, sigma of value */
+    int source[MC_MARCH_RAYS];      /* 0 no sample here, 1 the sums, 2 global memory */
+} McMarchSamples;
+
+/* Stage, one ray of the first pass over rays (straight-line code, vectorised across rays): ray
+ * q's sample on plane k if this brick owns it, from the plane's sums (its value, occlusion and
+ * gradient) or the filtered slices (the bilateral value), and the transfer function of its
+ * value; source 2 where the windows miss its taps (only by rounding). Returns whether the ray
+ * has a sample here. winFast, winSlow, extFast, extSlow: the sums' window relative to O. */
+MC_FN int mc_march_sample(__constant McFrame* frame,
+                          __global const float* tf,
+                          __local McMarchShared* shared,
+                          const McMarchRing* m,
+                          const McMarchRays* lanes,
+                          int q,
+                          int k,
+                          const float* lo,
+                          const float* hi,
+                          const int* blockLo,
+                          int dim,
+                          int axis,
+                          int fastAxis,
+                          int slowAxis,
+                          int winFast,
+                          int winSlow,
+                          int extFast,
+                          int extSlow,
+                          McMarchSamples* out) {
+    const int wFast = m->wFast;
+    const float o[3] = {lanes->o[0][q], lanes->o[1][q], lanes->o[2][q]};
+    const float d[3] = {lanes->d[0][q], lanes->d[1][q], lanes->d[2][q]};
+    float p[3], t;
+    const int owned = lanes->active[q] & (k >= lanes->k0[q]) & (k <= lanes->k1[q]) &
+                      mc_owns(frame, o, d, lanes->invDa[q], axis, k, lo, hi, p, &t);
+    /* A ray without a sample here takes the corner of the owned box instead of its position
+     * (which may not be finite), so that every lane's cell is a valid integer. */
+    float at[3], cell[3], frac[3];
+    MC_UNROLL
+    for (int a = 0; a < 3; ++a)
+        at[a] = owned ? p[a] : lo[a];
+    mc_cell(at, cell, frac);
+    /* Along the sampling, fast and slow axes, as selects on the axis (a constant in each copy
+     * of the kernel, so they fold). */
+    const float fracFast = axis == 0 ? frac[1] : frac[0];
+    const float fracSlow = axis == 2 ? frac[1] : frac[2];
+    const int cellFast = (int)(axis == 0 ? cell[1] : cell[0]);
+    const int cellSlow = (int)(axis == 2 ? cell[1] : cell[2]);
+    int inWindow = 1;
+#if MC_MARCH_SUMS
+    /* First tap (block coordinate cell - coreMin) relative to the sums' window along the fast
+     * and slow axes. */
+    const int uf = cellFast - winFast, us = cellSlow - winSlow;
+    inWindow =
+        (uf >= 0) & (uf + MC_FILTER_N <= extFast) & (us >= 0) & (us + MC_FILTER_N <= extSlow);
+    /* A ray outside reads the window's first taps (the window is at least N x N), so that
+     * every lane's loads stay in bounds; what it reads is not used. */
+    const int row0 = inWindow ? us * wFast + uf : 0;
+#endif
+#if MC_VALUE_SUMS
+    float wu[MC_VALUE_N], wv[MC_VALUE_N];
+    mc_plane_weights(fracFast, wu);
+    mc_plane_weights(fracSlow, wv);
+    const int vo = MC_FILTER_LO - MC_VALUE_LO;
+    out->value[q] = mc_window_sum(m->sums + row0 + vo * wFast + vo, wFast, MC_VALUE_N, wu, wv);
+#else
+    out->value[q] = mc_filtered_value(shared, m, cell, frac, cellFast, cellSlow, fracFast, fracSlow,
+                                      blockLo, dim, axis, fastAxis, slowAxis, &inWindow);
+#endif
+#if MC_AO_RADIUS > 0
+    float au[MC_AO_N], av[MC_AO_N];
+    mc_ao_weights(fracFast, MC_AO_RADIUS, au);
+    mc_ao_weights(fracSlow, MC_AO_RADIUS, av);
+    const int ao = MC_FILTER_LO - MC_AO_RADIUS;
+    out->givenAo[q] =
+        mc_ao_factor(mc_window_sum(m->aoSums + row0 + ao * wFast + ao, wFast, MC_AO_N, au, av),
+                     MC_AO_RADIUS, frame->shading.aoStrength);
+#else
+    out->givenAo[q] = 1.0f;
+#endif
+#if MC_GRAD_SUMS
+    /* Component a: the derivative's weights along axis a, the smoothing's along the others
+     * (mc_gradient_eval). */
+    float du[MC_GRAD_N], su[MC_GRAD_N], dv[MC_GRAD_N], sv[MC_GRAD_N];
+    mc_gradient_weights(MC_GRADIENT, fracFast, du, su);
+    mc_gradient_weights(MC_GRADIENT, fracSlow, dv, sv);
+    const int go = MC_FILTER_LO - MC_GRAD_LO;
+    __local const float* dRow = m->gradSums + row0 + go * wFast + go;
+    __local const float* sRow = dRow + m->sliceSize;
+    const float gAxis = mc_window_sum(dRow, wFast, MC_GRAD_N, su, sv);
+    const float gFast = mc_window_sum(sRow, wFast, MC_GRAD_N, du, sv);
+    const float gSlow = mc_window_sum(sRow, wFast, MC_GRAD_N, su, dv);
+    out->givenG[0][q] = axis == 0 ? gAxis : gFast;
+    out->givenG[1][q] = axis == 1 ? gAxis : (axis == 0 ? gFast : gSlow);
+    out->givenG[2][q] = axis == 2 ? gAxis : gSlow;
+#else
+    out->givenG[0][q] = out->givenG[1][q] = out->givenG[2][q] = 0.0f;
+#endif
+    /* The transfer function here, where every lane runs, and not in the dvr pass: there the
+     * loads from the table would be under each lane's condition, a branch per lane. A lane
+     * without a sample looks up a value that is not used (any value, NaN included, gives an
+     * entry of the table). */
+    float rgbs[4];
+    mc_tf_lookup(tf, frame->tfLo, frame->tfScale, frame->tfSize, out->value[q], rgbs);
+    MC_UNROLL
+    for (int c = 0; c < 4; ++c)
+        out->looked[c][q] = rgbs[c];
+    out->depth[q] = t;
+    out->source[q] = owned ? (inWindow ? 1 : 2) : 0;
+    return owned;
+}
+
+/* Stage, one ray of the dvr pass (vectorised across rays): the shading and compositing of ray
+ * q's sample from the sums (source 1). The taps are not read (value stands in): the sums gave
+ * the rest. */
+MC_FN void mc_march_dvr(__constant McFrame* frame,
+                        __global const float* tf,
+                        const McMarchSamples* in,
+                        int q,
+                        int axis,
+                        McMarchRays* lanes) {
+    float acc[4], aux[4];
+    MC_UNROLL
+    for (int c = 0; c < 4; ++c) {
+        acc[c] = lanes->acc[c][q];
+        aux[c] = lanes->aux[c][q];
+    }
+    int active = lanes->active[q];
+    const float view[3] = {lanes->view[0][q], lanes->view[1][q], lanes->view[2][q]};
+    float rgbs[4] = {in->looked[0][q], in->looked[1][q], in->looked[2][q], in->looked[3][q]};
+    const McFromSums given = {in->givenAo[q],
+                              {in->givenG[0][q], in->givenG[1][q], in->givenG[2][q]}};
+    mc_sample_shade(frame, tf, &in->value[q], &given, &in->value[q], view, axis, rgbs);
+    mc_dvr_composite(frame, rgbs, in->depth[q], lanes->len[q], acc, aux, &active);
+    MC_UNROLL
+    for (int c = 0; c < 4; ++c) {
+        lanes->acc[c][q] = acc[c];
+        lanes->aux[c][q] = aux[c];
+    }
+    lanes->active[q] = active;
+}
+
+/* Stage, one ray at a time: ray q's sample in the other modes, or from global memory where
+ * the windows miss its taps (source 2). Returns its global loads. */
+MC_FN uint mc_march_scalar(__constant McFrame* frame,
+                           __global const float* tf,
+                           __global const float* restrict vox,
+                           int dim,
+                           const int* coreMin,
+                           const McMarchSamples* in,
+                           int q,
+                           int k,
+                           int axis,
+                           McRay* r,
+                           McMarchRays* lanes) {
+    uint reads = 0;
+    mc_march_state_get(lanes, q, r);
+    float p[3], cell[3], frac[3];
+    const float t = mc_sample_position(frame, r->o, r->d, r->invDa, axis, k, p);
+    if (in->source[q] == 2) {
+        float taps[MC_TAPS];
+        mc_cell(p, cell, frac);
+        mc_gather_global(vox, dim, cell, coreMin, taps, axis);
+        reads += MC_TAPS;
+        const float v = mc_sample_value(frame, taps, frac, axis);
+        mc_ray_shade(frame, tf, vox, dim, coreMin, v, taps, 0, frac, p, t, k, r);
+    } else {
+        const McFromSums given = {in->givenAo[q],
+                                  {in->givenG[0][q], in->givenG[1][q], in->givenG[2][q]}};
+        mc_ray_shade(frame, tf, vox, dim, coreMin, in->value[q], &in->value[q], &given,
+                     &in->value[q], p, t, k, r);
+    }
+    mc_march_state_put(r, q, lanes);
+    return reads;
+}
+
+/* The march of one tile through one brick, as stages: the rays begin and the tile's footprint
+ * is found; then plane by plane, the windows of the slices that enter the ring (one work-item),
+ * the ring loads, the plane sums and filtered slices, and the passes over the work-item's rays
+ * (mc_march_sample, mc_march_dvr, mc_march_scalar); the rays end. Barriers separate the stages
+ * that share __local memory. */
+MC_FN void mc_render_march_axis(__global const float* restrict pool,
+                                __global const McBrick* restrict bricks,
+                                __global const McWork* restrict work,
+                                __constant McFrame* frame,
+                                __global const float* restrict tf,
+                                __global float4* restrict accum,
+                                __global uint* restrict counters,
+                                __local float* restrict ring,
+                                int wFast,
+                                int wSlow,
+                                __local McMarchShared* shared,
+                                const int axis) {
+    McMarchRing m;
+    mc_march_ring(ring, wFast, wSlow, &m);
+    McWork w;
+    McBrick b;
+    float lo[3], hi[3];
+    mc_group_begin(bricks, work, &w, &b, lo, hi);
+    const int lid = (int)get_local_id(0);
+    const int groupSize = (int)get_local_size(0);
+    const int step = mc_work_step(w.march);
+    const int fastAxis = axis == 0 ? 1 : 0, slowAxis = axis == 2 ? 1 : 2;
+    McRay rays[MC_MARCH_RAYS];
+    McMarchRays lanes;
+    int taken[MC_MARCH_RAYS];
+    mc_march_rays_begin(frame, accum, &w, lid, axis, step, lo, hi, rays, &lanes, taken);
+
+    const int dim = frame->brickDim;
+    __global const float* vox = mc_brick_voxels(frame, pool, &b);
+    int stride[3];
+    stride[0] = 1;
+    stride[1] = dim;
+    stride[2] = dim * dim;
+    float cornerO[4][2], cornerSlope[4][2], cornerOa[4];
+    /* Block coordinates: voxel v (relative to O) sits at v - (lo - LO). */
+    const int blockLo[3] = {b.coreMin[0] - MC_FILTER_LO, b.coreMin[1] - MC_FILTER_LO,
+                            b.coreMin[2] - MC_FILTER_LO};
+    const int wSize[2] = {wFast, wSlow};
+    const int ab[2] = {fastAxis, slowAxis};
+    int tapFirst[2], tapLast[2];
+    mc_march_footprint(frame, &w, &b, axis, fastAxis, slowAxis, ab, cornerO, cornerSlope, cornerOa,
+                       tapFirst, tapLast);
+
+    mc_march_planes(shared, lid, rays);
+    const int kA = shared->planeRange[0], kB = shared->planeRange[1];
     const int count = kB >= kA ? kB - kA + 1 : 0;
     /* Slices (block index along the axis) held by the ring: [ringLo, ringHi]. */
     int ringLo = 1 << 30, ringHi = -(1 << 30);
@@ -428,133 +984,19 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
             /* Everyone has read live[(i + 1) & 1] for plane i - 1: clear it for the samples of
              * this plane to set. */
             shared->live[(i + 1) & 1] = 0;
-            for (int j = jLo; j <= jHi; ++j) {
-                if (j >= ringLo && j <= ringHi)
-                    continue; /* already in the ring */
-                const int slot = j % MC_FILTER_N;
-                /* Planes that use slice j: floor(s') in [j - HI, j + LO] (block coords along
-                 * a). The footprint of the corner rays over those planes, grown by the support
-                 * and clipped to the owned samples' taps, is the part of the window that is
-                 * loaded. (A ray whose taps rounding puts a voxel outside reads them from global
-                 * memory.) */
-                const float sLo = (float)(j + blockLo[axis] - MC_FILTER_HI);
-                const float sHi = (float)(j + blockLo[axis] + MC_FILTER_LO + 1);
-                for (int q = 0; q < 2; ++q) {
-                    float mn = INFINITY, mx = -INFINITY;
-                    for (int c = 0; c < 4; ++c) {
-                        const float pLo = cornerO[c][q] + (sLo - cornerOa[c]) * cornerSlope[c][q];
-                        const float pHi = cornerO[c][q] + (sHi - cornerOa[c]) * cornerSlope[c][q];
-                        mn = fmin(mn, fmin(pLo, pHi));
-                        mx = fmax(mx, fmax(pLo, pHi));
-                    }
-                    const int first =
-                        max((int)floor(mn) - MC_FILTER_LO - blockLo[ab[q]], tapFirst[q]);
-                    const int last =
-                        min((int)floor(mx) + MC_FILTER_HI - blockLo[ab[q]], tapLast[q]);
-                    const int org = min(first, max(dim - wSize[q], 0));
-                    origin[slot][q] = org;
-                    extent[slot][q] = clamp(last - org + 1, 0, wSize[q]);
-                }
-            }
+            mc_ring_windows(shared, jLo, jHi, ringLo, ringHi, dim, axis, ab, blockLo, wSize,
+                            cornerO, cornerSlope, cornerOa, tapFirst, tapLast);
 #if MC_BILATERAL_RING
-            /* The filtered slices the plane's cell corners use, j0 + LO and the next (whose
-             * three slices of neighbours the ring holds now): each one's window is where the
-             * neighbourhood is in all three slices' windows. */
-            for (int j = j0 + MC_FILTER_LO; j <= j0 + MC_FILTER_LO + 1; ++j) {
-                if (j < 1 || j > dim - 2 || (j >= filteredLo && j <= filteredHi))
-                    continue;
-                for (int q = 0; q < 2; ++q) {
-                    int first = 0, last = dim - 1;
-                    for (int d = -1; d <= 1; ++d) {
-                        const int slot = (j + d) % MC_FILTER_N;
-                        first = max(first, origin[slot][q] + 1);
-                        last = min(last, origin[slot][q] + extent[slot][q] - 2);
-                    }
-                    filteredWindow[j % MC_FILTER_N][q] = first;
-                    filteredWindow[j % MC_FILTER_N][2 + q] = max(last - first + 1, 0);
-                }
-            }
+            mc_filtered_windows(shared, j0, filteredLo, filteredHi, dim);
 #endif
 #if MC_MARCH_SUMS
-            /* The window of the plane's sums: the corner rays' footprint on this plane grown
-             * by the support, within the window of every slice it sums over. Empty where the
-             * plane's taps leave the block (no ray of the brick samples it). */
-            for (int q = 0; q < 2; ++q) {
-                int first = 0, last = -1;
-                if (jLo == j0 && jHi == j0 + MC_FILTER_N - 1) {
-                    float mn = INFINITY, mx = -INFINITY;
-                    for (int c = 0; c < 4; ++c) {
-                        const float pc = cornerO[c][q] + (s - cornerOa[c]) * cornerSlope[c][q];
-                        mn = fmin(mn, pc);
-                        mx = fmax(mx, pc);
-                    }
-                    first = max((int)floor(mn) - MC_FILTER_LO - blockLo[ab[q]], tapFirst[q]);
-                    last = min((int)floor(mx) + MC_FILTER_HI - blockLo[ab[q]], tapLast[q]);
-                    for (int t = 0; t < MC_FILTER_N; ++t) {
-                        const int slot = (j0 + t) % MC_FILTER_N;
-                        first = max(first, origin[slot][q]);
-                        last = min(last, origin[slot][q] + extent[slot][q] - 1);
-                    }
-                }
-                sumsWindow[q] = first;
-                sumsWindow[2 + q] = max(last - first + 1, 0);
-            }
+            mc_sums_window(shared, s, j0, jLo, jHi, ab, blockLo, cornerO, cornerSlope, cornerOa,
+                           tapFirst, tapLast);
 #endif
         }
         barrier(CLK_LOCAL_MEM_FENCE); /* the windows are set */
-        for (int j = jLo; j <= jHi; ++j) {
-            if (j >= ringLo && j <= ringHi)
-                continue;
-            const int slot = j % MC_FILTER_N;
-            const int org[2] = {origin[slot][0], origin[slot][1]};
-            const int ext0 = extent[slot][0];
-            __local float* dst = ring + slot * sliceSize;
-            const int base =
-                j * stride[axis] + org[0] * stride[fastAxis] + org[1] * stride[slowAxis];
-#if MC_ROW_COPIES
-            /* Row es of the window to work-item es % groupSize: one inner loop a row. */
-            const int sf = stride[fastAxis], ss = stride[slowAxis];
-            for (int es = lid; es < extent[slot][1]; es += groupSize) {
-                __local float* row = dst + es * wFast;
-                __global const float* src = vox + base + es * ss;
-                MC_ALONG_ROW
-                for (int ef = 0; ef < ext0; ++ef)
-                    row[ef] = src[ef * sf];
-#if MC_AO_RADIUS > 0
-                __local float* sigmaRow = sigmaRing + slot * sliceSize + es * wFast;
-                MC_ALONG_ROW
-                for (int ef = 0; ef < ext0; ++ef) {
-                    sigmaRow[ef] =
-                        mc_tf_sigma(tf, frame->tfLo, frame->tfScale, frame->tfSize, row[ef]);
-                }
-#endif
-                reads += (uint)ext0;
-            }
-#else
-            const int loadSize = ext0 * extent[slot][1];
-            if (loadSize > 0) {
-                /* Element e = lid + i groupSize at (e % ext0, e / ext0), stepped without a
-                 * division per element. */
-                const int df = groupSize % ext0, ds = groupSize / ext0;
-                int ef = lid % ext0, es = lid / ext0;
-                for (int e = lid; e < loadSize; e += groupSize) {
-                    const float v = vox[base + ef * stride[fastAxis] + es * stride[slowAxis]];
-                    dst[es * wFast + ef] = v;
-#if MC_AO_RADIUS > 0
-                    sigmaRing[slot * sliceSize + es * wFast + ef] =
-                        mc_tf_sigma(tf, frame->tfLo, frame->tfScale, frame->tfSize, v);
-#endif
-                    ef += df;
-                    es += ds;
-                    if (ef >= ext0) {
-                        ef -= ext0;
-                        ++es;
-                    }
-                }
-            }
-            reads += (uint)((loadSize - lid + groupSize - 1) / groupSize);
-#endif
-        }
+        reads += mc_ring_load(frame, tf, vox, stride, axis, fastAxis, slowAxis, jLo, jHi, ringLo,
+                              ringHi, shared, &m, lid, groupSize);
         if (jLo <= jHi) { /* the ring now holds exactly the slices this plane needs */
             ringLo = jLo;
             ringHi = jHi;
@@ -562,66 +1004,14 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
         barrier(CLK_LOCAL_MEM_FENCE); /* the entering slices are in */
 
 #if MC_MARCH_SUMS
-        /* The plane's sums along the axis, once for the tile: every sample on the plane shares
-         * the axis weights (its coordinate along the axis is the plane), and its value,
-         * occlusion and gradient are 2D sums of these over the other two axes, in the order of
-         * mc_separable_sum. Each component's slices start where its taps do among the plane's
-         * MC_FILTER_N (at LO minus its own lo). */
-        const int sumsOrg[2] = {sumsWindow[0], sumsWindow[1]};
-        const int sumsExt[2] = {sumsWindow[2], sumsWindow[3]};
-        if (sumsExt[0] * sumsExt[1] > 0) {
-#if MC_VALUE_SUMS
-            float wa[MC_VALUE_N];
-            mc_plane_weights(s - floor(s), wa);
-            mc_plane_sums(ring, origin, sliceSize, wFast, j0 + MC_FILTER_LO - MC_VALUE_LO,
-                          MC_VALUE_N, wa, sumsOrg, sumsExt, lid, groupSize, sums);
-#endif
-#if MC_AO_RADIUS > 0
-            /* Of the extinctions. */
-            float wo[MC_AO_N];
-            mc_ao_weights(s - floor(s), MC_AO_RADIUS, wo);
-            mc_plane_sums(sigmaRing, origin, sliceSize, wFast, j0 + MC_FILTER_LO - MC_AO_RADIUS,
-                          MC_AO_N, wo, sumsOrg, sumsExt, lid, groupSize, aoSums);
-#endif
-#if MC_GRAD_SUMS
-            float wd[MC_GRAD_N], ws[MC_GRAD_N];
-            mc_gradient_weights(MC_GRADIENT, s - floor(s), wd, ws);
-            const int gradFirst = j0 + MC_FILTER_LO - MC_GRAD_LO;
-            mc_plane_sums(ring, origin, sliceSize, wFast, gradFirst, MC_GRAD_N, wd, sumsOrg,
-                          sumsExt, lid, groupSize, gradSums);
-            mc_plane_sums(ring, origin, sliceSize, wFast, gradFirst, MC_GRAD_N, ws, sumsOrg,
-                          sumsExt, lid, groupSize, gradSums + sliceSize);
-#endif
-        }
+        const int sumsOrg[2] = {shared->sumsWindow[0], shared->sumsWindow[1]};
+        const int sumsExt[2] = {shared->sumsWindow[2], shared->sumsWindow[3]};
+        if (sumsExt[0] * sumsExt[1] > 0)
+            mc_march_plane_sums(shared, &m, s, j0, sumsOrg, sumsExt, lid, groupSize);
 #endif
 #if MC_BILATERAL_RING
-        /* The filtered slices that enter, their rows (or elements) shared out over the group as
-         * the copies are. */
-        for (int j = j0 + MC_FILTER_LO; j <= j0 + MC_FILTER_LO + 1; ++j) {
-            if (j < 1 || j > dim - 2 || (j >= filteredLo && j <= filteredHi))
-                continue;
-            const int slot = j % MC_FILTER_N;
-            const int fo = filteredWindow[slot][0], so = filteredWindow[slot][1];
-            const int fe = filteredWindow[slot][2], se = filteredWindow[slot][3];
-            __local float* dst = filtered + slot * sliceSize;
-            const float rangeK = frame->shading.bilateralRangeK;
-#if MC_ROW_COPIES
-            for (int es = lid; es < se; es += groupSize) {
-                for (int ef = 0; ef < fe; ++ef) {
-                    dst[es * wFast + ef] =
-                        mc_bilateral_from_ring(ring, origin, sliceSize, wFast, j, fo + ef, so + es,
-                                               axis, fastAxis, slowAxis, rangeK);
-                }
-            }
-#else
-            for (int e = lid; e < fe * se; e += groupSize) {
-                const int ef = e % fe, es = e / fe;
-                dst[es * wFast + ef] =
-                    mc_bilateral_from_ring(ring, origin, sliceSize, wFast, j, fo + ef, so + es,
-                                           axis, fastAxis, slowAxis, rangeK);
-            }
-#endif
-        }
+        mc_filtered_slices(frame, shared, &m, j0, filteredLo, filteredHi, dim, axis, fastAxis,
+                           slowAxis, lid, groupSize);
         filteredLo = j0 + MC_FILTER_LO;
         filteredHi = j0 + MC_FILTER_LO + 1;
 #endif
@@ -631,191 +1021,43 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
 
         /* The plane's samples in passes over the work-item's rays, the first two straight-line
          * code that a CPU compiler vectorises across rays (MC_ACROSS_RAYS): each sample this
-         * brick owns, from the plane's sums (its value, occlusion and gradient) or the filtered
-         * slices (the bilateral value); its dvr shading; then, one ray at a time, the other modes
-         * and the samples whose taps the windows miss (only by rounding), from global memory. The
-         * samples and their order along each ray are those of the other paths: a ray has at most
-         * one sample on a plane. */
-        float value[MC_MARCH_RAYS], depth[MC_MARCH_RAYS];
-        /* The occlusion factor and gradient from the sums, a field an array over the rays, as
-         * in McMarchRays (in an array of McFromSums the four stores of a ray are merged into a
-         * vector store, which keeps the loop from being vectorised). */
-        float givenAo[MC_MARCH_RAYS], givenG[3][MC_MARCH_RAYS];
-        float looked[4][MC_MARCH_RAYS]; /* the transfer function's r, g, b, sigma of value */
-        int source[MC_MARCH_RAYS];      /* 0 no sample here, 1 the sums, 2 global memory */
+         * brick owns (mc_march_sample); its dvr shading (mc_march_dvr); then, one ray at a
+         * time, the other modes and the samples whose taps the windows miss (only by rounding),
+         * from global memory (mc_march_scalar). The samples and their order along each ray are
+         * those of the other paths: a ray has at most one sample on a plane. */
+        McMarchSamples here;
+        int winFast = 0, winSlow = 0, extFast = 0, extSlow = 0;
 #if MC_MARCH_SUMS
         /* The sums' window relative to O, as scalars: uniform across the loop. */
-        const int winFast = b.coreMin[fastAxis] + sumsOrg[0];
-        const int winSlow = b.coreMin[slowAxis] + sumsOrg[1];
-        const int extFast = sumsExt[0], extSlow = sumsExt[1];
+        winFast = b.coreMin[fastAxis] + sumsOrg[0];
+        winSlow = b.coreMin[slowAxis] + sumsOrg[1];
+        extFast = sumsExt[0];
+        extSlow = sumsExt[1];
 #endif
         MC_ACROSS_RAYS
         for (int q = 0; q < MC_MARCH_RAYS; ++q) {
-            const float o[3] = {lanes.o[0][q], lanes.o[1][q], lanes.o[2][q]};
-            const float d[3] = {lanes.d[0][q], lanes.d[1][q], lanes.d[2][q]};
-            float p[3], t;
-            const int owned = lanes.active[q] & (k >= lanes.k0[q]) & (k <= lanes.k1[q]) &
-                              mc_owns(frame, o, d, lanes.invDa[q], axis, k, lo, hi, p, &t);
-            /* A ray without a sample here takes the corner of the owned box instead of its
-             * position (which may not be finite), so that every lane's cell is a valid integer. */
-            float at[3], cell[3], frac[3];
-            MC_UNROLL
-            for (int a = 0; a < 3; ++a)
-                at[a] = owned ? p[a] : lo[a];
-            mc_cell(at, cell, frac);
-            /* Along the sampling, fast and slow axes, as selects on the axis (a constant in
-             * each copy of this function, so they fold). */
-            const float fracFast = axis == 0 ? frac[1] : frac[0];
-            const float fracSlow = axis == 2 ? frac[1] : frac[2];
-            const int cellFast = (int)(axis == 0 ? cell[1] : cell[0]);
-            const int cellSlow = (int)(axis == 2 ? cell[1] : cell[2]);
-            int inWindow = 1;
-#if MC_MARCH_SUMS
-            /* First tap (block coordinate cell - coreMin) relative to the sums' window along
-             * the fast and slow axes. */
-            const int uf = cellFast - winFast, us = cellSlow - winSlow;
-            inWindow = (uf >= 0) & (uf + MC_FILTER_N <= extFast) & (us >= 0) &
-                       (us + MC_FILTER_N <= extSlow);
-            /* A ray outside reads the window's first taps (the window is at least N x N), so
-             * that every lane's loads stay in bounds; what it reads is not used. */
-            const int row0 = inWindow ? us * wFast + uf : 0;
-#endif
-#if MC_VALUE_SUMS
-            float wu[MC_VALUE_N], wv[MC_VALUE_N];
-            mc_plane_weights(fracFast, wu);
-            mc_plane_weights(fracSlow, wv);
-            const int vo = MC_FILTER_LO - MC_VALUE_LO;
-            value[q] = mc_window_sum(sums + row0 + vo * wFast + vo, wFast, MC_VALUE_N, wu, wv);
-#else
-            /* The bilateral value: the cell's corners in the filtered slices (block coordinates
-             * cj along the axis, cf and cs across), interpolated in the order of
-             * mc_trilinear_eval (separable_shared.h): the corners laid out axis fastest, then
-             * the fast axis, then the slow, and summed in that order. */
-            const float fracAxis = axis == 0 ? frac[0] : (axis == 1 ? frac[1] : frac[2]);
-            const int cellAxis = (int)(axis == 0 ? cell[0] : (axis == 1 ? cell[1] : cell[2]));
-            const int cj = cellAxis - blockLo[axis];
-            const int cf = cellFast - blockLo[fastAxis], cs = cellSlow - blockLo[slowAxis];
-            inWindow &= (cj >= 1) & (cj + 1 <= dim - 2);
-            /* Slices cj and cj + 1: their slots, and the corners' first address in each. */
-            const int slot0 = (inWindow ? cj : 0) % MC_FILTER_N;
-            const int slot1 = (inWindow ? cj + 1 : 1) % MC_FILTER_N;
-            __local const int* win0 = filteredWindow[slot0];
-            __local const int* win1 = filteredWindow[slot1];
-            inWindow &= (cf >= win0[0]) & (cf + 2 <= win0[0] + win0[2]) & (cs >= win0[1]) &
-                        (cs + 2 <= win0[1] + win0[3]) & (cf >= win1[0]) &
-                        (cf + 2 <= win1[0] + win1[2]) & (cs >= win1[1]) &
-                        (cs + 2 <= win1[1] + win1[3]);
-            const int base0 =
-                slot0 * sliceSize + (inWindow ? (cs - win0[1]) * wFast + (cf - win0[0]) : 0);
-            const int base1 =
-                slot1 * sliceSize + (inWindow ? (cs - win1[1]) * wFast + (cf - win1[0]) : 0);
-            float corner[8];
-            MC_UNROLL
-            for (int c = 0; c < 4; ++c) {
-                const int e = (c >> 1) * wFast + (c & 1);
-                corner[2 * c] = filtered[base0 + e];
-                corner[2 * c + 1] = filtered[base1 + e];
-            }
-            float wa[2], wu[2], wv[2];
-            mc_trilinear_weights(fracAxis, wa);
-            mc_trilinear_weights(fracFast, wu);
-            mc_trilinear_weights(fracSlow, wv);
-            value[q] = mc_separable_sum(corner, 0, 2, 1, 2, 4, wa, wu, wv);
-#endif
-#if MC_AO_RADIUS > 0
-            float au[MC_AO_N], av[MC_AO_N];
-            mc_ao_weights(fracFast, MC_AO_RADIUS, au);
-            mc_ao_weights(fracSlow, MC_AO_RADIUS, av);
-            const int ao = MC_FILTER_LO - MC_AO_RADIUS;
-            givenAo[q] =
-                mc_ao_factor(mc_window_sum(aoSums + row0 + ao * wFast + ao, wFast, MC_AO_N, au, av),
-                             MC_AO_RADIUS, frame->shading.aoStrength);
-#else
-            givenAo[q] = 1.0f;
-#endif
-#if MC_GRAD_SUMS
-            /* Component a: the derivative's weights along axis a, the smoothing's along the
-             * others (mc_gradient_eval). */
-            float du[MC_GRAD_N], su[MC_GRAD_N], dv[MC_GRAD_N], sv[MC_GRAD_N];
-            mc_gradient_weights(MC_GRADIENT, fracFast, du, su);
-            mc_gradient_weights(MC_GRADIENT, fracSlow, dv, sv);
-            const int go = MC_FILTER_LO - MC_GRAD_LO;
-            __local const float* dRow = gradSums + row0 + go * wFast + go;
-            __local const float* sRow = dRow + sliceSize;
-            const float gAxis = mc_window_sum(dRow, wFast, MC_GRAD_N, su, sv);
-            const float gFast = mc_window_sum(sRow, wFast, MC_GRAD_N, du, sv);
-            const float gSlow = mc_window_sum(sRow, wFast, MC_GRAD_N, su, dv);
-            givenG[0][q] = axis == 0 ? gAxis : gFast;
-            givenG[1][q] = axis == 1 ? gAxis : (axis == 0 ? gFast : gSlow);
-            givenG[2][q] = axis == 2 ? gAxis : gSlow;
-#else
-            givenG[0][q] = givenG[1][q] = givenG[2][q] = 0.0f;
-#endif
-            /* The transfer function here, where every lane runs, and not in the dvr pass:
-             * there the loads from the table would be under each lane's condition, a branch per
-             * lane. A lane without a sample looks up a value that is not used (any value, NaN
-             * included, gives an entry of the table). */
-            float rgbs[4];
-            mc_tf_lookup(tf, frame->tfLo, frame->tfScale, frame->tfSize, value[q], rgbs);
-            MC_UNROLL
-            for (int c = 0; c < 4; ++c)
-                looked[c][q] = rgbs[c];
-            depth[q] = t;
-            source[q] = owned ? (inWindow ? 1 : 2) : 0;
-            taken[q] += owned;
+            taken[q] +=
+                mc_march_sample(frame, tf, shared, &m, &lanes, q, k, lo, hi, blockLo, dim, axis,
+                                fastAxis, slowAxis, winFast, winSlow, extFast, extSlow, &here);
         }
         const int dvr = frame->mode == MC_MODE_DVR;
         if (dvr) {
-            /* The taps are not read (value stands in): the sums gave the rest. */
             MC_ACROSS_RAYS
             for (int q = 0; q < MC_MARCH_RAYS; ++q) {
-                if (source[q] != 1)
-                    continue;
-                float acc[4], aux[4];
-                MC_UNROLL
-                for (int c = 0; c < 4; ++c) {
-                    acc[c] = lanes.acc[c][q];
-                    aux[c] = lanes.aux[c][q];
-                }
-                int active = lanes.active[q];
-                const float view[3] = {lanes.view[0][q], lanes.view[1][q], lanes.view[2][q]};
-                float rgbs[4] = {looked[0][q], looked[1][q], looked[2][q], looked[3][q]};
-                const McFromSums given = {givenAo[q], {givenG[0][q], givenG[1][q], givenG[2][q]}};
-                mc_sample_shade(frame, tf, &value[q], &given, &value[q], view, axis, rgbs);
-                mc_dvr_composite(frame, rgbs, depth[q], lanes.len[q], acc, aux, &active);
-                MC_UNROLL
-                for (int c = 0; c < 4; ++c) {
-                    lanes.acc[c][q] = acc[c];
-                    lanes.aux[c][q] = aux[c];
-                }
-                lanes.active[q] = active;
+                if (here.source[q] == 1)
+                    mc_march_dvr(frame, tf, &here, q, axis, &lanes);
             }
         }
         /* In dvr, the rest is only the samples from global memory: mostly none. */
         int scalarSamples = !dvr;
         MC_ACROSS_RAYS
         for (int q = 0; q < MC_MARCH_RAYS; ++q)
-            scalarSamples |= source[q] == 2;
+            scalarSamples |= here.source[q] == 2;
         for (int q = 0; q < MC_MARCH_RAYS && scalarSamples; ++q) {
-            if (source[q] == 0 || (source[q] == 1 && dvr))
+            if (here.source[q] == 0 || (here.source[q] == 1 && dvr))
                 continue;
-            McRay* r = &rays[q];
-            mc_march_state_get(&lanes, q, r);
-            float p[3], cell[3], frac[3];
-            const float t = mc_sample_position(frame, r->o, r->d, r->invDa, axis, k, p);
-            if (source[q] == 2) {
-                float taps[MC_TAPS];
-                mc_cell(p, cell, frac);
-                mc_gather_global(vox, dim, cell, b.coreMin, taps, axis);
-                reads += MC_TAPS;
-                const float v = mc_sample_value(frame, taps, frac, axis);
-                mc_ray_shade(frame, tf, vox, dim, b.coreMin, v, taps, 0, frac, p, t, k, r);
-            } else {
-                const McFromSums given = {givenAo[q], {givenG[0][q], givenG[1][q], givenG[2][q]}};
-                mc_ray_shade(frame, tf, vox, dim, b.coreMin, value[q], &value[q], &given, &value[q],
-                             p, t, k, r);
-            }
-            mc_march_state_put(r, q, &lanes);
+            reads += mc_march_scalar(frame, tf, vox, dim, b.coreMin, &here, q, k, axis, &rays[q],
+                                     &lanes);
         }
         int anyLive = 0;
         MC_ACROSS_RAYS
@@ -845,23 +1087,14 @@ __kernel void mc_render_march(__global const float* restrict pool,
                               int wSlow) {
     __local McMarchShared shared;
     const int axis = mc_work_axis(work[get_group_id(0)].march);
-#if MC_MARCH_AXIS_COPIES
-    /* One copy per sampling axis: the axis and everything that depends on it (tap order,
-     * strides, which coordinate is fast) are then constants. With the axis known only at run
-     * time, the selects of the loops over rays were merged into short vector operations
-     * before those loops were vectorised, and a loop holding one is not vectorised: the
-     * occlusion, bilateral and gradient programs marched ray by ray (docs/BENCHMARKS.md). */
-    if (axis == 0)
-        mc_render_march_axis(pool, bricks, work, frame, tf, accum, counters, ring, wFast, wSlow,
-                             &shared, 0);
-    else if (axis == 1)
-        mc_render_march_axis(pool, bricks, work, frame, tf, accum, counters, ring, wFast, wSlow,
-                             &shared, 1);
-    else
-        mc_render_march_axis(pool, bricks, work, frame, tf, accum, counters, ring, wFast, wSlow,
-                             &shared, 2);
-#else
-    mc_render_march_axis(pool, bricks, work, frame, tf, accum, counters, ring, wFast, wSlow,
-                         &shared, axis);
-#endif
+    /* With the axis known only at run time, the selects of the loops over rays were merged
+     * into short vector operations before those loops were vectorised, and a loop holding one
+     * is not vectorised: the occlusion, bilateral and gradient programs marched ray by ray
+     * (docs/BENCHMARKS.md). So the march comes in one copy per axis where it can
+     * (MC_MARCH_AXIS_COPIES). */
+#define MC_MARCH(a)                                                                          \
+    mc_render_march_axis(pool, bricks, work, frame, tf, accum, counters, ring, wFast, wSlow, \
+                         &shared, a)
+    MC_AXIS_DISPATCH(MC_MARCH_AXIS_COPIES, axis, MC_MARCH);
+#undef MC_MARCH
 }

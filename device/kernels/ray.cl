@@ -119,6 +119,54 @@ MC_FN int mc_plane_range(__constant const McFrame* f,
     return *k0 <= *k1;
 }
 
+/* The prologue of every path's work-group: its work item (a screen tile in one brick), the
+ * brick, and the box [lo, hi) the brick owns (McBrick). */
+MC_FN void mc_group_begin(__global const McBrick* restrict bricks,
+                          __global const McWork* restrict work,
+                          McWork* w,
+                          McBrick* b,
+                          float* lo,
+                          float* hi) {
+    *w = work[get_group_id(0)];
+    *b = bricks[w->brick];
+    for (int a = 0; a < 3; ++a) {
+        lo[a] = (float)b->ownMin[a];
+        hi[a] = (float)b->ownMax[a];
+    }
+}
+
+/* The voxels of brick b: its slot of the pool, a block of brickDim^3. */
+MC_FN __global const float* mc_brick_voxels(__constant const McFrame* f,
+                                            __global const float* restrict pool,
+                                            const McBrick* b) {
+    const int dim = f->brickDim;
+    return pool + (ulong)b->slot * (ulong)(dim * dim * dim);
+}
+
+/* Pixel (px, py) of ray `index` of tile w, row by row. */
+MC_FN void mc_tile_pixel(
+    __constant const McFrame* f, const McWork* w, int index, int* px, int* py) {
+    *px = w->tileX + index % f->tile;
+    *py = w->tileY + index / f->tile;
+}
+
+/* The kernels' one dispatch on the sampling axis. Where `copies` is set, the path's body
+ * CALL(axis) comes in one copy per axis, so that the axis and everything that depends on it
+ * (tap order, strides, which coordinate is fast) are constants in each; otherwise one copy
+ * takes it at run time. `copies` is a constant of the program (each path says when it makes
+ * copies), so the compiler emits only the branches it takes. */
+#define MC_AXIS_DISPATCH(copies, axis, CALL) \
+    do {                                     \
+        if (!(copies))                       \
+            CALL(axis);                      \
+        else if ((axis) == 0)                \
+            CALL(0);                         \
+        else if ((axis) == 1)                \
+            CALL(1);                         \
+        else                                 \
+            CALL(2);                         \
+    } while (0)
+
 /* Per-ray state shared by the three kernels. */
 typedef struct McRay {
     float o[3], d[3];
