@@ -14,6 +14,37 @@ target_compile_definitions(mc_test_support PUBLIC
     MC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     MC_VDBMARCH_EXE="$<TARGET_FILE:vdbmarch>")
 
+# Until an executable is built, ctest knows its tests only as one placeholder of
+# gtest_discover_tests, <name>_NOT_BUILT, which carries no label: `ctest -L unit` on a build
+# that left the executable out would leave it out too, unseen. mc_label_placeholder gives the
+# placeholder the executable's label, so a run that selects the label reports it "Not Run" and
+# fails, and scripts/test_targets.py reads from the labels which executables a run needs before
+# anything is built (scripts/sanitize.sh builds only those). It reads the placeholder's name
+# and the discovered-tests file from the include file gtest_discover_tests has just written,
+# and stops the configure if their form has changed.
+function(mc_label_placeholder name label)
+    get_property(includes DIRECTORY PROPERTY TEST_INCLUDE_FILES)
+    list(GET includes -1 include_file)
+    file(READ "${include_file}" text)
+    if(text MATCHES "if\\(EXISTS \"([^\"]+_tests\\.cmake)\"\\)")
+        set(tests_file "${CMAKE_MATCH_1}")
+    endif()
+    if(NOT tests_file MATCHES "/${name}\\[[0-9]+\\]_tests\\.cmake$")
+        message(FATAL_ERROR "${include_file}: no discovered-tests file of ${name} in it "
+                            "(gtest_discover_tests writes another form): see mc_label_placeholder")
+    endif()
+    if(NOT text MATCHES "add_test\\(${name}_NOT_BUILT ${name}_NOT_BUILT\\)")
+        message(FATAL_ERROR "${include_file}: no placeholder ${name}_NOT_BUILT in it "
+                            "(gtest_discover_tests writes another form): see mc_label_placeholder")
+    endif()
+    set(label_file "${CMAKE_CURRENT_BINARY_DIR}/${name}_placeholder_label.cmake")
+    file(WRITE "${label_file}"
+        "if(NOT EXISTS \"${tests_file}\")\n"
+        "  set_tests_properties(${name}_NOT_BUILT PROPERTIES LABELS ${label})\n"
+        "endif()\n")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${label_file}")
+endfunction()
+
 foreach(src ${MC_TEST_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
@@ -34,6 +65,7 @@ foreach(src ${MC_TEST_SOURCES})
     # folder, never to the user's cache.
     gtest_discover_tests(${name} PROPERTIES LABELS ${label}
         ENVIRONMENT "XDG_CACHE_HOME=${CMAKE_CURRENT_BINARY_DIR}/xdg-cache" DISCOVERY_TIMEOUT 60)
+    mc_label_placeholder(${name} ${label})
 endforeach()
 
 # The MPI tests run `mpirun` (found with MPI at configure time) and fail, never skip, when the
