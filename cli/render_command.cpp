@@ -310,6 +310,7 @@ int runRender(int argc, char** argv) {
 
         const auto writeStart = Clock::now();
         std::vector<std::string> files;
+        files.reserve(outputs.size());
         for (const std::string& o : outputs)
             files.push_back(outputOf(o, i));
         session.collective([&] {

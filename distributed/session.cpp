@@ -325,7 +325,8 @@ Session::Gathered Session::gather(const render::RenderStats& stats,
     std::string all;
     if (mRank == 0) {
         std::partial_sum(lengths.begin(), lengths.end() - 1, offsets.begin() + 1);
-        all.resize(static_cast<std::size_t>(offsets.back() + lengths.back()));
+        all.resize(static_cast<std::size_t>(offsets.back()) +
+                   static_cast<std::size_t>(lengths.back()));
     }
     MPI_Gatherv(mine.data(), length, MPI_CHAR, all.data(), lengths.data(), offsets.data(), MPI_CHAR,
                 0, MPI_COMM_WORLD);

@@ -151,6 +151,7 @@ MC_FN void mc_classify(const mc_real* taps,
                        mc_i32 axis,
                        mc_real* rgbs) {
     const mc_real v = mc_value_eval(taps, n, lo, valueFilter, shading, f, axis);
+    /* NOLINTNEXTLINE(modernize-use-nullptr): OpenCL C reads this header too; it has no nullptr */
     mc_classify_value(v, taps, 0, n, lo, gradient, aoRadius, f, table, tfLo, tfScale, tfSize,
                       shading, view, axis, rgbs);
 }

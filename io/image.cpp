@@ -453,6 +453,7 @@ void writeImages(const std::vector<std::string>& paths,
     }
     static std::atomic<unsigned> counter{0};
     std::vector<std::string> temps;
+    temps.reserve(paths.size());
     for (const std::string& path : paths)
         temps.push_back(detail::concat(path, ".tmp-", ::getpid(), "-", counter.fetch_add(1)));
     auto removeTemps = [&] {

@@ -121,6 +121,7 @@ void FrameRun::extract(const Batch& batch) {
     std::vector<std::uint32_t> dense = batch.toExtract;
     if (mSchedule.constantBricks && !dense.empty()) {
         std::vector<std::uint32_t> keys;
+        keys.reserve(dense.size());
         for (std::uint32_t b : dense)
             keys.push_back(mSel.visible[b]);
         const std::vector<std::optional<brick::ConstantBlock>> constants =

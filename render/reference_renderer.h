@@ -23,7 +23,7 @@ struct ReferenceCounts {
 /// image has the depth channel of the mode (render/modes.h).
 io::Image renderReference(const openvdb::FloatGrid& grid,
                           const FrameGeometry& geometry,
-                          const filters::FilterConfig& filters,
+                          const filters::FilterConfig& config,
                           const TransferFunction& tf,
                           const McShading& shading,
                           double tauMax,

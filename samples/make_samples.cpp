@@ -33,7 +33,7 @@ bool parseInt(const std::string& s, long lo, long hi, long& out) {
     return true;
 }
 
-void write(const std::filesystem::path& path, openvdb::FloatGrid::Ptr grid) {
+void write(const std::filesystem::path& path, const openvdb::FloatGrid::Ptr& grid) {
     openvdb::io::File file(path.string());
     file.write({grid});
     file.close();

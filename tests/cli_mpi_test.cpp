@@ -16,6 +16,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -73,7 +74,12 @@ struct Difference {
 };
 
 bool sameBits(float a, float b) {
-    return std::memcmp(&a, &b, sizeof a) == 0;
+    std::uint32_t x = 0;
+    std::uint32_t y = 0;
+    static_assert(sizeof x == sizeof a, "a float is 32 bits");
+    std::memcpy(&x, &a, sizeof x);
+    std::memcpy(&y, &b, sizeof y);
+    return x == y;
 }
 
 Difference difference(const io::Image& a, const io::Image& b) {

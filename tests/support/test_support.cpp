@@ -157,7 +157,7 @@ std::string realDataPath(const std::string& name) {
 }
 
 std::string realDataFile(const std::string& name) {
-    const std::string path = realDataPath(name);
+    std::string path = realDataPath(name);
     if (std::filesystem::exists(path))
         return path;
     ADD_FAILURE() << "shared real data missing: " << path
