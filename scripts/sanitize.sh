@@ -4,18 +4,35 @@
 # usable device and the shared data first, no skip outside tests/skip_allowlist.txt). Leak
 # checking is off: the OpenCL runtime keeps allocations until exit.
 #   SANITIZE_CTEST_ARGS="-L unit|cli"   a subset (ctest's arguments, split at spaces), same checks
+#
+# It builds only what the selected tests run when the selection is by label (-L, -LE): ctest
+# lists an executable that is not built yet as a placeholder with the executable's label
+# (tests/CMakeLists.txt), so scripts/test_targets.py reads the targets from ctest's own
+# selection; a selection by name alone (-R) builds everything. After the build a selected test
+# that is still a placeholder fails the pass (and would be "Not Run" in ctest, a failure too).
+# Flags: -O1 (ASan's recommended level) and -g1 (line tables, all the sanitizers' stack
+# traces need), not RelWithDebInfo's -O2 -g; NDEBUG as in the Release build.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=${ASAN_BUILD_DIR:-build-asan}
+read -ra ctest_args <<<"${SANITIZE_CTEST_ARGS:-}"
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DMC_SANITIZE="address;undefined"
-cmake --build "$BUILD_DIR" -j "$(nproc)"
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DMC_SANITIZE="address;undefined"
+mapfile -t targets < <(./scripts/test_targets.py targets "$BUILD_DIR" "${ctest_args[@]}")
+[ ${#targets[@]} -gt 0 ] || { echo "sanitize: no target to build" >&2; exit 1; }
+echo "sanitize: building ${targets[*]}"
+start=$SECONDS
+cmake --build "$BUILD_DIR" -j "$(nproc)" --target "${targets[@]}"
+echo "sanitize: built in $((SECONDS - start)) s"
+./scripts/test_targets.py check "$BUILD_DIR" "${ctest_args[@]}"
 export ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1
 ./scripts/check_tests.py preflight "$BUILD_DIR"
 junit="$(cd "$BUILD_DIR" && pwd)/test-results.xml"
 rm -f "$junit"
 status=0
+start=$SECONDS
 ctest --test-dir "$BUILD_DIR" --output-on-failure --no-tests=error -j "$(nproc)" \
-    --output-junit "$junit" ${SANITIZE_CTEST_ARGS:-} || status=$?
+    --output-junit "$junit" "${ctest_args[@]}" || status=$?
+echo "sanitize: ctest took $((SECONDS - start)) s"
 ./scripts/check_tests.py results "$junit" || status=1
 exit "$status"
