@@ -18,8 +18,9 @@ BUILD_DIR=${ASAN_BUILD_DIR:-build-asan}
 read -ra ctest_args <<<"${SANITIZE_CTEST_ARGS:-}"
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DMC_SANITIZE="address;undefined"
-mapfile -t targets < <(./scripts/test_targets.py targets "$BUILD_DIR" "${ctest_args[@]}")
-[ ${#targets[@]} -gt 0 ] || { echo "sanitize: no target to build" >&2; exit 1; }
+list=$(./scripts/test_targets.py targets "$BUILD_DIR" "${ctest_args[@]}") ||
+    { echo "sanitize: cannot tell which targets the tests need (above)" >&2; exit 1; }
+mapfile -t targets <<<"$list"
 echo "sanitize: building ${targets[*]}"
 start=$SECONDS
 cmake --build "$BUILD_DIR" -j "$(nproc)" --target "${targets[@]}"
