@@ -14,7 +14,7 @@ packages=(
     nlohmann-json3-dev libpng-dev
     libopenvdb-tools
     libopenmpi-dev openmpi-bin
-    clang libclang-rt-dev clang-format
+    clang libclang-rt-dev clang-format clang-tidy
     clang-15 libclc-15
     python3-matplotlib python3-venv python3-numpy python3-openimageio
     libcpp-httplib-dev chromium chromium-driver python3-selenium
