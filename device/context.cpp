@@ -187,6 +187,7 @@ Context::Context(const std::string& selector) {
     }
     if (!chosen) {
         std::vector<DeviceInfo> infos;
+        infos.reserve(found.size());
         for (const Found& f : found)
             infos.push_back(f.info);
         MC_THROW(NoDeviceError, "no OpenCL device matches '", selector, "'; devices:\n",
