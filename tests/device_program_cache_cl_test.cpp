@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -60,6 +61,32 @@ std::string readAll(const fs::path& p) {
 void writeAll(const fs::path& p, const std::string& text) {
     std::ofstream out(p, std::ios::binary | std::ios::trunc);
     out << text;
+}
+
+// The part of a stored entry that names the program (its format line, then the identity's
+// length and the identity: platform, device, driver, options, source), without the binary.
+std::string entryIdentity(const std::string& entry) {
+    const std::size_t line = entry.find('\n');
+    const std::size_t sizeEnd = line == std::string::npos ? line : entry.find('\n', line + 1);
+    if (sizeEnd == std::string::npos)
+        return {};
+    const std::size_t size = std::stoul(entry.substr(line + 1, sizeEnd - line - 1));
+    return entry.substr(0, std::min(entry.size(), sizeEnd + 1 + size));
+}
+
+// The entry `was` (damaged or foreign) has been replaced by one of the same program as `good`.
+// Not the same bytes: a driver's compiler need not give the same binary twice (Intel's CPU
+// runtime does not), so the test checks the identity here and, by loading it, the binary.
+void expectReplaced(const fs::path& entry,
+                    const std::string& was,
+                    const std::string& good,
+                    const std::string& what) {
+    const std::string now = readAll(entry);
+    EXPECT_NE(now, was) << what << ": the entry was not replaced";
+    EXPECT_FALSE(entryIdentity(good).empty()) << what;
+    EXPECT_EQ(entryIdentity(now), entryIdentity(good))
+        << what << ": the entry was not replaced by one of this program";
+    EXPECT_GT(now.size(), entryIdentity(now).size()) << what << ": no binary";
 }
 
 void expectSame(const io::Image& a, const io::Image& b, const std::string& what) {
@@ -122,13 +149,16 @@ TEST(ProgramCacheDevice, DamagedEntryIsRebuiltAndReplaced) {
     const Frame rebuilt = renderWith(folder);
     EXPECT_EQ(rebuilt.stats.programCache, "miss");
     expectSame(first.image, rebuilt.image, "after a damaged entry");
-    EXPECT_EQ(readAll(entry), good) << "the damaged entry was not replaced by a good one";
-    EXPECT_EQ(renderWith(folder).stats.programCache, "hit");
+    expectReplaced(entry, damaged, good, "a damaged entry");
+    const Frame reloaded = renderWith(folder);
+    EXPECT_EQ(reloaded.stats.programCache, "hit");
+    expectSame(first.image, reloaded.image, "loaded from the replaced entry");
 
     // Cut short, as by a crash in a writer that did not write atomically.
-    writeAll(entry, good.substr(0, good.size() / 3));
+    const std::string cut = good.substr(0, good.size() / 3);
+    writeAll(entry, cut);
     EXPECT_EQ(renderWith(folder).stats.programCache, "miss");
-    EXPECT_EQ(readAll(entry), good);
+    expectReplaced(entry, cut, good, "an entry cut short");
 
     // Garbage of the right size.
     writeAll(entry, std::string(good.size(), '\x7f'));
@@ -153,10 +183,11 @@ TEST(ProgramCacheDevice, ForeignEntryUnderTheSameNameIsIgnored) {
     writeAll(entry, device::encodeProgramEntry(
                         device::programIdentity(other, "-D OTHER=1", "kernel void k() {}"),
                         "not a program binary"));
+    const std::string foreign = readAll(entry);
     const Frame rebuilt = renderWith(folder);
     EXPECT_EQ(rebuilt.stats.programCache, "miss");
     expectSame(first.image, rebuilt.image, "after a foreign entry");
-    EXPECT_EQ(readAll(entry), good);
+    expectReplaced(entry, foreign, good, "a foreign entry");
 }
 
 TEST(ProgramCacheDevice, UnwritableFolderStillRenders) {
