@@ -493,9 +493,13 @@ TEST_F(CliRender, AutoPathMarchesEveryFilterByTheDeviceRule) {
         const bool ram = far["march_copies"] == "rows";
         const double tiles = far["tiles"].get<double>();
         const double wide = far["tiles_wide_direct"].get<double>();
+        const double fallback = far["tiles_fallback"].get<double>();
         EXPECT_GT(tiles, 0.0) << c;
+        // A tile whose ring does not fit the device's local memory at all falls back before
+        // the wide-window rule is asked (occlusion's two rings on Intel's CPU runtime, whose
+        // local memory is smaller than PoCL's).
         if (ram)
-            EXPECT_GT(wide, tiles / 2) << c;
+            EXPECT_GT(wide + fallback, tiles / 2) << c;
         else
             EXPECT_EQ(wide, 0.0) << c;
     }
