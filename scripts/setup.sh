@@ -18,7 +18,7 @@ packages=(
     clang-15 libclc-15
     python3-matplotlib python3-venv python3-numpy python3-openimageio
     libcpp-httplib-dev chromium chromium-driver python3-selenium
-    git util-linux
+    git util-linux dpkg-dev
 )
 
 missing=()
