@@ -294,6 +294,7 @@ int runRender(int argc, char** argv) {
     for (int i = 0; i < frames; ++i) {
         const auto frameStart = Clock::now();
         s.camera = cameras[i];
+        s.keepBricks = i + 1 < frames;
         if (vm.count("print-camera") && session.writes()) {
             const openvdb::FloatGrid& g = source.grid();
             const openvdb::BBoxd bounds =

@@ -109,7 +109,8 @@ void SceneOptions::addDevice(po::options_description& opts) {
             ("device memory for the brick pool, frame buffers and work lists, e.g. 512M or 2G "
              "(default: on a GPU 3/4 of its global memory; where the device's memory is host "
              "memory, a CPU device, what the frame's bricks need, at most 512M and a quarter of "
-             "the free memory)" + mDefaults.deviceMemoryNote).c_str());
+             "the free memory; for a single frame, at most 64M of bricks streamed through)" +
+             mDefaults.deviceMemoryNote).c_str());
     // clang-format on
 }
 

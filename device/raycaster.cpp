@@ -347,22 +347,30 @@ void Raycaster::addEventTime(cl::Event& e, double& seconds) {
 
 std::vector<float> Raycaster::finish(std::vector<float>* aux) {
     const std::size_t pixels = static_cast<std::size_t>(mFrame.width) * mFrame.height;
-    std::vector<float> both(pixels * 8), out(pixels * 4);
+    std::vector<float> out;
     try {
         mContext.queue().finish();
         for (cl::Event& e : mKernelEvents)
             addEventTime(e, mStats.kernelSeconds);
+        // Allocated once the kernels are done: a pool released before finish() is free by now.
+        out.assign(pixels * 4, 0.0f);
+        if (aux)
+            aux->assign(pixels * 4, 0.0f);
         const auto start = Clock::now();
-        mContext.queue().enqueueReadBuffer(mAccum, CL_TRUE, 0, both.size() * sizeof(float),
-                                           both.data());
-        for (std::size_t i = 0; i < pixels; ++i) {
-            // The compensation is below tau's last bit: folding it in changes nothing visible.
-            std::copy_n(&both[8 * i], 4, &out[4 * i]);
-        }
-        if (aux) {
-            aux->resize(pixels * 4);
-            for (std::size_t i = 0; i < pixels; ++i)
-                std::copy_n(&both[8 * i + 4], 4, &(*aux)[4 * i]);
+        // In pieces, so that the host never holds a second copy of the whole accumulator
+        // buffer beside the two halves it is split into.
+        std::vector<float> piece(std::min(pixels, kReadbackPixels) * 8);
+        for (std::size_t first = 0; first < pixels; first += kReadbackPixels) {
+            const std::size_t n = std::min(kReadbackPixels, pixels - first);
+            mContext.queue().enqueueReadBuffer(mAccum, CL_TRUE, first * 8 * sizeof(float),
+                                               n * 8 * sizeof(float), piece.data());
+            for (std::size_t i = 0; i < n; ++i) {
+                // The compensation is below tau's last bit: folding it in changes nothing
+                // visible.
+                std::copy_n(&piece[8 * i], 4, &out[4 * (first + i)]);
+                if (aux)
+                    std::copy_n(&piece[8 * i + 4], 4, &(*aux)[4 * (first + i)]);
+            }
         }
         std::vector<cl_uint> counters(2 * MC_COUNTER_SLOTS);
         mContext.queue().enqueueReadBuffer(mCounters, CL_TRUE, 0, counters.size() * sizeof(cl_uint),
@@ -382,7 +390,20 @@ std::vector<float> Raycaster::finish(std::vector<float>* aux) {
     mStaging.clear();
     mBricks = cl::Buffer();
     mLastLaunch = cl::Event();
+    // The frame's buffers: beginFrame makes new ones, and where device memory is host memory
+    // they would otherwise stay in RAM while the image is converted and written.
+    mAccum = cl::Buffer();
+    mCounters = cl::Buffer();
+    mStopped = cl::Buffer();
+    mTf = cl::Buffer();
+    mFrameBuffer = cl::Buffer();
     return out;
+}
+
+void Raycaster::releasePool() {
+    mPool = cl::Buffer();
+    mPoolSlots = 0;
+    mBrickVoxels = 0;
 }
 
 }  // namespace vdbmarch::device

@@ -119,7 +119,14 @@ class Raycaster {
     /// Waits for the frame and returns the first accumulator of each pixel (4 floats: in dvr
     /// premultiplied rgb and optical depth); `aux`, when given, receives the second (4 floats a
     /// pixel; device/frame_shared.h describes both per mode).
+    /// The frame's device buffers are released.
     std::vector<float> finish(std::vector<float>* aux = nullptr);
+
+    /// Slots of the brick pool (0: none, as before the first frame or after releasePool).
+    std::uint32_t poolSlots() const { return mPoolSlots; }
+    /// Gives up the brick pool (the next ensurePool allocates a new, empty one). Queued
+    /// launches still read it: the device frees it once they are done.
+    void releasePool();
 
     const RaycastStats& stats() const { return mStats; }
     /// Samples the kernels took and voxels they read from global memory in this frame
@@ -128,6 +135,9 @@ class Raycaster {
     std::uint64_t globalVoxelReads() const { return mReads; }
 
   private:
+    // Pixels read back at a time by finish().
+    static constexpr std::size_t kReadbackPixels = std::size_t{1} << 17;
+
     void addEventTime(cl::Event& e, double& seconds);
     void dropFinished();
     std::uint64_t controlBytesInFlight() const;

@@ -135,6 +135,9 @@ void FrameRun::extract(const Batch& batch) {
                 dense.push_back(b);
         }
     }
+    // The previous batch's staging first: its copies are queued, and the raycaster holds it
+    // until they are done.
+    mStaging.reset();
     mStaging = std::make_shared<std::vector<float>>(dense.size() * voxels);
     if (dense.empty())
         return;

@@ -70,6 +70,11 @@ struct RenderSettings {
     /// Render bricks whose voxels are all one value from a pool slot shared by that value,
     /// neither extracted nor uploaded (off only to compare images and costs).
     bool constantBricks = true;
+    /// Keep the brick pool and the bricks it holds after the frame, for this Renderer's next
+    /// frame; false frees the pool once the frame is read back, before the image is made (a
+    /// run's last frame: nothing reuses it, and on a device whose memory is host memory it
+    /// would stay in RAM while the image is converted and written).
+    bool keepBricks = true;
     /// Render mode; empty: iso for level sets, dvr otherwise (render/modes.h).
     std::optional<RenderMode> mode;
     /// iso: the surface's value; empty: 0 for level sets, the middle of the TF range for fog.
@@ -180,6 +185,14 @@ bool deviceMemoryIsHostMemory(const device::DeviceInfo& info);
 /// defaults on CPU devices").
 inline constexpr std::uint64_t kHostPoolShareDivisor = 4;
 inline constexpr std::uint64_t kHostPoolCapBytes = 512ull << 20;
+/// On such a device, the most pool a frame that keeps no bricks takes by default: its bricks
+/// stream through it (docs/BENCHMARKS.md, "Memory defaults on CPU devices").
+inline constexpr std::uint64_t kHostStreamPoolBytes = 64ull << 20;
+/// On such a device, the bricks one batch extracts (its host staging) are at most the pool's
+/// slots divided by kHostStagingShareDivisor, or kHostStagingBytes of bricks if that is more
+/// (so that a small frame's layers are not split into more batches).
+inline constexpr std::uint32_t kHostStagingShareDivisor = 4;
+inline constexpr std::uint64_t kHostStagingBytes = 24ull << 20;
 
 /// The device memory of a frame without --device-memory. On a device whose memory is host
 /// memory (deviceMemoryIsHostMemory): what the frame needs (`needBytes`: its frame buffers and

@@ -152,14 +152,20 @@ io::Image Renderer::render(io::GridSource& source,
                          1.0;
     double brickSeconds = secondsSince(coverStart);
     const FrameGeometry& g = plan.geometry;
-    const DeviceBudget device = planDeviceBudget(s.deviceMemory, info, g.width, g.height, s.tile,
-                                                 plan.tf.table.size(), layout, stats.bricksTotal);
+    // A frame with no frame before it on this pool and none after it: its bricks only stream
+    // through (a turntable's last frame keeps the pool size of the frames before it).
+    const bool streamOnly = !s.keepBricks && st.raycaster.poolSlots() == 0;
+    const DeviceBudget device =
+        planDeviceBudget(s.deviceMemory, info, g.width, g.height, s.tile, plan.tf.table.size(),
+                         layout, stats.bricksTotal, availableHostMemory(), !streamOnly);
     stats.deviceBudgetBytes = device.budgetBytes;
     stats.deviceReserveBytes = device.frameBytes + device.workReserveBytes;
     stats.poolSlots = device.poolSlots;
     const std::uint64_t leafBytes = source.delayed() ? leafBytesPerBrick(layout) : 0;
-    const std::size_t hostBatch = hostBatchBricks(s.hostMemory, source.baseBytes(),
-                                                  source.delayed(), device.slotBytes, leafBytes);
+    const std::size_t hostBatch =
+        std::min(hostBatchBricks(s.hostMemory, source.baseBytes(), source.delayed(),
+                                 device.slotBytes, leafBytes),
+                 stagingBatchBricks(info, device));
     stats.hostBudgetBytes = s.hostMemory;
     const device::MarchCopies copies = s.marchCopies.value_or(device::defaultMarchCopies(info));
     stats.marchCopies = device::marchCopiesName(copies);
@@ -187,6 +193,9 @@ io::Image Renderer::render(io::GridSource& source,
     executeFrame(schedule, source, st.residency, raycaster, stats, brickSeconds, progress,
                  frameStart);
     std::vector<float> aux;
+    // Released before the read-back, not after: the device frees it once the kernels are done.
+    if (!s.keepBricks)
+        raycaster.releasePool();
     std::vector<float> accum = raycaster.finish(&aux);
     stats.brickSeconds = brickSeconds;
     finishStats(stats, raycaster, source, frameStart);

@@ -69,7 +69,8 @@ DeviceBudget planDeviceBudget(std::uint64_t deviceMemory,
                               std::size_t tfFloats,
                               const brick::BrickLayout& layout,
                               std::size_t bricks,
-                              std::uint64_t hostAvailable) {
+                              std::uint64_t hostAvailable,
+                              bool keepBricks) {
     DeviceBudget b;
     b.slotBytes = layout.voxels() * sizeof(float);
     b.frameBytes = device::frameDeviceBytes(width, height, tile, tfFloats);
@@ -80,11 +81,13 @@ DeviceBudget planDeviceBudget(std::uint64_t deviceMemory,
     // so): the frame gets the default, as without the option.
     const bool requestFits =
         deviceMemory > 0 && deviceMemoryBudget(deviceMemory, info) == deviceMemory;
+    std::uint64_t poolBytes = perSlot * std::max<std::uint64_t>(bricks, 1);
+    if (!keepBricks && deviceMemoryIsHostMemory(info))
+        poolBytes =
+            std::min(poolBytes, std::max(perSlot, kHostStreamPoolBytes / perSlot * perSlot));
     b.budgetBytes = requestFits
                         ? deviceMemory
-                        : defaultDeviceMemory(info,
-                                              b.frameBytes + b.workReserveBytes +
-                                                  perSlot * std::max<std::uint64_t>(bricks, 1),
+                        : defaultDeviceMemory(info, b.frameBytes + b.workReserveBytes + poolBytes,
                                               minimum, hostAvailable);
     if (b.budgetBytes < minimum) {
         MC_THROW(InputError, requestFits ? "--device-memory " : "the device's memory ",
@@ -104,6 +107,13 @@ DeviceBudget planDeviceBudget(std::uint64_t deviceMemory,
     b.poolSlots = static_cast<std::uint32_t>(
         std::min<std::uint64_t>({slotsFit, std::max<std::uint64_t>(bricks, 1), 0xffffffffu}));
     return b;
+}
+
+std::size_t stagingBatchBricks(const device::DeviceInfo& info, const DeviceBudget& budget) {
+    if (!deviceMemoryIsHostMemory(info) || budget.slotBytes == 0)
+        return std::numeric_limits<std::size_t>::max();
+    return static_cast<std::size_t>(std::max<std::uint64_t>(
+        {1, budget.poolSlots / kHostStagingShareDivisor, kHostStagingBytes / budget.slotBytes}));
 }
 
 std::size_t hostBatchBricks(std::uint64_t hostBudget,

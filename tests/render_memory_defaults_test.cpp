@@ -1,11 +1,14 @@
 // The default device memory by device kind, on the host: a GPU's is three quarters of its
 // memory; where the device's memory is host memory, what the frame needs, capped by a share of
-// the free memory and kHostPoolCapBytes, never below the frame and one brick.
+// the free memory and kHostPoolCapBytes (a frame that keeps no bricks: a pool to stream them
+// through), never below the frame and one brick.
 #include "device/frame_shared.h"
 #include "render/plan.h"
 #include "render/schedule.h"
 
 #include <gtest/gtest.h>
+
+#include <limits>
 
 using namespace vdbmarch;
 
@@ -83,6 +86,46 @@ TEST(MemoryDefaults, PlanOnAHostMemoryDeviceHoldsEveryBrickOfASmallFrame) {
     EXPECT_EQ(render::planDeviceBudget(64 * MiB, cpu(), 100, 80, 8, 1024, layout, 5000, 16 * GiB)
                   .budgetBytes,
               64 * MiB);
+}
+
+TEST(MemoryDefaults, AFrameThatKeepsNoBricksStreamsThroughASmallPoolOnAHostMemoryDevice) {
+    const brick::BrickLayout layout{32, 1, 2};
+    const std::uint64_t perSlot = 35ull * 35 * 35 * 4 + sizeof(McBrick);
+    const std::uint64_t reserve = render::frameReserveBytes(100, 80, 8, 1024);
+    auto plan = [&](const device::DeviceInfo& info, std::size_t bricks, bool keep) {
+        return render::planDeviceBudget(0, info, 100, 80, 8, 1024, layout, bricks, 16 * GiB, keep);
+    };
+    // 5000 bricks: a pool of kHostStreamPoolBytes in whole slots, not the cap.
+    const std::uint64_t streamSlots = render::kHostStreamPoolBytes / perSlot;
+    const render::DeviceBudget streamed = plan(cpu(), 5000, false);
+    EXPECT_EQ(streamed.poolSlots, streamSlots);
+    EXPECT_EQ(streamed.budgetBytes, reserve + streamSlots * perSlot);
+    EXPECT_LT(streamed.budgetBytes, plan(cpu(), 5000, true).budgetBytes);
+    // A frame whose bricks fit that pool: every one of them, as when it keeps them.
+    EXPECT_EQ(plan(cpu(), 40, false).poolSlots, 40u);
+    EXPECT_EQ(plan(cpu(), 40, false).budgetBytes, plan(cpu(), 40, true).budgetBytes);
+    // A GPU keeps its share either way; --device-memory wins.
+    EXPECT_EQ(plan(gpu(), 5000, false).budgetBytes, 60 * GiB);
+    EXPECT_EQ(
+        render::planDeviceBudget(64 * MiB, cpu(), 100, 80, 8, 1024, layout, 5000, 16 * GiB, false)
+            .budgetBytes,
+        64 * MiB);
+}
+
+TEST(MemoryDefaults, AHostMemoryDeviceExtractsAShareOfThePoolABatch) {
+    render::DeviceBudget b;
+    b.slotBytes = 1 * MiB;
+    b.poolSlots = 400;
+    EXPECT_EQ(render::stagingBatchBricks(cpu(), b), 400u / render::kHostStagingShareDivisor);
+    // A small pool: kHostStagingBytes of bricks, not fewer.
+    b.poolSlots = 40;
+    EXPECT_EQ(render::stagingBatchBricks(cpu(), b), render::kHostStagingBytes / MiB);
+    // Bricks larger than kHostStagingBytes in a pool of three: one at a time.
+    b.slotBytes = render::kHostStagingBytes * 2;
+    b.poolSlots = 3;
+    EXPECT_EQ(render::stagingBatchBricks(cpu(), b), 1u);
+    // A GPU's staging is not bounded by this.
+    EXPECT_EQ(render::stagingBatchBricks(gpu(), b), std::numeric_limits<std::size_t>::max());
 }
 
 TEST(MemoryDefaults, AvailableHostMemoryIsKnownHere) {

@@ -140,6 +140,40 @@ TEST(OutOfCore, ASecondFrameOfTheSameViewUploadsNothing) {
     EXPECT_EQ(back.bricksUploaded, 0u);
 }
 
+TEST(OutOfCore, AFrameThatKeepsNoBricksFreesThePoolAndTheNextRefillsIt) {
+    MC_REQUIRE_OPENCL();
+    const openvdb::FloatGrid::Ptr grid = samples::makeNoiseCloud(48, 9);
+    io::GridSource source(grid);
+    render::Renderer renderer(context(), programs());
+    render::RenderSettings last = smallSettings();
+    last.keepBricks = false;
+
+    render::RenderStats first, second;
+    const io::Image img1 = renderer.render(source, last, first);
+    ASSERT_GT(first.bricksUploaded, 0u);
+    // Nothing was kept: every brick the frame renders from its own voxels is uploaded again.
+    const io::Image img2 = renderer.render(source, last, second);
+    EXPECT_EQ(second.bricksReused, 0u);
+    EXPECT_EQ(second.bricksUploaded, first.bricksUploaded);
+    EXPECT_EQ(second.bricksRendered, first.bricksRendered);
+    EXPECT_EQ(second.samples, first.samples);
+    expectSame(img2, img1, "the frame after one that kept no bricks");
+    render::RenderStats fresh;
+    expectSame(img1, renderOnce(*grid, smallSettings(), fresh), "a fresh renderer's frame");
+
+    // The last frame of a run that kept its bricks (a turntable's): the same pool, so the
+    // bricks of the frame before are reused; then it is freed.
+    render::RenderStats kept, lastOfRun, after;
+    renderer.render(source, smallSettings(), kept);
+    const io::Image imgLast = renderer.render(source, last, lastOfRun);
+    EXPECT_EQ(lastOfRun.poolSlots, kept.poolSlots);
+    EXPECT_EQ(lastOfRun.bricksReused, kept.bricksRendered);
+    EXPECT_EQ(lastOfRun.bricksUploaded, 0u);
+    expectSame(imgLast, img1, "the last frame of a run");
+    renderer.render(source, last, after);
+    EXPECT_EQ(after.bricksReused, 0u);
+}
+
 TEST(OutOfCore, AnOpaqueWallHidesTheBricksBehindIt) {
     MC_REQUIRE_OPENCL();
     io::initialize();
