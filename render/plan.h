@@ -186,7 +186,7 @@ bool deviceMemoryIsHostMemory(const device::DeviceInfo& info);
 inline constexpr std::uint64_t kHostPoolShareDivisor = 4;
 inline constexpr std::uint64_t kHostPoolCapBytes = 512ull << 20;
 /// On such a device, the most pool a frame that keeps no bricks takes by default: its bricks
-/// stream through it (docs/BENCHMARKS.md, "Memory defaults on CPU devices").
+/// stream through it (docs/BENCHMARKS.md, "A streaming pool for a single frame").
 inline constexpr std::uint64_t kHostStreamPoolBytes = 64ull << 20;
 /// On such a device, the bricks one batch extracts (its host staging) are at most the pool's
 /// slots divided by kHostStagingShareDivisor, or kHostStagingBytes of bricks if that is more
