@@ -37,7 +37,7 @@ nlohmann::json renderStats(const test::TempDir& dir,
 TEST(CliMemoryDefaults, HostMemoryDevicePoolIsWhatTheFrameNeeds) {
     MC_REQUIRE_OPENCL();
     const device::DeviceInfo& info = test::openclContext()->info();
-    ASSERT_TRUE(info.type == "cpu" || info.hostUnifiedMemory)
+    ASSERT_TRUE(render::deviceMemoryIsHostMemory(info))
         << "this test checks the host-memory rule; the test device is " << info.type;
     test::TempDir dir;
     const nlohmann::json d = renderStats(dir, "default", "--scene cloud --brick 32");
@@ -60,7 +60,7 @@ TEST(CliMemoryDefaults, HostMemoryDevicePoolIsWhatTheFrameNeeds) {
 TEST(CliMemoryDefaults, HostMemoryDeviceExtractsAShareOfThePoolABatch) {
     MC_REQUIRE_OPENCL();
     const device::DeviceInfo& info = test::openclContext()->info();
-    ASSERT_TRUE(info.type == "cpu" || info.hostUnifiedMemory)
+    ASSERT_TRUE(render::deviceMemoryIsHostMemory(info))
         << "this test checks the host-memory rule; the test device is " << info.type;
     test::TempDir dir;
     // Marschner-Lobb 256^3 in bricks of 128 (27 of them, 129^3 floats with the trilinear
