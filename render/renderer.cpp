@@ -157,7 +157,7 @@ io::Image Renderer::render(io::GridSource& source,
     const bool streamOnly = !s.keepBricks && st.raycaster.poolSlots() == 0;
     const DeviceBudget device =
         planDeviceBudget(s.deviceMemory, info, g.width, g.height, s.tile, plan.tf.table.size(),
-                         layout, stats.bricksTotal, availableHostMemory(), !streamOnly);
+                         layout, stats.bricksTotal, availableHostMemory(), streamOnly);
     stats.deviceBudgetBytes = device.budgetBytes;
     stats.deviceReserveBytes = device.frameBytes + device.workReserveBytes;
     stats.poolSlots = device.poolSlots;

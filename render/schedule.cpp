@@ -70,7 +70,7 @@ DeviceBudget planDeviceBudget(std::uint64_t deviceMemory,
                               const brick::BrickLayout& layout,
                               std::size_t bricks,
                               std::uint64_t hostAvailable,
-                              bool keepBricks) {
+                              bool streamOnly) {
     DeviceBudget b;
     b.slotBytes = layout.voxels() * sizeof(float);
     b.frameBytes = device::frameDeviceBytes(width, height, tile, tfFloats);
@@ -82,7 +82,7 @@ DeviceBudget planDeviceBudget(std::uint64_t deviceMemory,
     const bool requestFits =
         deviceMemory > 0 && deviceMemoryBudget(deviceMemory, info) == deviceMemory;
     std::uint64_t poolBytes = perSlot * std::max<std::uint64_t>(bricks, 1);
-    if (!keepBricks && deviceMemoryIsHostMemory(info))
+    if (streamOnly && deviceMemoryIsHostMemory(info))
         poolBytes =
             std::min(poolBytes, std::max(perSlot, kHostStreamPoolBytes / perSlot * perSlot));
     b.budgetBytes = requestFits

@@ -66,9 +66,9 @@ std::uint64_t frameReserveBytes(int width, int height, int tile, std::size_t tfF
 /// Throws InputError when the budget cannot hold the frame and one brick, or a brick is larger
 /// than the device's largest buffer. `deviceMemory`: as deviceMemoryBudget takes it; without it
 /// (0) defaultDeviceMemory of what `bricks` need, with `hostAvailable` bytes of host memory
-/// available (0: unknown). A frame that keeps no bricks (`keepBricks` false: nothing renders
-/// after it) needs on a device whose memory is host memory only a pool to stream its bricks
-/// through, of at most kHostStreamPoolBytes.
+/// available (0: unknown). A frame whose bricks only stream through (`streamOnly`: no pool
+/// from a frame before it, none kept after it) needs on a device whose memory is host memory
+/// a pool of at most kHostStreamPoolBytes.
 DeviceBudget planDeviceBudget(std::uint64_t deviceMemory,
                               const device::DeviceInfo& info,
                               int width,
@@ -78,7 +78,7 @@ DeviceBudget planDeviceBudget(std::uint64_t deviceMemory,
                               const brick::BrickLayout& layout,
                               std::size_t bricks,
                               std::uint64_t hostAvailable = availableHostMemory(),
-                              bool keepBricks = true);
+                              bool streamOnly = false);
 
 /// Bricks one batch may extract by the device: where its memory is host memory, the batch's
 /// staging is RAM beside the pool, so at most a share of the pool (kHostStagingShareDivisor,

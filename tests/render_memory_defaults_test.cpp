@@ -92,22 +92,23 @@ TEST(MemoryDefaults, AFrameThatKeepsNoBricksStreamsThroughASmallPoolOnAHostMemor
     const brick::BrickLayout layout{32, 1, 2};
     const std::uint64_t perSlot = 35ull * 35 * 35 * 4 + sizeof(McBrick);
     const std::uint64_t reserve = render::frameReserveBytes(100, 80, 8, 1024);
-    auto plan = [&](const device::DeviceInfo& info, std::size_t bricks, bool keep) {
-        return render::planDeviceBudget(0, info, 100, 80, 8, 1024, layout, bricks, 16 * GiB, keep);
+    auto plan = [&](const device::DeviceInfo& info, std::size_t bricks, bool streamOnly) {
+        return render::planDeviceBudget(0, info, 100, 80, 8, 1024, layout, bricks, 16 * GiB,
+                                        streamOnly);
     };
     // 5000 bricks: a pool of kHostStreamPoolBytes in whole slots, not the cap.
     const std::uint64_t streamSlots = render::kHostStreamPoolBytes / perSlot;
-    const render::DeviceBudget streamed = plan(cpu(), 5000, false);
+    const render::DeviceBudget streamed = plan(cpu(), 5000, true);
     EXPECT_EQ(streamed.poolSlots, streamSlots);
     EXPECT_EQ(streamed.budgetBytes, reserve + streamSlots * perSlot);
-    EXPECT_LT(streamed.budgetBytes, plan(cpu(), 5000, true).budgetBytes);
-    // A frame whose bricks fit that pool: every one of them, as when it keeps them.
-    EXPECT_EQ(plan(cpu(), 40, false).poolSlots, 40u);
-    EXPECT_EQ(plan(cpu(), 40, false).budgetBytes, plan(cpu(), 40, true).budgetBytes);
+    EXPECT_LT(streamed.budgetBytes, plan(cpu(), 5000, false).budgetBytes);
+    // A frame whose bricks fit that pool: every one of them, as when it does not stream.
+    EXPECT_EQ(plan(cpu(), 40, true).poolSlots, 40u);
+    EXPECT_EQ(plan(cpu(), 40, true).budgetBytes, plan(cpu(), 40, false).budgetBytes);
     // A GPU keeps its share either way; --device-memory wins.
-    EXPECT_EQ(plan(gpu(), 5000, false).budgetBytes, 60 * GiB);
+    EXPECT_EQ(plan(gpu(), 5000, true).budgetBytes, 60 * GiB);
     EXPECT_EQ(
-        render::planDeviceBudget(64 * MiB, cpu(), 100, 80, 8, 1024, layout, 5000, 16 * GiB, false)
+        render::planDeviceBudget(64 * MiB, cpu(), 100, 80, 8, 1024, layout, 5000, 16 * GiB, true)
             .budgetBytes,
         64 * MiB);
 }
