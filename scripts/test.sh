@@ -8,7 +8,11 @@
 #   CTEST_ARGS="-R NAME"   a subset, in both passes
 #   MC_INTEL_OPENCL=off    leaves the second pass out (said in the output; CI never sets it)
 #   MC_INTEL_TESTS=REGEX   narrows the second pass to the tests matching REGEX (said in the
-#                          output; .ci/run sets it to the bit-for-bit path tests)
+#                          output)
+#   MC_INTEL_ONLY=REGEX    runs the tests matching REGEX on Intel's runtime only: the first pass
+#                          leaves them out and the second runs them whatever MC_INTEL_TESTS
+#                          selects, so each still runs once (said in the output; .ci/run sets
+#                          it to the tests whose kernels PoCL compiles for minutes)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/setup.sh
@@ -37,16 +41,45 @@ run_pass() {
     return $status
 }
 
+intel_only=${MC_INTEL_ONLY:-}
+if [ -n "$intel_only" ] && [ "${MC_INTEL_OPENCL:-on}" = off ]; then
+    echo "test: MC_INTEL_ONLY needs the Intel pass, which MC_INTEL_OPENCL=off leaves out" >&2
+    exit 2
+fi
+# count_tests CTEST_OPTIONS...: how many tests ctest selects.
+count_tests() {
+    ctest --test-dir "$BUILD_DIR" -N "$@" | sed -n 's/^Total Tests: //p'
+}
+if [ -n "$intel_only" ]; then
+    # Each test MC_INTEL_ONLY takes from the first pass must be one the second pass runs (an
+    # OpenCL or CLI test), and the expression must name some.
+    only=$(count_tests -R "$intel_only")
+    only_intel=$(count_tests -R "$intel_only" -L 'opencl|cli')
+    if [ "${only:-0}" -eq 0 ] || [ "$only" != "$only_intel" ]; then
+        echo "test: MC_INTEL_ONLY='$intel_only' selects $only tests, $only_intel of them" \
+            "OpenCL or CLI tests: it must select some, all run by the Intel pass" >&2
+        exit 2
+    fi
+    echo "test: $only tests run on Intel's runtime only (MC_INTEL_ONLY)"
+fi
 status=0
-run_pass "PoCL (Debian), every test" "$build/test-results.xml" "" || status=1
+if [ -n "$intel_only" ]; then
+    run_pass "PoCL (Debian), every test but those matching '$intel_only' (MC_INTEL_ONLY)" \
+        "$build/test-results.xml" "" -E "$intel_only" || status=1
+else
+    run_pass "PoCL (Debian), every test" "$build/test-results.xml" "" || status=1
+fi
 if [ "${MC_INTEL_OPENCL:-on}" = off ]; then
     echo "test: Intel's CPU OpenCL runtime pass LEFT OUT (MC_INTEL_OPENCL=off)"
 else
     intel_subset=()
     intel_name="labels opencl and cli"
     if [ -n "${MC_INTEL_TESTS:-}" ]; then
-        intel_subset=(-R "$MC_INTEL_TESTS")
+        intel_subset=(-R "$MC_INTEL_TESTS${intel_only:+|$intel_only}")
         intel_name="$intel_name, only tests matching '$MC_INTEL_TESTS' (MC_INTEL_TESTS)"
+        [ -z "$intel_only" ] || intel_name="$intel_name or '$intel_only' (MC_INTEL_ONLY)"
+    elif [ -n "$intel_only" ]; then
+        intel_name="$intel_name, MC_INTEL_ONLY's among them"
     fi
     run_pass "Intel CPU OpenCL runtime, $intel_name" "$build/test-results-intel.xml" \
         ./scripts/intel_opencl.sh -L 'opencl|cli' "${intel_subset[@]}" || status=1

@@ -1,6 +1,6 @@
 # One executable per *_test.cpp. Files named *_cl_test.cpp need an OpenCL device and carry the
-# label "opencl"; the others carry "unit". Tests that render whole scenes or run the CLI are
-# labelled by their file prefix: render_* -> "reference", cli_* -> "cli".
+# label "opencl"; those named cli_* run the CLI and carry "cli"; the others carry "unit" (or
+# "unit-sanitize", below).
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -45,11 +45,28 @@ function(mc_label_placeholder name label)
     set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${label_file}")
 endfunction()
 
+# The test sources are compiled at -O1 in a Release build: at -O3 they are most of the build's
+# time (OpenVDB's and GoogleTest's templates, instantiated in every test), while the code they
+# test, the libraries, keeps the build type's flags (README, CI's time).
+set(MC_TEST_OPTIMIZE $<$<CONFIG:Release>:-O1>)
+target_compile_options(mc_test_support PRIVATE ${MC_TEST_OPTIMIZE})
+
+# The host-side tests that CI runs under the sanitizers beside the CLI tests (label
+# "unit-sanitize", which `-L unit` selects too; .ci/run): those that take untrusted input (the fuzz corpus, the reader) and those
+# that index bricks and their halos. The CLI tests run the instrumented binary through every
+# stage; the other unit tests would add a build of their executables that CI's time does not
+# leave (README, CI's time). scripts/sanitize.sh without a selection runs them all.
+set(MC_SANITIZE_UNIT_TESTS fuzz_corpus_test io_vdb_reader_test brick_test brick_constant_test)
+
 foreach(src ${MC_TEST_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
+    target_compile_options(${name} PRIVATE ${MC_TEST_OPTIMIZE})
     target_link_libraries(${name} PRIVATE mc_test_support GTest::gtest_main)
     set(label unit)
+    if(name IN_LIST MC_SANITIZE_UNIT_TESTS)
+        set(label unit-sanitize)
+    endif()
     if(name MATCHES "_cl_test$")
         set(label opencl)
     elseif(name MATCHES "^cli_")
