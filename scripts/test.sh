@@ -62,13 +62,13 @@ if [ -n "$intel_only" ]; then
     fi
     echo "test: $only tests run on Intel's runtime only (MC_INTEL_ONLY)"
 fi
-status=0
+pocl_name="every test" pocl_exclude=()
 if [ -n "$intel_only" ]; then
-    run_pass "PoCL (Debian), every test but those matching '$intel_only' (MC_INTEL_ONLY)" \
-        "$build/test-results.xml" "" -E "$intel_only" || status=1
-else
-    run_pass "PoCL (Debian), every test" "$build/test-results.xml" "" || status=1
+    pocl_name="every test but those matching '$intel_only' (MC_INTEL_ONLY)"
+    pocl_exclude=(-E "$intel_only")
 fi
+status=0
+run_pass "PoCL (Debian), $pocl_name" "$build/test-results.xml" "" "${pocl_exclude[@]}" || status=1
 if [ "${MC_INTEL_OPENCL:-on}" = off ]; then
     echo "test: Intel's CPU OpenCL runtime pass LEFT OUT (MC_INTEL_OPENCL=off)"
 else

@@ -52,8 +52,8 @@ set(MC_TEST_OPTIMIZE $<$<CONFIG:Release>:-O1>)
 target_compile_options(mc_test_support PRIVATE ${MC_TEST_OPTIMIZE})
 
 # The host-side tests that CI runs under the sanitizers beside the CLI tests (label
-# "unit-sanitize", which `-L unit` selects too; .ci/run): those that take untrusted input (the fuzz corpus, the reader) and those
-# that index bricks and their halos. The CLI tests run the instrumented binary through every
+# "unit-sanitize", which `-L unit` selects too; .ci/run): those that take untrusted input (the
+# fuzz corpus, the reader) and those that index bricks and their halos. The CLI tests run the instrumented binary through every
 # stage; the other unit tests would add a build of their executables that CI's time does not
 # leave (README, CI's time). scripts/sanitize.sh without a selection runs them all.
 set(MC_SANITIZE_UNIT_TESTS fuzz_corpus_test io_vdb_reader_test brick_test brick_constant_test)
