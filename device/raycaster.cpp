@@ -78,7 +78,8 @@ void Raycaster::setProgram(const std::string& options,
     mMarchRays = marchRaysPerItem;
     cl::Program& program =
         mPrograms.get(options + " -D MC_MARCH_RAYS=" + std::to_string(marchRaysPerItem) +
-                      " -D MC_ROW_COPIES=" + (copies == MarchCopies::Rows ? "1" : "0"));
+                      " -D MC_ROW_COPIES=" + (copies == MarchCopies::Rows ? "1" : "0") +
+                      " -D MC_OUTLINE_COLD=" + (mContext.info().type == "cpu" ? "1" : "0"));
     try {
         mKernels[static_cast<int>(Path::Direct)] = cl::Kernel(program, "mc_render_direct");
         mKernels[static_cast<int>(Path::Lockstep)] = cl::Kernel(program, "mc_render_lockstep");

@@ -9,6 +9,9 @@
 # Prints one line a render and "N identical, M different"; exits 1 if any differ or fail.
 # AFTER_ARGS: more options for AFTER only, e.g. AFTER_ARGS="--zip-level 4" to compare a build
 # whose EXR default is zip at level 1 with one that wrote OpenEXR's default level 4.
+# PATHS: the kernel paths to render each with (default "auto"; "direct lockstep march" for a
+# change to the kernels). MODE_FILTERS: the filters rendered in mip and iso too (default
+# "trilinear catmull-rom").
 set -euo pipefail
 before=${1:?usage: compare_builds.sh BEFORE_BIN AFTER_BIN [OUT_DIR] [DATA_DIR]}
 after=${2:?usage: compare_builds.sh BEFORE_BIN AFTER_BIN [OUT_DIR] [DATA_DIR]}
@@ -21,6 +24,8 @@ if [ ! -e "${files[0]}" ]; then
     exit 2
 fi
 filters=(trilinear catmull-rom bspline gradient filtered-gradient bilateral ambient-occlusion)
+read -ra paths <<< "${PATHS:-auto}"
+read -ra mode_filters <<< "${MODE_FILTERS:-trilinear catmull-rom}"
 same=0
 differ=0
 render() {  # binary, output, args...
@@ -48,12 +53,14 @@ compare() {  # name, args...
 }
 for f in "${files[@]}"; do
     base=$(basename "$f" .vdb)
-    for filter in "${filters[@]}"; do
-        compare "$base.dvr.$filter" "$f" --filter "$filter"
-    done
-    for filter in trilinear catmull-rom; do
-        compare "$base.mip.$filter" "$f" --filter "$filter" --mode mip
-        compare "$base.iso.$filter" "$f" --filter "$filter" --mode iso
+    for path in "${paths[@]}"; do
+        for filter in "${filters[@]}"; do
+            compare "$base.$path.dvr.$filter" "$f" --filter "$filter" --path "$path"
+        done
+        for filter in "${mode_filters[@]}"; do
+            compare "$base.$path.mip.$filter" "$f" --filter "$filter" --mode mip --path "$path"
+            compare "$base.$path.iso.$filter" "$f" --filter "$filter" --mode iso --path "$path"
+        done
     done
 done
 echo "$same identical, $differ different"

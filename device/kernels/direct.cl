@@ -34,7 +34,7 @@ MC_FN void mc_render_direct_axis(__global const float* restrict pool,
         const int k = kFirst + step * i;
         if (!mc_ray_owns(frame, &r, axis, k, lo, hi, p, &t))
             continue;
-        mc_ray_sample_global(frame, tf, vox, dim, b.coreMin, p, t, k, &r);
+        mc_ray_sample_global(frame, tf, vox, dim, b.coreMin, p, t, k, r.axis, &r);
         ++taken;
     }
     mc_iso_leave(frame, vox, dim, b.coreMin, &r);

@@ -56,7 +56,7 @@ MC_FN void mc_render_lockstep_axis(__global const float* restrict pool,
             live[(i + 2) % 3] = 0;
         float p[3], t;
         if (r.active && k >= r.k0 && k <= r.k1 && mc_ray_owns(frame, &r, axis, k, lo, hi, p, &t)) {
-            mc_ray_sample_global(frame, tf, vox, dim, b.coreMin, p, t, k, &r);
+            mc_ray_sample_global(frame, tf, vox, dim, b.coreMin, p, t, k, r.axis, &r);
             ++taken;
         }
         if (r.active && (step > 0 ? k < r.k1 : k > r.k0))

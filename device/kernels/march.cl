@@ -877,6 +877,20 @@ MC_FN void mc_march_dvr(__constant McFrame* frame,
     lanes->active[q] = active;
 }
 
+/* A march sample whose taps the windows miss (only by rounding): as the other paths take it. */
+MC_COLD_FN void mc_march_from_global(__constant McFrame* frame,
+                                     __global const float* tf,
+                                     __global const float* restrict vox,
+                                     int dim,
+                                     const int* coreMin,
+                                     const float* p,
+                                     float t,
+                                     int k,
+                                     int axis,
+                                     McRay* r) {
+    mc_ray_sample_global(frame, tf, vox, dim, coreMin, p, t, k, axis, r);
+}
+
 /* Stage, one ray at a time: ray q's sample in the other modes, or from global memory where
  * the windows miss its taps (source 2). Returns its global loads. */
 MC_FN uint mc_march_scalar(__constant McFrame* frame,
@@ -892,15 +906,11 @@ MC_FN uint mc_march_scalar(__constant McFrame* frame,
                            McMarchRays* lanes) {
     uint reads = 0;
     mc_march_state_get(lanes, q, r);
-    float p[3], cell[3], frac[3];
+    float p[3];
     const float t = mc_sample_position(frame, r->o, r->d, r->invDa, axis, k, p);
     if (in->source[q] == 2) {
-        float taps[MC_TAPS];
-        mc_cell(p, cell, frac);
-        mc_gather_global(vox, dim, cell, coreMin, taps, axis);
+        mc_march_from_global(frame, tf, vox, dim, coreMin, p, t, k, axis, r);
         reads += MC_TAPS;
-        const float v = mc_sample_value(frame, taps, frac, axis);
-        mc_ray_shade(frame, tf, vox, dim, coreMin, v, taps, 0, frac, p, t, k, r);
     } else {
         const McFromSums given = {in->givenAo[q],
                                   {in->givenG[0][q], in->givenG[1][q], in->givenG[2][q]}};

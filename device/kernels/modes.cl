@@ -8,7 +8,7 @@
 
 /* The gradient of the previous sample of an iso ray (plane aux[0], taken in this brick), from
  * its taps in global memory: the same taps, whichever path gathered them first. */
-MC_FN void mc_iso_previous_gradient(__constant const McFrame* f,
+MC_COLD_FN void mc_iso_previous_gradient(__constant const McFrame* f,
                                     __global const float* restrict vox,
                                     int dim,
                                     const int* lo,
@@ -22,10 +22,9 @@ MC_FN void mc_iso_previous_gradient(__constant const McFrame* f,
     mc_sample_gradient(taps, frac, r->axis, g);
 }
 
-/* One sample of iso mode at plane k (position p, depth t). Outside the surface it becomes the
- * previous sample; inside it is the hit: the crossing is placed between the previous sample
- * and this one by linear interpolation of their values (mc_iso_weight), with the gradient
- * interpolated alike, shaded, and the ray stops.
+/* The hit of an iso sample (mc_ray_iso) at plane k (position p, depth t): the crossing is
+ * placed between the previous sample and this one by linear interpolation of their values
+ * (mc_iso_weight), with the gradient interpolated alike, shaded, and the ray stops.
  *
  * Gradients are evaluated only where needed: at the hit, and for the previous sample either
  * now (taken in this brick: its taps are here) or, when it was the last sample the ray took in
@@ -34,26 +33,19 @@ MC_FN void mc_iso_previous_gradient(__constant const McFrame* f,
  * background) it is evaluated from background taps, exactly as a brick holding it would have.
  * So the hit does not depend on the bricks. fromSums: as for mc_sample_rgbs (its gradient, which
  * is the one of the taps). */
-MC_FN void mc_ray_iso(__constant const McFrame* f,
-                      __global const float* tf,
-                      __global const float* restrict vox,
-                      int dim,
-                      const int* lo,
-                      float v,
-                      const float* taps,
-                      const McFromSums* fromSums,
-                      const float* frac,
-                      const float* p,
-                      float t,
-                      int k,
-                      McRay* r) {
-    if (!mc_iso_inside(v, f->isovalue, f->insideSign)) {
-        r->aux[0] = (float)k;
-        r->aux[2] = 1.0f;
-        r->aux[3] = v;
-        r->prevHere = 1;
-        return;
-    }
+MC_COLD_FN void mc_iso_hit(__constant const McFrame* f,
+                           __global const float* tf,
+                           __global const float* restrict vox,
+                           int dim,
+                           const int* lo,
+                           float v,
+                           const float* taps,
+                           const McFromSums* fromSums,
+                           const float* frac,
+                           const float* p,
+                           float t,
+                           int k,
+                           McRay* r) {
     float g[3];
     if (fromSums) {
         g[0] = fromSums->g[0];
@@ -99,6 +91,31 @@ MC_FN void mc_ray_iso(__constant const McFrame* f,
     r->aux[2] = 1.0f;
     r->aux[3] = 0.0f;
     r->active = 0;
+}
+
+/* One sample of iso mode at plane k: outside the surface it becomes the previous sample;
+ * inside, it is the hit (mc_iso_hit). */
+MC_FN void mc_ray_iso(__constant const McFrame* f,
+                      __global const float* tf,
+                      __global const float* restrict vox,
+                      int dim,
+                      const int* lo,
+                      float v,
+                      const float* taps,
+                      const McFromSums* fromSums,
+                      const float* frac,
+                      const float* p,
+                      float t,
+                      int k,
+                      McRay* r) {
+    if (!mc_iso_inside(v, f->isovalue, f->insideSign)) {
+        r->aux[0] = (float)k;
+        r->aux[2] = 1.0f;
+        r->aux[3] = v;
+        r->prevHere = 1;
+        return;
+    }
+    mc_iso_hit(f, tf, vox, dim, lo, v, taps, fromSums, frac, p, t, k, r);
 }
 
 /* An iso ray leaving a brick without a hit keeps the gradient of the last sample it took here
@@ -181,7 +198,8 @@ MC_FN void mc_ray_shade(__constant const McFrame* f,
     }
 }
 
-/* One sample of the direct and lockstep paths: taps from global memory. */
+/* One sample from taps in global memory, as the direct and lockstep paths take every sample;
+ * axis is r->axis (a constant where the caller has one). */
 MC_FN void mc_ray_sample_global(__constant const McFrame* f,
                                 __global const float* tf,
                                 __global const float* restrict vox,
@@ -190,10 +208,11 @@ MC_FN void mc_ray_sample_global(__constant const McFrame* f,
                                 const float* p,
                                 float t,
                                 int k,
+                                int axis,
                                 McRay* r) {
     float cell[3], frac[3], taps[MC_TAPS];
     mc_cell(p, cell, frac);
-    mc_gather_global(vox, dim, cell, lo, taps, r->axis);
-    const float v = mc_sample_value(f, taps, frac, r->axis);
+    mc_gather_global(vox, dim, cell, lo, taps, axis);
+    const float v = mc_sample_value(f, taps, frac, axis);
     mc_ray_shade(f, tf, vox, dim, lo, v, taps, 0, frac, p, t, k, r);
 }

@@ -9,6 +9,19 @@
 
 #define MC_TAPS (MC_FILTER_N * MC_FILTER_N * MC_FILTER_N)
 
+/* Functions on the rare paths of a sample (an isosurface hit, a ray leaving a brick in iso mode,
+ * a march sample whose taps the windows miss), each a full gather and gradient. Where the
+ * program is built for a CPU device (MC_OUTLINE_COLD, device::Raycaster::setProgram) they stay
+ * calls: inlined into every copy of every kernel, they made the filtered gradient's march
+ * kernel several times the size of the others, and PoCL's register allocator took minutes over
+ * it (docs/BENCHMARKS.md). The arithmetic is the same either way. On a GPU, where a call would
+ * move its arguments to the stack, they are inlined. */
+#if MC_OUTLINE_COLD
+#define MC_COLD_FN static __attribute__((noinline))
+#else
+#define MC_COLD_FN MC_FN
+#endif
+
 /* The cell of sample position p (index space relative to O) and the offset in it. Taken from p
  * itself (floor(p) and p - floor(p) are exact in float), never from a brick-local coordinate,
  * so every brick and path computes the same taps and weights for a sample. */
