@@ -12,7 +12,7 @@
 #   MC_INTEL_ONLY=REGEX    runs the tests matching REGEX on Intel's runtime only: the first pass
 #                          leaves them out and the second runs them whatever MC_INTEL_TESTS
 #                          selects, so each still runs once (said in the output; .ci/run sets
-#                          it to the tests whose kernels PoCL compiles for minutes)
+#                          it to the tests that build the most program variants)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/setup.sh
