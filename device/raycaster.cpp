@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
+#include <string>
 
 namespace vdbmarch::device {
 
@@ -66,6 +68,16 @@ int marchRaysPerItem(MarchCopies copies, bool planeSums) {
     return copies == MarchCopies::Rows ? 64 : 4;
 }
 
+bool outlineColdPaths(const DeviceInfo& info) {
+    const char* given = std::getenv("VDBMARCH_OUTLINE_COLD");
+    if (!given || !*given)
+        return info.type == "cpu";
+    const std::string value = given;
+    if (value != "0" && value != "1")
+        throw InputError("VDBMARCH_OUTLINE_COLD must be 0 or 1, not '" + value + "'");
+    return value == "1";
+}
+
 const char* marchCopiesName(MarchCopies copies) {
     return copies == MarchCopies::Rows ? "rows" : "elements";
 }
@@ -79,7 +91,7 @@ void Raycaster::setProgram(const std::string& options,
     cl::Program& program =
         mPrograms.get(options + " -D MC_MARCH_RAYS=" + std::to_string(marchRaysPerItem) +
                       " -D MC_ROW_COPIES=" + (copies == MarchCopies::Rows ? "1" : "0") +
-                      " -D MC_OUTLINE_COLD=" + (mContext.info().type == "cpu" ? "1" : "0"));
+                      " -D MC_OUTLINE_COLD=" + (outlineColdPaths(mContext.info()) ? "1" : "0"));
     try {
         mKernels[static_cast<int>(Path::Direct)] = cl::Kernel(program, "mc_render_direct");
         mKernels[static_cast<int>(Path::Lockstep)] = cl::Kernel(program, "mc_render_lockstep");

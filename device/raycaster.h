@@ -34,6 +34,12 @@ enum class MarchCopies {
 MarchCopies defaultMarchCopies(const DeviceInfo& info);
 const char* marchCopiesName(MarchCopies copies);
 
+/// Whether the program keeps its rare per-sample paths as calls (MC_OUTLINE_COLD in
+/// device/kernels/ray.cl): on a CPU device, where PoCL took minutes over the kernels with them
+/// inlined. $VDBMARCH_OUTLINE_COLD, 0 or 1, overrides it (the image is the same either way; set
+/// only to compare them). Throws InputError on another value.
+bool outlineColdPaths(const DeviceInfo& info);
+
 /// Rays a work-item of the march kernel marches (MC_MARCH_RAYS), which sizes its work-groups.
 /// With copies by rows (a CPU device): 64, a whole 8x8 tile. With plane sums (`planeSums`,
 /// FilterConfig::planeSums) the work-item's loops over its rays then vectorise across rays (a

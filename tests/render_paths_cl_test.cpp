@@ -1,5 +1,6 @@
 // The three kernel paths take the same samples in the same order: their images must be equal
 // bit for bit (direct == lockstep == march), for every filter, camera, brick size and step.
+#include "base/errors.h"
 #include "render/renderer.h"
 #include "samples/synthetic.h"
 #include "tests/support/test_support.h"
@@ -7,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <openvdb/openvdb.h>
 
+#include <cstdlib>
 #include <iostream>
 #include <random>
 
@@ -354,6 +356,70 @@ TEST(KernelPaths, ZoomedOutMarchFallsBackAndStillMatches) {
     expectIdentical(march2, direct2, "close march");
     EXPECT_EQ(sm.tilesFallback, 0u);
     EXPECT_GT(sm.localBytesPerGroup, 0u);
+}
+
+// Sets an environment variable for a scope, and unsets it after.
+struct ScopedEnv {
+    ScopedEnv(const char* variable, const char* value) : name(variable) {
+        setenv(variable, value, 1);
+    }
+    ~ScopedEnv() { unsetenv(name); }
+    ScopedEnv(const ScopedEnv&) = delete;
+    ScopedEnv& operator=(const ScopedEnv&) = delete;
+    const char* name;
+};
+
+TEST(KernelPaths, OutliningTheRarePathsChangesNoImage) {
+    MC_REQUIRE_OPENCL();
+    // A CPU device's programs keep the iso hit, an iso ray leaving a brick and the march's
+    // fallback sample as calls, a GPU's inline them (MC_OUTLINE_COLD, device/kernels/ray.cl).
+    // Both programs, forced on this device, give the same image bit for bit on every path, in
+    // the modes that run those paths. The gradient filter: every one of them evaluates a
+    // gradient from taps.
+    const device::DeviceInfo& info = test::openclContext()->info();
+    {
+        EXPECT_EQ(device::outlineColdPaths(info), info.type == "cpu");
+        const ScopedEnv on("VDBMARCH_OUTLINE_COLD", "1");
+        EXPECT_TRUE(device::outlineColdPaths(info));
+    }
+    {
+        const ScopedEnv off("VDBMARCH_OUTLINE_COLD", "0");
+        EXPECT_FALSE(device::outlineColdPaths(info));
+    }
+    {
+        const ScopedEnv bad("VDBMARCH_OUTLINE_COLD", "yes");
+        EXPECT_THROW(device::outlineColdPaths(info), InputError);
+    }
+    const openvdb::FloatGrid::Ptr grid = samples::makeNoiseCloud(40, 3);
+    for (const render::RenderMode mode : {render::RenderMode::Dvr, render::RenderMode::Iso}) {
+        for (const device::Path path :
+             {device::Path::Direct, device::Path::Lockstep, device::Path::March}) {
+            render::RenderSettings s;
+            s.filter = filters::FilterKind::Gradient;
+            s.mode = mode;
+            s.camera.width = 43;
+            s.camera.height = 37;
+            s.camera.translate = openvdb::Vec3d(70, 45, 85);
+            s.camera.lookat = openvdb::Vec3d(20, 20, 20);
+            s.brickSize = 16;
+            s.densityScale = 0.3;
+            const std::string what = std::string(device::pathName(path)) + " mode " +
+                                     std::to_string(static_cast<int>(mode));
+            render::RenderStats outlined, inlined;
+            io::Image a, b;
+            {
+                const ScopedEnv on("VDBMARCH_OUTLINE_COLD", "1");
+                a = renderWith(*grid, s, path, outlined);
+            }
+            {
+                const ScopedEnv off("VDBMARCH_OUTLINE_COLD", "0");
+                b = renderWith(*grid, s, path, inlined);
+            }
+            expectIdentical(a, b, what);
+            EXPECT_GT(outlined.samples, 0u) << what;
+            EXPECT_EQ(outlined.samples, inlined.samples) << what;
+        }
+    }
 }
 
 }  // namespace
