@@ -10,7 +10,9 @@
 
 #include <cstdlib>
 #include <iostream>
+#include <optional>
 #include <random>
+#include <string>
 
 using namespace vdbmarch;
 
@@ -358,15 +360,26 @@ TEST(KernelPaths, ZoomedOutMarchFallsBackAndStillMatches) {
     EXPECT_GT(sm.localBytesPerGroup, 0u);
 }
 
-// Sets an environment variable for a scope, and unsets it after.
+// Sets an environment variable (or unsets it: value null) for a scope; restores it after.
 struct ScopedEnv {
     ScopedEnv(const char* variable, const char* value) : name(variable) {
-        setenv(variable, value, 1);
+        if (const char* was = std::getenv(variable))
+            previous = was;
+        if (value)
+            setenv(variable, value, 1);
+        else
+            unsetenv(variable);
     }
-    ~ScopedEnv() { unsetenv(name); }
+    ~ScopedEnv() {
+        if (previous)
+            setenv(name, previous->c_str(), 1);
+        else
+            unsetenv(name);
+    }
     ScopedEnv(const ScopedEnv&) = delete;
     ScopedEnv& operator=(const ScopedEnv&) = delete;
     const char* name;
+    std::optional<std::string> previous;
 };
 
 TEST(KernelPaths, OutliningTheRarePathsChangesNoImage) {
@@ -378,7 +391,10 @@ TEST(KernelPaths, OutliningTheRarePathsChangesNoImage) {
     // gradient from taps.
     const device::DeviceInfo& info = test::openclContext()->info();
     {
+        const ScopedEnv unset("VDBMARCH_OUTLINE_COLD", nullptr);
         EXPECT_EQ(device::outlineColdPaths(info), info.type == "cpu");
+    }
+    {
         const ScopedEnv on("VDBMARCH_OUTLINE_COLD", "1");
         EXPECT_TRUE(device::outlineColdPaths(info));
     }
