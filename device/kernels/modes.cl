@@ -9,11 +9,11 @@
 /* The gradient of the previous sample of an iso ray (plane aux[0], taken in this brick), from
  * its taps in global memory: the same taps, whichever path gathered them first. */
 MC_COLD_FN void mc_iso_previous_gradient(__constant const McFrame* f,
-                                    __global const float* restrict vox,
-                                    int dim,
-                                    const int* lo,
-                                    McRay* r,
-                                    float* g) {
+                                         __global const float* restrict vox,
+                                         int dim,
+                                         const int* lo,
+                                         McRay* r,
+                                         float* g) {
     float p[3], cell[3], frac[3], taps[MC_TAPS];
     mc_sample_position(f, r->o, r->d, r->invDa, r->axis, (int)r->aux[0], p);
     mc_cell(p, cell, frac);
