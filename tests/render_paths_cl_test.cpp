@@ -10,7 +10,6 @@
 
 #include <cstdlib>
 #include <iostream>
-#include <optional>
 #include <random>
 #include <string>
 
@@ -360,28 +359,6 @@ TEST(KernelPaths, ZoomedOutMarchFallsBackAndStillMatches) {
     EXPECT_GT(sm.localBytesPerGroup, 0u);
 }
 
-// Sets an environment variable (or unsets it: value null) for a scope; restores it after.
-struct ScopedEnv {
-    ScopedEnv(const char* variable, const char* value) : name(variable) {
-        if (const char* was = std::getenv(variable))
-            previous = was;
-        if (value)
-            setenv(variable, value, 1);
-        else
-            unsetenv(variable);
-    }
-    ~ScopedEnv() {
-        if (previous)
-            setenv(name, previous->c_str(), 1);
-        else
-            unsetenv(name);
-    }
-    ScopedEnv(const ScopedEnv&) = delete;
-    ScopedEnv& operator=(const ScopedEnv&) = delete;
-    const char* name;
-    std::optional<std::string> previous;
-};
-
 TEST(KernelPaths, OutliningTheRarePathsChangesNoImage) {
     MC_REQUIRE_OPENCL();
     // A CPU device's programs keep the iso hit, an iso ray leaving a brick and the march's
@@ -391,19 +368,19 @@ TEST(KernelPaths, OutliningTheRarePathsChangesNoImage) {
     // gradient from taps.
     const device::DeviceInfo& info = test::openclContext()->info();
     {
-        const ScopedEnv unset("VDBMARCH_OUTLINE_COLD", nullptr);
+        const test::ScopedEnv unset("VDBMARCH_OUTLINE_COLD", nullptr);
         EXPECT_EQ(device::outlineColdPaths(info), info.type == "cpu");
     }
     {
-        const ScopedEnv on("VDBMARCH_OUTLINE_COLD", "1");
+        const test::ScopedEnv on("VDBMARCH_OUTLINE_COLD", "1");
         EXPECT_TRUE(device::outlineColdPaths(info));
     }
     {
-        const ScopedEnv off("VDBMARCH_OUTLINE_COLD", "0");
+        const test::ScopedEnv off("VDBMARCH_OUTLINE_COLD", "0");
         EXPECT_FALSE(device::outlineColdPaths(info));
     }
     {
-        const ScopedEnv bad("VDBMARCH_OUTLINE_COLD", "yes");
+        const test::ScopedEnv bad("VDBMARCH_OUTLINE_COLD", "yes");
         EXPECT_THROW(device::outlineColdPaths(info), InputError);
     }
     const openvdb::FloatGrid::Ptr grid = samples::makeNoiseCloud(40, 3);
@@ -424,14 +401,21 @@ TEST(KernelPaths, OutliningTheRarePathsChangesNoImage) {
             render::RenderStats outlined, inlined;
             io::Image a, b;
             {
-                const ScopedEnv on("VDBMARCH_OUTLINE_COLD", "1");
+                const test::ScopedEnv on("VDBMARCH_OUTLINE_COLD", "1");
                 a = renderWith(*grid, s, path, outlined);
             }
             {
-                const ScopedEnv off("VDBMARCH_OUTLINE_COLD", "0");
+                const test::ScopedEnv off("VDBMARCH_OUTLINE_COLD", "0");
                 b = renderWith(*grid, s, path, inlined);
             }
             expectIdentical(a, b, what);
+            if (mode == render::RenderMode::Iso) {  // the hit, the path that changed, ran
+                int hits = 0;
+                for (int y = 0; y < a.height; ++y)
+                    for (int x = 0; x < a.width; ++x)
+                        hits += a.pixel(x, y)[3] == 1.0f;
+                EXPECT_GT(hits, 0) << what;
+            }
             EXPECT_GT(outlined.samples, 0u) << what;
             EXPECT_EQ(outlined.samples, inlined.samples) << what;
         }

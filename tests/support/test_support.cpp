@@ -47,22 +47,25 @@ const std::string& openclContextError() {
     return sharedContext().error;
 }
 
+ScopedEnv::ScopedEnv(const char* name, const char* value) : mName(name) {
+    if (const char* was = std::getenv(name))
+        mWas = was;
+    if (value)
+        ::setenv(name, value, 1);
+    else
+        ::unsetenv(name);
+}
+
+ScopedEnv::~ScopedEnv() {
+    if (mWas)
+        ::setenv(mName, mWas->c_str(), 1);
+    else
+        ::unsetenv(mName);
+}
+
 std::unique_ptr<device::Context> openclContextWithLocalMemory(bool onChip) {
-    // Sets the variable for the constructor and puts back what was there, even on a throw.
-    struct Setting {
-        std::optional<std::string> was;
-        explicit Setting(const char* value) {
-            if (const char* v = std::getenv("MC_TEST_LOCAL_MEMORY"))
-                was = v;
-            ::setenv("MC_TEST_LOCAL_MEMORY", value, 1);
-        }
-        ~Setting() {
-            if (was)
-                ::setenv("MC_TEST_LOCAL_MEMORY", was->c_str(), 1);
-            else
-                ::unsetenv("MC_TEST_LOCAL_MEMORY");
-        }
-    } setting(onChip ? "on-chip" : "global");
+    // The variable is read by the constructor.
+    const ScopedEnv setting("MC_TEST_LOCAL_MEMORY", onChip ? "on-chip" : "global");
     const char* want = std::getenv("MC_TEST_DEVICE");
     return std::make_unique<device::Context>(want ? want : "");
 }

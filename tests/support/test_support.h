@@ -11,6 +11,7 @@
 
 #include <initializer_list>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -97,6 +98,20 @@ struct CommandResult {
 /// Runs a shell command; stdout and stderr together, and the exit status (128 + the signal when
 /// it was killed).
 CommandResult runShell(const std::string& command);
+
+/// Sets an environment variable (or unsets it: value null) for a scope and puts back what was
+/// there, even on a throw.
+class ScopedEnv {
+  public:
+    ScopedEnv(const char* name, const char* value);
+    ~ScopedEnv();
+    ScopedEnv(const ScopedEnv&) = delete;
+    ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+  private:
+    const char* mName;
+    std::optional<std::string> mWas;
+};
 CommandResult runVdbmarch(const std::string& args,
                           const std::string& env = "VDBMARCH_TUNED_PATHS=");
 
