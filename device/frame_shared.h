@@ -113,6 +113,16 @@ MC_FN void mc_frame_ray(MC_CONST const McFrame* f, mc_i32 px, mc_i32 py, float* 
     }
 }
 
+/* Component `axis` of a 3-vector, as selects: an index known only at run time (the axis of a
+ * program that takes it at run time) keeps the whole array in memory, on a GPU off chip, where
+ * selects keep it in registers; with the axis a constant they fold to the component. */
+MC_FN float mc_axis_f(const float* v, mc_i32 axis) {
+    return axis == 0 ? v[0] : (axis == 1 ? v[1] : v[2]);
+}
+MC_FN mc_i32 mc_axis_i(const mc_i32* v, mc_i32 axis) {
+    return axis == 0 ? v[0] : (axis == 1 ? v[1] : v[2]);
+}
+
 /* Position of sample k on a ray (o, d) along `axis`, and its t. The coordinate along the axis
  * is the plane itself, exactly; the other two follow the ray. Every path calls this, so a
  * sample has the same position bit for bit whichever brick or kernel evaluates it. */
@@ -126,7 +136,7 @@ MC_FN float mc_sample_position(MC_CONST const McFrame* f,
     const float s = f->c0 + (float)k * f->dz;
     /* Selects, not o[axis] and a store to p[axis]: an index known only at run time keeps the
      * array in memory, which the lanes of a loop vectorised across rays would then share. */
-    const float oAxis = axis == 0 ? o[0] : (axis == 1 ? o[1] : o[2]);
+    const float oAxis = mc_axis_f(o, axis);
     const float t = (s - oAxis) * invDa;
     MC_UNROLL
     for (mc_i32 a = 0; a < 3; ++a) {

@@ -25,8 +25,14 @@ mc_bilateral_voxel(const mc_real* taps, mc_i32 n, mc_i32 cx, mc_i32 cy, mc_i32 c
                            MC_REAL(0.22313016014842982)};
     const mc_real vc = taps[(cz * n + cy) * n + cx];
     mc_real num = MC_REAL(0.0), den = MC_REAL(0.0);
+    /* Unrolled here and over the corners (mc_bilateral_eval), so that every tap is read at a
+     * constant index: a GPU compiler then keeps the taps in registers, where an index known only
+     * at run time kept them off chip (docs/BENCHMARKS.md, GPU resources). */
+    MC_UNROLL
     for (mc_i32 z = -1; z <= 1; ++z) {
+        MC_UNROLL
         for (mc_i32 y = -1; y <= 1; ++y) {
+            MC_UNROLL
             for (mc_i32 x = -1; x <= 1; ++x) {
                 const mc_real v = taps[((cz + z) * n + (cy + y)) * n + (cx + x)];
                 const mc_real dv = v - vc;
@@ -51,6 +57,7 @@ MC_FN mc_real mc_bilateral_eval(const mc_real* taps,
                                 mc_real rangeK,
                                 mc_i32 axis) {
     mc_real corner[8];
+    MC_UNROLL
     for (mc_i32 c = 0; c < 8; ++c) {
         corner[c] = mc_bilateral_voxel(taps, n, o + 1 + (c & 1), o + 1 + ((c >> 1) & 1),
                                        o + 1 + (c >> 2), rangeK);

@@ -7,8 +7,8 @@
  * axis: uniform, from the brick and the frame alone, with one plane of margin each side. */
 MC_FN void mc_group_planes(
     __constant const McFrame* f, const float* lo, const float* hi, int axis, int* kA, int* kB) {
-    *kA = (int)ceil((lo[axis] - f->c0) / f->dz) - 1;
-    *kB = (int)floor((hi[axis] - f->c0) / f->dz) + 1;
+    *kA = (int)ceil((mc_axis_f(lo, axis) - f->c0) / f->dz) - 1;
+    *kB = (int)floor((mc_axis_f(hi, axis) - f->c0) / f->dz) + 1;
 }
 
 /* lockstep: the work-group of a tile marches plane by plane, with a barrier per step; taps from

@@ -108,8 +108,21 @@
 #define MC_SLICES_GRAD (MC_SLICES_AO_SUMS + (MC_AO_RADIUS > 0 ? 1 : 0))
 #define MC_SLICES_FILTERED (MC_SLICES_GRAD + (MC_GRAD_SUMS ? 2 : 0))
 
+/* The footprint of a tile's four corner rays, which bound all its rays: on a plane s along the
+ * axis, corner c is at o[c][q] + (s - oa[c]) * slope[c][q] along the fast (q = 0) and slow
+ * (q = 1) axes; and the block coordinates the taps of the owned samples can reach along them,
+ * [tapFirst, tapLast] (mc_march_footprint). */
+typedef struct McMarchFootprint {
+    float o[4][2], slope[4][2], oa[4];
+    int tapFirst[2], tapLast[2];
+} McMarchFootprint;
+
 /* The march kernel's own __local state (declared in the kernel, as OpenCL requires). */
 typedef struct McMarchShared {
+    /* Written and read by work-item 0 alone, which sets the windows: here rather than in every
+     * work-item's registers (or, where a compiler does not keep them there, its stack), since
+     * the others never use it. */
+    McMarchFootprint footprint;
     int origin[MC_FILTER_N][2]; /* window origin (fast, slow) of each slot, block coords */
     int extent[MC_FILTER_N][2]; /* voxels loaded from the origin, <= (wFast, wSlow) */
     int planeRange[2];          /* planes any ray of the tile samples in this brick */
@@ -224,17 +237,21 @@ MC_FN float mc_bilateral_from_ring(__local const float* restrict ring,
                                    int slowAxis,
                                    float rangeK) {
     float taps[27];
+    MC_UNROLL
     for (int z = 0; z < 3; ++z) {
+        MC_UNROLL
         for (int y = 0; y < 3; ++y) {
+            MC_UNROLL
             for (int x = 0; x < 3; ++x) {
                 int d[3];
                 d[0] = x - 1;
                 d[1] = y - 1;
                 d[2] = z - 1;
-                const int slot = (j + d[axis]) % MC_FILTER_N;
+                const int slot = (j + mc_axis_i(d, axis)) % MC_FILTER_N;
                 taps[(z * 3 + y) * 3 + x] =
-                    ring[slot * sliceSize + (sl + d[slowAxis] - origin[slot][1]) * wFast +
-                         (f + d[fastAxis] - origin[slot][0])];
+                    ring[slot * sliceSize +
+                         (sl + mc_axis_i(d, slowAxis) - origin[slot][1]) * wFast +
+                         (f + mc_axis_i(d, fastAxis) - origin[slot][0])];
             }
         }
     }
@@ -365,11 +382,11 @@ MC_FN void mc_march_rays_begin(__constant McFrame* frame,
     }
 }
 
-/* Stage: the footprint of the tile on a plane s, p_b(s) = o_b + (s - o_a) * d_b / d_a for the
- * four corner rays, which bound all its rays (uniform values; every work-item computes the
- * same); and the voxels the taps of the owned samples can reach, in block coordinates along
- * the fast and slow axes: [ownMin - LO, ownMax - 1 + HI] relative to blockLo. Windows are
- * clipped to them (within the block; narrower where the brick owns only part of its core). */
+/* Stage (one work-item): the footprint of the tile on a plane s, p_b(s) = o_b + (s - o_a) *
+ * d_b / d_a for the four corner rays, which bound all its rays; and the voxels the taps of the
+ * owned samples can reach, in block coordinates along the fast and slow axes: [ownMin - LO,
+ * ownMax - 1 + HI] relative to blockLo. Windows are clipped to them (within the block;
+ * narrower where the brick owns only part of its core). */
 MC_FN void mc_march_footprint(__constant McFrame* frame,
                               const McWork* w,
                               const McBrick* b,
@@ -377,24 +394,24 @@ MC_FN void mc_march_footprint(__constant McFrame* frame,
                               int fastAxis,
                               int slowAxis,
                               const int* ab,
-                              float (*cornerO)[2],
-                              float (*cornerSlope)[2],
-                              float* cornerOa,
-                              int* tapFirst,
-                              int* tapLast) {
+                              __local McMarchFootprint* fp) {
+    MC_UNROLL
     for (int c = 0; c < 4; ++c) {
         float co[3], cd[3];
         mc_frame_ray(frame, w->tileX + (c & 1) * (frame->tile - 1),
                      w->tileY + (c >> 1) * (frame->tile - 1), co, cd);
-        cornerOa[c] = co[axis];
-        cornerO[c][0] = co[fastAxis];
-        cornerO[c][1] = co[slowAxis];
-        cornerSlope[c][0] = cd[fastAxis] / cd[axis];
-        cornerSlope[c][1] = cd[slowAxis] / cd[axis];
+        const float da = mc_axis_f(cd, axis);
+        fp->oa[c] = mc_axis_f(co, axis);
+        fp->o[c][0] = mc_axis_f(co, fastAxis);
+        fp->o[c][1] = mc_axis_f(co, slowAxis);
+        fp->slope[c][0] = mc_axis_f(cd, fastAxis) / da;
+        fp->slope[c][1] = mc_axis_f(cd, slowAxis) / da;
     }
+    MC_UNROLL
     for (int q = 0; q < 2; ++q) {
-        tapFirst[q] = b->ownMin[ab[q]] - b->coreMin[ab[q]];
-        tapLast[q] = b->ownMax[ab[q]] - 1 + MC_FILTER_HI + MC_FILTER_LO - b->coreMin[ab[q]];
+        const int core = mc_axis_i(b->coreMin, ab[q]);
+        fp->tapFirst[q] = mc_axis_i(b->ownMin, ab[q]) - core;
+        fp->tapLast[q] = mc_axis_i(b->ownMax, ab[q]) - 1 + MC_FILTER_HI + MC_FILTER_LO - core;
     }
 }
 
@@ -432,28 +449,28 @@ MC_FN void mc_ring_windows(__local McMarchShared* shared,
                            int axis,
                            const int* ab,
                            const int* blockLo,
-                           const int* wSize,
-                           float (*cornerO)[2],
-                           float (*cornerSlope)[2],
-                           const float* cornerOa,
-                           const int* tapFirst,
-                           const int* tapLast) {
+                           const int* wSize) {
+    __local const McMarchFootprint* fp = &shared->footprint;
     for (int j = jLo; j <= jHi; ++j) {
         if (j >= ringLo && j <= ringHi)
             continue; /* already in the ring */
         const int slot = j % MC_FILTER_N;
-        const float sLo = (float)(j + blockLo[axis] - MC_FILTER_HI);
-        const float sHi = (float)(j + blockLo[axis] + MC_FILTER_LO + 1);
+        const float sLo = (float)(j + mc_axis_i(blockLo, axis) - MC_FILTER_HI);
+        const float sHi = (float)(j + mc_axis_i(blockLo, axis) + MC_FILTER_LO + 1);
+        /* Unrolled, as the other loops over the footprint: their indices become constants. */
+        MC_UNROLL
         for (int q = 0; q < 2; ++q) {
             float mn = INFINITY, mx = -INFINITY;
+            MC_UNROLL
             for (int c = 0; c < 4; ++c) {
-                const float pLo = cornerO[c][q] + (sLo - cornerOa[c]) * cornerSlope[c][q];
-                const float pHi = cornerO[c][q] + (sHi - cornerOa[c]) * cornerSlope[c][q];
+                const float pLo = fp->o[c][q] + (sLo - fp->oa[c]) * fp->slope[c][q];
+                const float pHi = fp->o[c][q] + (sHi - fp->oa[c]) * fp->slope[c][q];
                 mn = fmin(mn, fmin(pLo, pHi));
                 mx = fmax(mx, fmax(pLo, pHi));
             }
-            const int first = max((int)floor(mn) - MC_FILTER_LO - blockLo[ab[q]], tapFirst[q]);
-            const int last = min((int)floor(mx) + MC_FILTER_HI - blockLo[ab[q]], tapLast[q]);
+            const int bq = mc_axis_i(blockLo, ab[q]);
+            const int first = max((int)floor(mn) - MC_FILTER_LO - bq, fp->tapFirst[q]);
+            const int last = min((int)floor(mx) + MC_FILTER_HI - bq, fp->tapLast[q]);
             const int org = min(first, max(dim - wSize[q], 0));
             shared->origin[slot][q] = org;
             shared->extent[slot][q] = clamp(last - org + 1, 0, wSize[q]);
@@ -494,23 +511,22 @@ MC_FN void mc_sums_window(__local McMarchShared* shared,
                           int jLo,
                           int jHi,
                           const int* ab,
-                          const int* blockLo,
-                          float (*cornerO)[2],
-                          float (*cornerSlope)[2],
-                          const float* cornerOa,
-                          const int* tapFirst,
-                          const int* tapLast) {
+                          const int* blockLo) {
+    __local const McMarchFootprint* fp = &shared->footprint;
+    MC_UNROLL
     for (int q = 0; q < 2; ++q) {
         int first = 0, last = -1;
         if (jLo == j0 && jHi == j0 + MC_FILTER_N - 1) {
             float mn = INFINITY, mx = -INFINITY;
+            MC_UNROLL
             for (int c = 0; c < 4; ++c) {
-                const float pc = cornerO[c][q] + (s - cornerOa[c]) * cornerSlope[c][q];
+                const float pc = fp->o[c][q] + (s - fp->oa[c]) * fp->slope[c][q];
                 mn = fmin(mn, pc);
                 mx = fmax(mx, pc);
             }
-            first = max((int)floor(mn) - MC_FILTER_LO - blockLo[ab[q]], tapFirst[q]);
-            last = min((int)floor(mx) + MC_FILTER_HI - blockLo[ab[q]], tapLast[q]);
+            const int bq = mc_axis_i(blockLo, ab[q]);
+            first = max((int)floor(mn) - MC_FILTER_LO - bq, fp->tapFirst[q]);
+            last = min((int)floor(mx) + MC_FILTER_HI - bq, fp->tapLast[q]);
             for (int t = 0; t < MC_FILTER_N; ++t) {
                 const int slot = (j0 + t) % MC_FILTER_N;
                 first = max(first, shared->origin[slot][q]);
@@ -549,10 +565,10 @@ MC_FN uint mc_ring_load(__constant McFrame* frame,
         const int org[2] = {shared->origin[slot][0], shared->origin[slot][1]};
         const int ext0 = shared->extent[slot][0];
         __local float* dst = m->taps + slot * m->sliceSize;
-        const int base = j * stride[axis] + org[0] * stride[fastAxis] + org[1] * stride[slowAxis];
+        const int sf = mc_axis_i(stride, fastAxis), ss = mc_axis_i(stride, slowAxis);
+        const int base = j * mc_axis_i(stride, axis) + org[0] * sf + org[1] * ss;
 #if MC_ROW_COPIES
         /* Row es of the window to work-item es % groupSize: one inner loop a row. */
-        const int sf = stride[fastAxis], ss = stride[slowAxis];
         for (int es = lid; es < shared->extent[slot][1]; es += groupSize) {
             __local float* row = dst + es * m->wFast;
             __global const float* src = vox + base + es * ss;
@@ -576,7 +592,7 @@ MC_FN uint mc_ring_load(__constant McFrame* frame,
             const int df = groupSize % ext0, ds = groupSize / ext0;
             int ef = lid % ext0, es = lid / ext0;
             for (int e = lid; e < loadSize; e += groupSize) {
-                const float v = vox[base + ef * stride[fastAxis] + es * stride[slowAxis]];
+                const float v = vox[base + ef * sf + es * ss];
                 dst[es * m->wFast + ef] = v;
 #if MC_AO_RADIUS > 0
                 m->sigma[slot * m->sliceSize + es * m->wFast + ef] =
@@ -700,10 +716,11 @@ MC_FN float mc_filtered_value(__local McMarchShared* shared,
                               int slowAxis,
                               int* inWindow) {
     const int wFast = m->wFast, sliceSize = m->sliceSize;
-    const float fracAxis = axis == 0 ? frac[0] : (axis == 1 ? frac[1] : frac[2]);
-    const int cellAxis = (int)(axis == 0 ? cell[0] : (axis == 1 ? cell[1] : cell[2]));
-    const int cj = cellAxis - blockLo[axis];
-    const int cf = cellFast - blockLo[fastAxis], cs = cellSlow - blockLo[slowAxis];
+    const float fracAxis = mc_axis_f(frac, axis);
+    const int cellAxis = (int)mc_axis_f(cell, axis);
+    const int cj = cellAxis - mc_axis_i(blockLo, axis);
+    const int cf = cellFast - mc_axis_i(blockLo, fastAxis);
+    const int cs = cellSlow - mc_axis_i(blockLo, slowAxis);
     *inWindow &= (cj >= 1) & (cj + 1 <= dim - 2);
     /* Slices cj and cj + 1: their slots, and the corners' first address in each. */
     const int slot0 = (*inWindow ? cj : 0) % MC_FILTER_N;
@@ -959,15 +976,13 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
     stride[0] = 1;
     stride[1] = dim;
     stride[2] = dim * dim;
-    float cornerO[4][2], cornerSlope[4][2], cornerOa[4];
     /* Block coordinates: voxel v (relative to O) sits at v - (lo - LO). */
     const int blockLo[3] = {b.coreMin[0] - MC_FILTER_LO, b.coreMin[1] - MC_FILTER_LO,
                             b.coreMin[2] - MC_FILTER_LO};
     const int wSize[2] = {wFast, wSlow};
     const int ab[2] = {fastAxis, slowAxis};
-    int tapFirst[2], tapLast[2];
-    mc_march_footprint(frame, &w, &b, axis, fastAxis, slowAxis, ab, cornerO, cornerSlope, cornerOa,
-                       tapFirst, tapLast);
+    if (lid == 0)
+        mc_march_footprint(frame, &w, &b, axis, fastAxis, slowAxis, ab, &shared->footprint);
 
     mc_march_planes(shared, lid, rays);
     const int kA = shared->planeRange[0], kB = shared->planeRange[1];
@@ -986,7 +1001,7 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
         const int k = step > 0 ? kA + i : kB - i;
         const float s = frame->c0 + (float)k * frame->dz;
         /* Slices the plane's taps need, clamped to the block. */
-        const int j0 = (int)floor(s) - MC_FILTER_LO - blockLo[axis];
+        const int j0 = (int)floor(s) - MC_FILTER_LO - mc_axis_i(blockLo, axis);
         const int jLo = max(j0, 0), jHi = min(j0 + MC_FILTER_N - 1, dim - 1);
         /* The windows of the entering slices are uniform: one work-item computes them (a CPU
          * device runs this region once per work-item, so every redundant copy would cost). */
@@ -994,14 +1009,12 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
             /* Everyone has read live[(i + 1) & 1] for plane i - 1: clear it for the samples of
              * this plane to set. */
             shared->live[(i + 1) & 1] = 0;
-            mc_ring_windows(shared, jLo, jHi, ringLo, ringHi, dim, axis, ab, blockLo, wSize,
-                            cornerO, cornerSlope, cornerOa, tapFirst, tapLast);
+            mc_ring_windows(shared, jLo, jHi, ringLo, ringHi, dim, axis, ab, blockLo, wSize);
 #if MC_BILATERAL_RING
             mc_filtered_windows(shared, j0, filteredLo, filteredHi, dim);
 #endif
 #if MC_MARCH_SUMS
-            mc_sums_window(shared, s, j0, jLo, jHi, ab, blockLo, cornerO, cornerSlope, cornerOa,
-                           tapFirst, tapLast);
+            mc_sums_window(shared, s, j0, jLo, jHi, ab, blockLo);
 #endif
         }
         barrier(CLK_LOCAL_MEM_FENCE); /* the windows are set */
@@ -1039,8 +1052,8 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
         int winFast = 0, winSlow = 0, extFast = 0, extSlow = 0;
 #if MC_MARCH_SUMS
         /* The sums' window relative to O, as scalars: uniform across the loop. */
-        winFast = b.coreMin[fastAxis] + sumsOrg[0];
-        winSlow = b.coreMin[slowAxis] + sumsOrg[1];
+        winFast = mc_axis_i(b.coreMin, fastAxis) + sumsOrg[0];
+        winSlow = mc_axis_i(b.coreMin, slowAxis) + sumsOrg[1];
         extFast = sumsExt[0];
         extSlow = sumsExt[1];
 #endif

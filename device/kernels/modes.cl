@@ -69,6 +69,9 @@ MC_COLD_FN void mc_iso_hit(__constant const McFrame* f,
     } else {
         float cell[3], fracPrev[3], bg[MC_TAPS];
         mc_cell(pPrev, cell, fracPrev);
+        /* Unrolled, so that the filters read constants: a private array indexed in a loop is
+         * kept in memory, on a GPU off chip (the stack of docs/BENCHMARKS.md, GPU resources). */
+        MC_UNROLL
         for (int i = 0; i < MC_TAPS; ++i)
             bg[i] = f->background;
         vPrev = mc_sample_value(f, bg, fracPrev, r->axis);

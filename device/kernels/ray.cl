@@ -122,11 +122,12 @@ MC_FN int mc_plane_range(__constant const McFrame* f,
     }
     if (!(t0 <= t1))
         return 0;
-    const float s0 = o[axis] + t0 * d[axis], s1 = o[axis] + t1 * d[axis];
+    const float oa = mc_axis_f(o, axis), da = mc_axis_f(d, axis);
+    const float s0 = oa + t0 * da, s1 = oa + t1 * da;
     const float sMin = fmin(s0, s1), sMax = fmax(s0, s1);
     /* Planes owned by the brick also satisfy lo <= s < hi along the axis. */
-    const float kLo = ceil((fmax(sMin, lo[axis]) - f->c0) / f->dz) - 1.0f;
-    const float kHi = floor((fmin(sMax, hi[axis]) - f->c0) / f->dz) + 1.0f;
+    const float kLo = ceil((fmax(sMin, mc_axis_f(lo, axis)) - f->c0) / f->dz) - 1.0f;
+    const float kHi = floor((fmin(sMax, mc_axis_f(hi, axis)) - f->c0) / f->dz) + 1.0f;
     *k0 = (int)kLo;
     *k1 = (int)kHi;
     return *k0 <= *k1;
@@ -221,7 +222,8 @@ MC_FN void mc_ray_begin(__constant const McFrame* f,
     const int inside = px < f->width && py < f->height;
     mc_frame_ray(f, inside ? px : 0, inside ? py : 0, r->o, r->d);
     r->axis = axis;
-    r->invDa = 1.0f / r->d[axis];
+    const float da = mc_axis_f(r->d, axis);
+    r->invDa = 1.0f / da;
     r->step = r->invDa > 0.0f ? 1 : -1;
     r->len =
         f->dz * sqrt(r->d[0] * r->d[0] + r->d[1] * r->d[1] + r->d[2] * r->d[2]) * fabs(r->invDa);
@@ -237,7 +239,7 @@ MC_FN void mc_ray_begin(__constant const McFrame* f,
 #else
     r->view[0] = r->view[1] = r->view[2] = 0.0f;
 #endif
-    if (!inside || !(fabs(r->d[axis]) >= 1e-12f))
+    if (!inside || !(fabs(da) >= 1e-12f))
         return;
     if (step != 0 && (r->invDa > 0.0f) != (step > 0))
         return;
