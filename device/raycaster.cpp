@@ -62,10 +62,8 @@ MarchCopies defaultMarchCopies(const DeviceInfo& info) {
     return info.localMemoryOnChip ? MarchCopies::Elements : MarchCopies::Rows;
 }
 
-int marchRaysPerItem(MarchCopies copies, bool planeSums) {
-    if (!planeSums)
-        return copies == MarchCopies::Rows ? 64 : 1;
-    return copies == MarchCopies::Rows ? 64 : 4;
+int marchRaysPerItem(MarchCopies copies) {
+    return copies == MarchCopies::Rows ? 64 : 1;
 }
 
 bool outlineColdPaths(const DeviceInfo& info) {

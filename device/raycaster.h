@@ -41,13 +41,14 @@ const char* marchCopiesName(MarchCopies copies);
 bool outlineColdPaths(const DeviceInfo& info);
 
 /// Rays a work-item of the march kernel marches (MC_MARCH_RAYS), which sizes its work-groups.
-/// With copies by rows (a CPU device): 64, a whole 8x8 tile. With plane sums (`planeSums`,
-/// FilterConfig::planeSums) the work-item's loops over its rays then vectorise across rays (a
-/// CPU compiler vectorises only innermost loops); without, the filters that gather their taps
-/// a ray at a time still pay the group's per-plane work (window set-up, barriers) once a tile
-/// instead of once a ray. On a GPU (copies by elements): 4 with plane sums, so that the
-/// per-plane work is paid once per four rays, and 1 without.
-int marchRaysPerItem(MarchCopies copies, bool planeSums);
+/// With copies by rows (a CPU device): 64, a whole 8x8 tile. A CPU compiler vectorises only
+/// innermost loops, so the work-item's own loops over its rays are what run across rays in
+/// vector lanes, and the group's per-plane work (window set-up, barriers) is paid once a tile
+/// instead of once a ray. With copies by elements (a GPU): 1, a work-item a ray. Four rays a
+/// work-item, the rule before for the plane-sum programs, left the group of an 8x8 tile 16
+/// work-items, half a warp, and the four rays' state took about twice the registers
+/// (docs/BENCHMARKS.md, "GPU resources").
+int marchRaysPerItem(MarchCopies copies);
 
 const char* pathName(Path path);
 /// Throws InputError unless name is direct, lockstep or march.

@@ -65,8 +65,7 @@ struct FilterConfig {
     int taps() const { return lo + hi + 1; }
     /// Whether the value filter is separable and the only component (no gradient, no
     /// occlusion): then the march needs nothing but the value's plane sums, and the program is
-    /// built in one copy per sampling axis, with four rays a march work-item on a GPU
-    /// (MC_PLANE_SUMS of filters/filter_select_shared.h, device::marchRaysPerItem).
+    /// built in one copy per sampling axis (MC_PLANE_SUMS of filters/filter_select_shared.h).
     bool planeSums() const {
         return gradient == MC_GRADIENT_NONE && aoRadius == 0 && valueFilterInfo(value).separable;
     }

@@ -169,7 +169,7 @@ io::Image Renderer::render(io::GridSource& source,
     stats.hostBudgetBytes = s.hostMemory;
     const device::MarchCopies copies = s.marchCopies.value_or(device::defaultMarchCopies(info));
     stats.marchCopies = device::marchCopiesName(copies);
-    stats.marchRaysPerItem = device::marchRaysPerItem(copies, plan.filters.planeSums());
+    stats.marchRaysPerItem = device::marchRaysPerItem(copies);
     const McFrame frame = deviceFrame(plan, s.tile, layout.dim());
     const FrameSchedule schedule{
         bricks, plan.camera, xform, g, device, s.hostMemory, hostBatch, leafBytes,

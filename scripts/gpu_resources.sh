@@ -2,10 +2,10 @@
 # The GPU resources of every kernel of every program a GPU builds, measured without a GPU:
 # each program variant of device/kernels/variants.txt that a GPU builds (the MC_ROW_COPIES=0
 # lines: device::defaultMarchCopies gives the elements layout where local memory is on chip,
-# and device::marchRaysPerItem 4 rays a march work-item for the plane-sum programs, 1
-# otherwise) is compiled to PTX by Debian's clang with libclc's NVIDIA OpenCL library, then
-# assembled by the CUDA toolkit's ptxas, whose -v report gives each kernel's registers, stack
-# frame, spills and static shared memory. Writes a Markdown table to stdout and to OUT.
+# and device::marchRaysPerItem 1 ray a march work-item) is compiled to PTX by Debian's clang
+# with libclc's NVIDIA OpenCL library, then assembled by the CUDA toolkit's ptxas, whose -v
+# report gives each kernel's registers, stack frame, spills and static shared memory. Writes a
+# Markdown table to stdout and to OUT.
 #
 #   scripts/gpu_resources.sh [-j JOBS] OUT
 #
@@ -75,6 +75,7 @@ label() {
         1) name=catmull-rom ;;
         2) name=bspline ;;
         3) name=bilateral ;;
+        4) name=mitchell-netravali ;;
         *) name="value $v" ;;
     esac
     case "$g" in

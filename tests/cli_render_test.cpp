@@ -442,10 +442,9 @@ TEST_F(CliRender, StatsJsonHasTheDocumentedKeys) {
     const std::string copies = j["march_copies"].get<std::string>();
     EXPECT_TRUE(copies == "rows" || copies == "elements") << copies;
     // Rays a march work-item marches follow the same device split (device::marchRaysPerItem):
-    // the default filter, trilinear alone, has plane sums, so a whole 8x8 tile where copies go
-    // by rows, four on a GPU.
+    // a whole 8x8 tile where copies go by rows, one ray on a GPU.
     ASSERT_TRUE(j.contains("march_rays_per_item")) << j.dump(2);
-    EXPECT_EQ(j["march_rays_per_item"].get<int>(), copies == "rows" ? 64 : 4) << copies;
+    EXPECT_EQ(j["march_rays_per_item"].get<int>(), copies == "rows" ? 64 : 1) << copies;
     EXPECT_GT(j["samples"].get<double>(), 0.0);
     EXPECT_GT(j["bricks_total"].get<double>(), 0.0);
     EXPECT_GT(j["global_voxel_reads"].get<double>(), 0.0);

@@ -12,18 +12,14 @@ using filters::Shading;
 
 namespace {
 
-TEST(AutoPath, PlaneSumsCostOneMoreSliceAndMarchSeveralRaysAnItem) {
+TEST(AutoPath, PlaneSumsCostOneMoreSlice) {
     const auto cubic = filters::configureFilters(FilterKind::CatmullRom, Shading::None, false, 2);
     EXPECT_TRUE(cubic.planeSums());
     EXPECT_EQ(cubic.marchSlices(), cubic.taps() + 1);
-    EXPECT_EQ(device::marchRaysPerItem(device::MarchCopies::Rows, cubic.planeSums()), 64);
-    EXPECT_EQ(device::marchRaysPerItem(device::MarchCopies::Elements, cubic.planeSums()), 4);
     const auto shaded = filters::configureFilters(FilterKind::CatmullRom, Shading::Phong, false, 2);
     EXPECT_FALSE(shaded.planeSums());
     // The value's plane sums and two slices of the gradient's.
     EXPECT_EQ(shaded.marchSlices(), shaded.taps() + 3);
-    EXPECT_EQ(device::marchRaysPerItem(device::MarchCopies::Rows, shaded.planeSums()), 64);
-    EXPECT_EQ(device::marchRaysPerItem(device::MarchCopies::Elements, shaded.planeSums()), 1);
     // Occlusion: a second ring of extinctions and one slice of their plane sums, beside the
     // value's.
     const auto occluded = filters::configureFilters(FilterKind::Trilinear, Shading::None, true, 2);
@@ -39,6 +35,13 @@ TEST(AutoPath, PlaneSumsCostOneMoreSliceAndMarchSeveralRaysAnItem) {
     const auto shadedBilateral =
         filters::configureFilters(FilterKind::Bilateral, Shading::Phong, true, 1);
     EXPECT_EQ(shadedBilateral.marchSlices(), 3 * shadedBilateral.taps() + 1 + 2);
+}
+
+TEST(AutoPath, MarchRaysAnItemFollowTheCopies) {
+    // A whole 8x8 tile where copies go by rows (a CPU device), one ray where they go by
+    // elements (a GPU), whatever the filter.
+    EXPECT_EQ(device::marchRaysPerItem(device::MarchCopies::Rows), 64);
+    EXPECT_EQ(device::marchRaysPerItem(device::MarchCopies::Elements), 1);
 }
 
 }  // namespace

@@ -1,8 +1,8 @@
 // The choices only a GPU makes today, forced on the CPU device: a device whose local memory is on
 // chip (CL_LOCAL, reported through the test-only $MC_TEST_LOCAL_MEMORY, never assumed) shares
-// out march copies by elements, marches 4 rays a work-item for a separable value filter alone
-// and 1 otherwise, and auto's device rule sends no wide tile to direct. For all seven filters
-// and the three modes, its images equal the CPU's default ones and direct's bit for bit.
+// out march copies by elements, marches 1 ray a work-item, and auto's device rule sends no wide
+// tile to direct. For all seven filters and the three modes, its images equal the CPU's default
+// ones and direct's bit for bit.
 #include "filters/filter.h"
 #include "render/renderer.h"
 #include "samples/synthetic.h"
@@ -111,7 +111,6 @@ void checkEveryMode(filters::FilterKind kind) {
             EXPECT_EQ(sg.samples, sd.samples) << what;
 
             // What each device rule chose.
-            const bool planeSums = render::planFrame(*grid, s).filters.planeSums();
             EXPECT_EQ(sa.path, "march") << what;
             EXPECT_EQ(sg.path, "march") << what;
             EXPECT_EQ(sa.pathSource, "device") << what;
@@ -119,7 +118,7 @@ void checkEveryMode(filters::FilterKind kind) {
             EXPECT_EQ(sa.marchCopies, "rows") << what;
             EXPECT_EQ(sg.marchCopies, "elements") << what;
             EXPECT_EQ(sa.marchRaysPerItem, 64) << what;
-            EXPECT_EQ(sg.marchRaysPerItem, planeSums ? 4 : 1) << what;
+            EXPECT_EQ(sg.marchRaysPerItem, 1) << what;
             EXPECT_EQ(sg.tilesWideDirect, 0u) << what;
             if (v.wide) {
                 EXPECT_GT(sa.tilesWideDirect, sa.tiles / 2) << what;
