@@ -11,7 +11,9 @@
 # whose EXR default is zip at level 1 with one that wrote OpenEXR's default level 4.
 # PATHS: the kernel paths to render each with (default "auto"; "direct lockstep march" for a
 # change to the kernels). MODE_FILTERS: the filters rendered in mip and iso too (default
-# "trilinear catmull-rom").
+# "trilinear catmull-rom"). With the test-only MC_TEST_LOCAL_MEMORY=on-chip in the environment
+# (device/context.cpp) both binaries render with the march layout a GPU gets, and with
+# VDBMARCH_OUTLINE_COLD=0 too they inline the rare paths as a GPU's programs do.
 set -euo pipefail
 before=${1:?usage: compare_builds.sh BEFORE_BIN AFTER_BIN [OUT_DIR] [DATA_DIR]}
 after=${2:?usage: compare_builds.sh BEFORE_BIN AFTER_BIN [OUT_DIR] [DATA_DIR]}
