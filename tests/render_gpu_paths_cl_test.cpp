@@ -11,8 +11,6 @@
 #include <gtest/gtest.h>
 #include <openvdb/openvdb.h>
 
-#include <cstdint>
-#include <cstring>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -28,16 +26,7 @@ void expectIdentical(const io::Image& a, const io::Image& b, const std::string& 
     const test::ImageDiff d = test::compareImages(a, b);
     EXPECT_EQ(d.maxAbs, 0.0) << what << ": " << test::describe(d);
     EXPECT_FALSE(d.nonFinite) << what;
-    std::size_t depthDiffers = 0;
-    for (std::size_t i = 0; i < a.depth.size(); ++i) {
-        std::uint32_t x = 0;
-        std::uint32_t y = 0;
-        static_assert(sizeof x == sizeof(float), "a float is 32 bits");
-        std::memcpy(&x, &a.depth[i], sizeof x);
-        std::memcpy(&y, &b.depth[i], sizeof y);
-        depthDiffers += x != y ? 1 : 0;
-    }
-    EXPECT_EQ(depthDiffers, 0u) << what << ": depth differs at that many pixels";
+    EXPECT_EQ(test::depthBitsDiffering(a, b), 0u) << what << ": depth differs at that many pixels";
 }
 
 TEST(GpuPaths, TheTestHookReportsLocalMemoryOnChipOrNot) {

@@ -12,7 +12,6 @@
 #include <openvdb/openvdb.h>
 
 #include <cmath>
-#include <cstring>
 #include <iostream>
 #include <random>
 
@@ -41,15 +40,10 @@ void expectIdentical(const io::Image& a, const io::Image& b, const std::string& 
     ASSERT_EQ(a.depth.size(), static_cast<std::size_t>(a.width) * a.height) << what;
     const test::ImageDiff d = test::compareImages(a, b);
     EXPECT_EQ(d.maxAbs, 0.0) << what << ": " << test::describe(d);
-    std::size_t depthDiffers = 0, firstDiff = 0;
-    for (std::size_t i = 0; i < a.depth.size(); ++i) {
-        if (std::memcmp(&a.depth[i], &b.depth[i], sizeof(float)) != 0) {
-            if (depthDiffers++ == 0)
-                firstDiff = i;
-        }
-    }
-    EXPECT_EQ(depthDiffers, 0u) << what << ": first at pixel " << firstDiff << " ("
-                                << a.depth[firstDiff] << " vs " << b.depth[firstDiff] << ")";
+    std::size_t firstDiff = 0;
+    EXPECT_EQ(test::depthBitsDiffering(a, b, &firstDiff), 0u)
+        << what << ": first at pixel " << firstDiff << " (" << a.depth[firstDiff] << " vs "
+        << b.depth[firstDiff] << ")";
 }
 
 std::size_t finiteDepths(const io::Image& img) {

@@ -1,9 +1,12 @@
 #include "tests/support/test_support.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -126,6 +129,21 @@ ImageDiff compareImages(const io::Image& a, const io::Image& b) {
     }
     d.meanAbs = a.rgba.empty() ? 0.0 : sum / a.rgba.size();
     return d;
+}
+
+std::size_t depthBitsDiffering(const io::Image& a, const io::Image& b, std::size_t* first) {
+    EXPECT_EQ(a.depth.size(), b.depth.size());
+    std::size_t differing = 0;
+    for (std::size_t i = 0; i < std::min(a.depth.size(), b.depth.size()); ++i) {
+        std::uint32_t x = 0;
+        std::uint32_t y = 0;
+        static_assert(sizeof x == sizeof(float), "a float is 32 bits");
+        std::memcpy(&x, &a.depth[i], sizeof x);
+        std::memcpy(&y, &b.depth[i], sizeof y);
+        if (x != y && differing++ == 0 && first)
+            *first = i;
+    }
+    return differing;
 }
 
 std::string describe(const ImageDiff& d) {

@@ -55,6 +55,11 @@ struct ImageDiff {
 };
 ImageDiff compareImages(const io::Image& a, const io::Image& b);
 std::string describe(const ImageDiff& d);
+/// The pixels whose depths differ in any bit (infinite and NaN depths compared as bits), and
+/// the first of them in `first` (unchanged when none); the depth planes must be the same size.
+std::size_t depthBitsDiffering(const io::Image& a,
+                               const io::Image& b,
+                               std::size_t* first = nullptr);
 
 /// A fresh empty folder under the system temp folder, removed when the object dies.
 class TempDir {
