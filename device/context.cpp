@@ -119,6 +119,7 @@ std::vector<Found> findDevices() {
             i.globalMemoryBytes = d.getInfo<CL_DEVICE_GLOBAL_MEM_SIZE>();
             i.maxAllocBytes = d.getInfo<CL_DEVICE_MAX_MEM_ALLOC_SIZE>();
             i.computeUnits = d.getInfo<CL_DEVICE_MAX_COMPUTE_UNITS>();
+            i.nativeFloatWidth = d.getInfo<CL_DEVICE_NATIVE_VECTOR_WIDTH_FLOAT>();
             i.maxWorkGroupSize = d.getInfo<CL_DEVICE_MAX_WORK_GROUP_SIZE>();
             applyTestLocalMemory(i);
             // The C strings OpenCL returns may carry a trailing NUL.

@@ -24,6 +24,7 @@ struct DeviceInfo {
     std::uint64_t globalMemoryBytes = 0;
     std::uint64_t maxAllocBytes = 0;
     std::uint32_t computeUnits = 0;
+    std::uint32_t nativeFloatWidth = 1;  ///< CL_DEVICE_NATIVE_VECTOR_WIDTH_FLOAT
     std::size_t maxWorkGroupSize = 0;
 };
 

@@ -66,6 +66,13 @@ int marchRaysPerItem(MarchCopies copies) {
     return copies == MarchCopies::Rows ? 64 : 1;
 }
 
+int acrossRaysWidth(const DeviceInfo& info) {
+    int width = 4;
+    while (width < 16 && static_cast<std::uint32_t>(width) * 2 <= info.nativeFloatWidth)
+        width *= 2;
+    return width;
+}
+
 bool outlineColdPaths(const DeviceInfo& info) {
     const char* given = std::getenv("VDBMARCH_OUTLINE_COLD");
     if (!given || !*given)
@@ -86,10 +93,12 @@ void Raycaster::setProgram(const std::string& options,
                            MarchCopies copies) {
     mMarchSlices = marchSlices;
     mMarchRays = marchRaysPerItem;
-    cl::Program& program =
-        mPrograms.get(options + " -D MC_MARCH_RAYS=" + std::to_string(marchRaysPerItem) +
-                      " -D MC_ROW_COPIES=" + (copies == MarchCopies::Rows ? "1" : "0") +
-                      " -D MC_OUTLINE_COLD=" + (outlineColdPaths(mContext.info()) ? "1" : "0"));
+    const bool rows = copies == MarchCopies::Rows;
+    cl::Program& program = mPrograms.get(
+        options + " -D MC_MARCH_RAYS=" + std::to_string(marchRaysPerItem) +
+        " -D MC_ROW_COPIES=" + (rows ? "1" : "0") +
+        (rows ? " -D MC_ACROSS_WIDTH=" + std::to_string(acrossRaysWidth(mContext.info())) : "") +
+        " -D MC_OUTLINE_COLD=" + (outlineColdPaths(mContext.info()) ? "1" : "0"));
     try {
         mKernels[static_cast<int>(Path::Direct)] = cl::Kernel(program, "mc_render_direct");
         mKernels[static_cast<int>(Path::Lockstep)] = cl::Kernel(program, "mc_render_lockstep");

@@ -50,6 +50,12 @@ bool outlineColdPaths(const DeviceInfo& info);
 /// (docs/BENCHMARKS.md, "GPU resources").
 int marchRaysPerItem(MarchCopies copies);
 
+/// How many rays the march's loops over a work-item's rays run at once where a CPU compiler
+/// vectorises them (MC_ACROSS_WIDTH, copies by rows): the device's native float vector width,
+/// a power of two from 4 to 16. Wider than the registers, each vector operation is several
+/// (two on AVX2 at 16), which was slower (docs/BENCHMARKS.md).
+int acrossRaysWidth(const DeviceInfo& info);
+
 const char* pathName(Path path);
 /// Throws InputError unless name is direct, lockstep or march.
 Path parsePath(const std::string& name);

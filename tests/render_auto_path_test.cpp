@@ -44,4 +44,20 @@ TEST(AutoPath, MarchRaysAnItemFollowTheCopies) {
     EXPECT_EQ(device::marchRaysPerItem(device::MarchCopies::Elements), 1);
 }
 
+TEST(AutoPath, LoopsOverRaysAreAsWideAsTheDevicesVectors) {
+    // The native float vector width, as a power of two from 4 to 16 (MC_ACROSS_WIDTH).
+    const auto widthFor = [](std::uint32_t native) {
+        device::DeviceInfo info;
+        info.nativeFloatWidth = native;
+        return device::acrossRaysWidth(info);
+    };
+    EXPECT_EQ(widthFor(0), 4);
+    EXPECT_EQ(widthFor(1), 4);
+    EXPECT_EQ(widthFor(4), 4);
+    EXPECT_EQ(widthFor(6), 4);
+    EXPECT_EQ(widthFor(8), 8);    // AVX2
+    EXPECT_EQ(widthFor(16), 16);  // AVX-512
+    EXPECT_EQ(widthFor(32), 16);
+}
+
 }  // namespace

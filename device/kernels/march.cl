@@ -32,7 +32,7 @@
  * kernels (docs/BENCHMARKS.md). Its own loops over rays carry no dependence from one ray to the
  * next (each touches its own ray; the ring, sums and table are only read), which is what the
  * pragma asserts, and are written as straight-line code so that they vectorise across rays,
- * sixteen float lanes (AVX-512; two halves on narrower vector units). */
+ * MC_ACROSS_WIDTH float lanes: the device's native vector width (device::acrossRaysWidth). */
 /* In some variants (trilinear with plane sums among them) clang cannot widen the two loops
  * that sample and shade, and says so with a warning per axis copy, which a driver prints to the
  * user's terminal on every cold build. The request stays (other variants are widened); the
@@ -40,8 +40,13 @@
 #ifdef __clang__
 #pragma clang diagnostic ignored "-Wpass-failed"
 #endif
+#ifndef MC_ACROSS_WIDTH
+#define MC_ACROSS_WIDTH 16
+#endif
+#define MC_PRAGMA_TEXT(x) _Pragma(#x)
+#define MC_PRAGMA(x) MC_PRAGMA_TEXT(x)
 #if MC_MARCH_RAYS >= 16
-#define MC_ACROSS_RAYS _Pragma("clang loop vectorize(assume_safety) vectorize_width(16)")
+#define MC_ACROSS_RAYS MC_PRAGMA(clang loop vectorize(assume_safety) vectorize_width(MC_ACROSS_WIDTH))
 #else
 #define MC_ACROSS_RAYS
 #endif
@@ -308,6 +313,26 @@ MC_FN void mc_march_ray_put(const McRay* r, int q, McMarchRays* m) {
     mc_march_state_put(r, q, m);
 }
 
+/* Ray q as mc_ray_begin set it up, from its fields in m (the inverse of mc_march_ray_put). */
+MC_FN void mc_march_ray_get(const McMarchRays* m, int q, int axis, int pixel, McRay* r) {
+    MC_UNROLL
+    for (int c = 0; c < 3; ++c) {
+        r->o[c] = m->o[c][q];
+        r->d[c] = m->d[c][q];
+        r->view[c] = m->view[c][q];
+    }
+    r->invDa = m->invDa[q];
+    r->len = m->len[q];
+    r->k0 = m->k0[q];
+    r->k1 = m->k1[q];
+    r->axis = axis;
+    r->step = r->invDa > 0.0f ? 1 : -1;
+    r->pixel = pixel;
+    r->prevHere = 0;
+    r->reads = 0;
+    mc_march_state_get(m, q, r);
+}
+
 /* The march's __local slices, the parts of the one `ring` argument (MC_SLICES_*): the taps,
  * and where the program has them the extinctions, the plane sums and the filtered slices;
  * each wFast x wSlow. */
@@ -357,7 +382,12 @@ MC_FN void mc_march_ring(__local float* restrict ring, int wFast, int wSlow, McM
 
 /* Stage: the work-item's rays begin. Work-item lid marches MC_MARCH_RAYS rays of the tile
  * (pixels lid * MC_MARCH_RAYS + q), so the per-plane work of the group is paid per item, not
- * per ray. A ray past the tile starts outside the image: inactive. */
+ * per ray. A ray past the tile starts outside the image: inactive. The rays are set up in a loop
+ * that vectorises across them (into lanes), then copied into rays[q] for the calls that take a
+ * McRay. (Set up in place in rays[q], 29 words from one ray to the next, the loop stayed scalar,
+ * a large part of the trilinear march's time: docs/BENCHMARKS.md.) The frame's fields
+ * are read before the loop: a select between two loads becomes a load from a selected address,
+ * which keeps the loop from being vectorised. */
 MC_FN void mc_march_rays_begin(__constant McFrame* frame,
                                __global const float4* restrict accum,
                                const McWork* w,
@@ -369,17 +399,25 @@ MC_FN void mc_march_rays_begin(__constant McFrame* frame,
                                McRay* rays,
                                McMarchRays* lanes,
                                int* taken) {
+    int pixel[MC_MARCH_RAYS];
+    const int width = frame->width, height = frame->height;
+    const int tileRays = frame->tile * frame->tile;
+    MC_ACROSS_RAYS
     for (int q = 0; q < MC_MARCH_RAYS; ++q) {
         const int idx = lid * MC_MARCH_RAYS + q;
-        const int inTile = idx < frame->tile * frame->tile;
+        const int inTile = idx < tileRays;
         int px, py;
         mc_tile_pixel(frame, w, idx, &px, &py);
-        px = inTile ? px : frame->width;
-        py = inTile ? py : frame->height;
-        mc_ray_begin(frame, accum, px, py, axis, step, lo, hi, &rays[q]);
-        mc_march_ray_put(&rays[q], q, lanes);
+        px = inTile ? px : width;
+        py = inTile ? py : height;
+        McRay r;
+        mc_ray_begin(frame, accum, px, py, axis, step, lo, hi, &r);
+        mc_march_ray_put(&r, q, lanes);
+        pixel[q] = r.pixel;
         taken[q] = 0;
     }
+    for (int q = 0; q < MC_MARCH_RAYS; ++q)
+        mc_march_ray_get(lanes, q, axis, pixel[q], &rays[q]);
 }
 
 /* Stage (one work-item): the footprint of the tile on a plane s, p_b(s) = o_b + (s - o_a) *
@@ -418,7 +456,7 @@ MC_FN void mc_march_footprint(__constant McFrame* frame,
 /* Stage: the planes the group marches over, the union of its rays' ranges (a local reduction
  * into shared->planeRange), so that no slice is loaded for planes where no ray of the tile is
  * inside the brick; and plane 0's live flag. */
-MC_FN void mc_march_planes(__local McMarchShared* shared, int lid, const McRay* rays) {
+MC_FN void mc_march_planes(__local McMarchShared* shared, int lid, const McMarchRays* lanes) {
     __local int* planeRange = shared->planeRange;
     if (lid == 0) {
         planeRange[0] = INT_MAX;
@@ -426,11 +464,18 @@ MC_FN void mc_march_planes(__local McMarchShared* shared, int lid, const McRay* 
         shared->live[0] = 1;
     }
     barrier(CLK_LOCAL_MEM_FENCE);
+    /* The work-item's own rays first, then one atomic each for the group. */
+    int kMin = INT_MAX, kMax = INT_MIN, any = 0;
+    MC_ACROSS_RAYS
     for (int q = 0; q < MC_MARCH_RAYS; ++q) {
-        if (rays[q].active) {
-            atomic_min(&planeRange[0], rays[q].k0);
-            atomic_max(&planeRange[1], rays[q].k1);
-        }
+        const int active = lanes->active[q];
+        kMin = active ? min(kMin, lanes->k0[q]) : kMin;
+        kMax = active ? max(kMax, lanes->k1[q]) : kMax;
+        any |= active;
+    }
+    if (any) {
+        atomic_min(&planeRange[0], kMin);
+        atomic_max(&planeRange[1], kMax);
     }
     barrier(CLK_LOCAL_MEM_FENCE);
 }
@@ -755,6 +800,10 @@ typedef struct McMarchSamples {
     float givenAo[MC_MARCH_RAYS], givenG[3][MC_MARCH_RAYS]; /* occlusion, gradient: the sums */
     float looked[4][MC_MARCH_RAYS]; /* the transfer function's r, g, b, sigma of value */
     int source[MC_MARCH_RAYS];      /* 0 no sample here, 1 the sums, 2 global memory */
+    /* What the dvr pass makes of each ray's state where it keeps it by a select
+     * (MC_DVR_KEEP_BY_SELECT, mc_march_keep_dvr). */
+    float acc[4][MC_MARCH_RAYS], aux[4][MC_MARCH_RAYS];
+    int active[MC_MARCH_RAYS];
 } McMarchSamples;
 
 /* Stage, one ray of the first pass over rays (straight-line code, vectorised across rays): ray
@@ -864,28 +913,44 @@ MC_FN int mc_march_sample(__constant McFrame* frame,
     return owned;
 }
 
-/* Stage, one ray of the dvr pass (vectorised across rays): the shading and compositing of ray
- * q's sample from the sums (source 1). The taps are not read (value stands in): the sums gave
- * the rest. */
+/* How the dvr pass keeps what it computes (mc_render_march_axis). Without a gradient, each ray's
+ * shading and compositing is computed under no condition and kept by a select in a second loop
+ * (mc_march_keep_dvr), so that the stores to the rays' state are whole vectors: under the
+ * condition they were masked stores, which some CPUs (AMD's Zen) run as dozens of
+ * micro-operations each. With a gradient PoCL does not vectorise the pass (its remarks say so),
+ * and shading every lane cost more than it saved: there it runs under the condition and stores
+ * into the rays' state directly (docs/BENCHMARKS.md). */
+#define MC_DVR_KEEP_BY_SELECT (MC_GRADIENT == MC_GRADIENT_NONE)
+
+/* Stage, one ray of the dvr pass (vectorised across rays where it can be): the shading and
+ * compositing of ray q's sample from the sums, from its state in lanes into acc, aux and
+ * active. The taps are not read (value stands in): the sums gave the rest. */
 MC_FN void mc_march_dvr(__constant McFrame* frame,
                         __global const float* tf,
                         const McMarchSamples* in,
                         int q,
                         int axis,
-                        McMarchRays* lanes) {
-    float acc[4], aux[4];
+                        const McMarchRays* lanes,
+                        float* acc,
+                        float* aux,
+                        int* active) {
     MC_UNROLL
     for (int c = 0; c < 4; ++c) {
         acc[c] = lanes->acc[c][q];
         aux[c] = lanes->aux[c][q];
     }
-    int active = lanes->active[q];
+    *active = lanes->active[q];
     const float view[3] = {lanes->view[0][q], lanes->view[1][q], lanes->view[2][q]};
     float rgbs[4] = {in->looked[0][q], in->looked[1][q], in->looked[2][q], in->looked[3][q]};
     const McFromSums given = {in->givenAo[q],
                               {in->givenG[0][q], in->givenG[1][q], in->givenG[2][q]}};
     mc_sample_shade(frame, tf, &in->value[q], &given, &in->value[q], view, axis, rgbs);
-    mc_dvr_composite(frame, rgbs, in->depth[q], lanes->len[q], acc, aux, &active);
+    mc_dvr_composite(frame, rgbs, in->depth[q], lanes->len[q], acc, aux, active);
+}
+
+/* Ray q's state in lanes set to acc, aux and active. */
+MC_FN void mc_march_state_set(
+    McMarchRays* lanes, int q, const float* acc, const float* aux, int active) {
     MC_UNROLL
     for (int c = 0; c < 4; ++c) {
         lanes->acc[c][q] = acc[c];
@@ -893,6 +958,20 @@ MC_FN void mc_march_dvr(__constant McFrame* frame,
     }
     lanes->active[q] = active;
 }
+
+#if MC_DVR_KEEP_BY_SELECT
+/* Stage, one ray (vectorised across rays): ray q keeps the state the dvr pass left in `in`
+ * where its sample came from the sums. */
+MC_FN void mc_march_keep_dvr(const McMarchSamples* in, int q, McMarchRays* lanes) {
+    const int keep = in->source[q] == 1;
+    MC_UNROLL
+    for (int c = 0; c < 4; ++c) {
+        lanes->acc[c][q] = keep ? in->acc[c][q] : lanes->acc[c][q];
+        lanes->aux[c][q] = keep ? in->aux[c][q] : lanes->aux[c][q];
+    }
+    lanes->active[q] = keep ? in->active[q] : lanes->active[q];
+}
+#endif
 
 /* A march sample whose taps the windows miss (only by rounding): as the other paths take it. */
 MC_COLD_FN void mc_march_from_global(__constant McFrame* frame,
@@ -984,7 +1063,7 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
     if (lid == 0)
         mc_march_footprint(frame, &w, &b, axis, fastAxis, slowAxis, ab, &shared->footprint);
 
-    mc_march_planes(shared, lid, rays);
+    mc_march_planes(shared, lid, &lanes);
     const int kA = shared->planeRange[0], kB = shared->planeRange[1];
     const int count = kB >= kA ? kB - kA + 1 : 0;
     /* Slices (block index along the axis) held by the ring: [ringLo, ringHi]. */
@@ -1042,9 +1121,10 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
         barrier(CLK_LOCAL_MEM_FENCE); /* the plane's sums and filtered slices are in */
 #endif
 
-        /* The plane's samples in passes over the work-item's rays, the first two straight-line
-         * code that a CPU compiler vectorises across rays (MC_ACROSS_RAYS): each sample this
-         * brick owns (mc_march_sample); its dvr shading (mc_march_dvr); then, one ray at a
+        /* The plane's samples in passes over the work-item's rays, straight-line code that a
+         * CPU compiler vectorises across rays (MC_ACROSS_RAYS): each sample this brick owns
+         * (mc_march_sample); its dvr shading (mc_march_dvr, kept by mc_march_keep_dvr or
+         * stored under the sample's condition, MC_DVR_KEEP_BY_SELECT); then, one ray at a
          * time, the other modes and the samples whose taps the windows miss (only by rounding),
          * from global memory (mc_march_scalar). The samples and their order along each ray are
          * those of the other paths: a ray has at most one sample on a plane. */
@@ -1065,11 +1145,33 @@ MC_FN void mc_render_march_axis(__global const float* restrict pool,
         }
         const int dvr = frame->mode == MC_MODE_DVR;
         if (dvr) {
+#if MC_DVR_KEEP_BY_SELECT
             MC_ACROSS_RAYS
             for (int q = 0; q < MC_MARCH_RAYS; ++q) {
-                if (here.source[q] == 1)
-                    mc_march_dvr(frame, tf, &here, q, axis, &lanes);
+                float acc[4], aux[4];
+                int active;
+                mc_march_dvr(frame, tf, &here, q, axis, &lanes, acc, aux, &active);
+                MC_UNROLL
+                for (int c = 0; c < 4; ++c) {
+                    here.acc[c][q] = acc[c];
+                    here.aux[c][q] = aux[c];
+                }
+                here.active[q] = active;
             }
+            MC_ACROSS_RAYS
+            for (int q = 0; q < MC_MARCH_RAYS; ++q)
+                mc_march_keep_dvr(&here, q, &lanes);
+#else
+            MC_ACROSS_RAYS
+            for (int q = 0; q < MC_MARCH_RAYS; ++q) {
+                if (here.source[q] == 1) {
+                    float acc[4], aux[4];
+                    int active;
+                    mc_march_dvr(frame, tf, &here, q, axis, &lanes, acc, aux, &active);
+                    mc_march_state_set(&lanes, q, acc, aux, active);
+                }
+            }
+#endif
         }
         /* In dvr, the rest is only the samples from global memory: mostly none. */
         int scalarSamples = !dvr;

@@ -99,7 +99,8 @@ MC_FN void mc_sample_shade(__constant const McFrame* f,
 /* Conservative range of planes [k0, k1] on which ray (o, d) can be inside the box
  * [lo, hi), from a slab test in t clipped to [tnear, tfar]; returns 0 when it misses. The
  * box is grown by a hundredth of a voxel and the range by one plane, so rounding can only make
- * the range too wide: the ownership test of each sample decides exactly. */
+ * the range too wide: the ownership test of each sample decides exactly. On a miss, k0 = 0 and
+ * k1 = -1. Straight-line code: every axis is computed and selected (mc_ray_begin says why). */
 MC_FN int mc_plane_range(__constant const McFrame* f,
                          const float* o,
                          const float* d,
@@ -110,27 +111,26 @@ MC_FN int mc_plane_range(__constant const McFrame* f,
                          int* k1) {
     const float eps = 0.01f;
     float t0 = f->tnear, t1 = f->tfar;
+    int miss = 0;
+    MC_UNROLL
     for (int a = 0; a < 3; ++a) {
-        if (d[a] != 0.0f) {
-            const float inv = 1.0f / d[a];
-            const float ta = (lo[a] - eps - o[a]) * inv, tb = (hi[a] + eps - o[a]) * inv;
-            t0 = fmax(t0, fmin(ta, tb));
-            t1 = fmin(t1, fmax(ta, tb));
-        } else if (o[a] < lo[a] || o[a] >= hi[a]) {
-            return 0;
-        }
+        const int across = d[a] != 0.0f;
+        const float inv = 1.0f / d[a];
+        const float ta = (lo[a] - eps - o[a]) * inv, tb = (hi[a] + eps - o[a]) * inv;
+        t0 = across ? fmax(t0, fmin(ta, tb)) : t0;
+        t1 = across ? fmin(t1, fmax(ta, tb)) : t1;
+        miss |= !across & ((o[a] < lo[a]) | (o[a] >= hi[a]));
     }
-    if (!(t0 <= t1))
-        return 0;
+    miss |= !(t0 <= t1);
     const float oa = mc_axis_f(o, axis), da = mc_axis_f(d, axis);
     const float s0 = oa + t0 * da, s1 = oa + t1 * da;
     const float sMin = fmin(s0, s1), sMax = fmax(s0, s1);
     /* Planes owned by the brick also satisfy lo <= s < hi along the axis. */
     const float kLo = ceil((fmax(sMin, mc_axis_f(lo, axis)) - f->c0) / f->dz) - 1.0f;
     const float kHi = floor((fmin(sMax, mc_axis_f(hi, axis)) - f->c0) / f->dz) + 1.0f;
-    *k0 = (int)kLo;
-    *k1 = (int)kHi;
-    return *k0 <= *k1;
+    *k0 = miss ? 0 : (int)kLo;
+    *k1 = miss ? -1 : (int)kHi;
+    return !miss & (*k0 <= *k1);
 }
 
 /* The prologue of every path's work-group: its work item (a screen tile in one brick), the
@@ -201,7 +201,9 @@ typedef struct McRay {
 /* Sets up the ray of pixel (px, py) for the box [lo, hi) a brick owns: inactive when the pixel is
  * outside the image, the ray misses the brick or is already opaque, or (lockstep and march)
  * when it does not run in the group's direction `step` (the host routes such tiles to the
- * direct kernel, so this never drops a sample). */
+ * direct kernel, so this never drops a sample). Straight-line code (selects, and a load of
+ * pixel 0's accumulators that is not used where the ray is inactive), as mc_plane_range, so
+ * that the march's loop over its rays vectorises (mc_march_rays_begin). */
 MC_FN void mc_ray_begin(__constant const McFrame* f,
                         __global const float4* accum,
                         int px,
@@ -239,26 +241,24 @@ MC_FN void mc_ray_begin(__constant const McFrame* f,
 #else
     r->view[0] = r->view[1] = r->view[2] = 0.0f;
 #endif
-    if (!inside || !(fabs(da) >= 1e-12f))
-        return;
-    if (step != 0 && (r->invDa > 0.0f) != (step > 0))
-        return;
-    if (!mc_plane_range(f, r->o, r->d, axis, lo, hi, &r->k0, &r->k1))
-        return;
-    r->pixel = py * f->width + px;
-    const float4 a4 = accum[2 * r->pixel];
-    r->acc[0] = a4.x;
-    r->acc[1] = a4.y;
-    r->acc[2] = a4.z;
-    r->acc[3] = a4.w;
-    const float4 b4 = accum[2 * r->pixel + 1];
-    r->aux[0] = b4.x;
-    r->aux[1] = b4.y;
-    r->aux[2] = b4.z;
-    r->aux[3] = b4.w;
+    const int starts = inside & (fabs(da) >= 1e-12f) &
+                       ((step == 0) | ((r->invDa > 0.0f) == (step > 0)));
+    int k0, k1;
+    const int hits = mc_plane_range(f, r->o, r->d, axis, lo, hi, &k0, &k1);
+    r->k0 = starts ? k0 : 0;
+    r->k1 = starts ? k1 : -1;
+    const int in = starts & hits;
+    r->pixel = in ? py * f->width + px : 0;
+    /* As floats, not a float4: a loop over rays vectorises loads of scalars, not of vectors. */
+    __global const float* stored = (__global const float*)accum + 8 * r->pixel;
+    MC_UNROLL
+    for (int c = 0; c < 4; ++c) {
+        r->acc[c] = in ? stored[c] : 0.0f;
+        r->aux[c] = in ? stored[4 + c] : 0.0f;
+    }
     /* One rule for every mode (the host sets tauMax per mode, device/frame_shared.h): dvr stops
      * at the cutoff, iso at the hit (acc[3] = 1), mip never. */
-    r->active = r->acc[3] <= f->tauMax;
+    r->active = in & (r->acc[3] <= f->tauMax);
 }
 
 /* The reconstructed value (summed along the ray's sampling axis first) and (where the program
