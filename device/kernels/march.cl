@@ -280,13 +280,19 @@ typedef struct McMarchRays {
     int active[MC_MARCH_RAYS];
 } McMarchRays;
 
-MC_FN void mc_march_state_put(const McRay* r, int q, McMarchRays* m) {
+/* Ray q's state in m set to acc, aux and active. */
+MC_FN void mc_march_state_set(
+    McMarchRays* m, int q, const float* acc, const float* aux, int active) {
     MC_UNROLL
     for (int c = 0; c < 4; ++c) {
-        m->acc[c][q] = r->acc[c];
-        m->aux[c][q] = r->aux[c];
+        m->acc[c][q] = acc[c];
+        m->aux[c][q] = aux[c];
     }
-    m->active[q] = r->active;
+    m->active[q] = active;
+}
+
+MC_FN void mc_march_state_put(const McRay* r, int q, McMarchRays* m) {
+    mc_march_state_set(m, q, r->acc, r->aux, r->active);
 }
 
 MC_FN void mc_march_state_get(const McMarchRays* m, int q, McRay* r) {
@@ -326,7 +332,7 @@ MC_FN void mc_march_ray_get(const McMarchRays* m, int q, int axis, int pixel, Mc
     r->k0 = m->k0[q];
     r->k1 = m->k1[q];
     r->axis = axis;
-    r->step = r->invDa > 0.0f ? 1 : -1;
+    r->step = mc_ray_step(r->invDa);
     r->pixel = pixel;
     r->prevHere = 0;
     r->reads = 0;
@@ -792,6 +798,15 @@ MC_FN float mc_filtered_value(__local McMarchShared* shared,
 }
 #endif
 
+/* How the dvr pass keeps what it computes (mc_render_march_axis). Without a gradient, each ray's
+ * shading and compositing is computed under no condition and kept by a select in a second loop
+ * (mc_march_keep_dvr), so that the stores to the rays' state are whole vectors: under the
+ * condition they were masked stores, which some CPUs (AMD's Zen) run as dozens of
+ * micro-operations each. With a gradient PoCL does not vectorise the pass (its remarks say so),
+ * and shading every lane cost more than it saved: there it runs under the condition and stores
+ * into the rays' state directly (docs/BENCHMARKS.md). */
+#define MC_DVR_KEEP_BY_SELECT (MC_GRADIENT == MC_GRADIENT_NONE)
+
 /* What the first pass over rays leaves for the others, a field an array over the rays, as in
  * McMarchRays (in an array of McFromSums the four stores of a ray are merged into a vector
  * store, which keeps the loop from being vectorised). */
@@ -800,10 +815,11 @@ typedef struct McMarchSamples {
     float givenAo[MC_MARCH_RAYS], givenG[3][MC_MARCH_RAYS]; /* occlusion, gradient: the sums */
     float looked[4][MC_MARCH_RAYS]; /* the transfer function's r, g, b, sigma of value */
     int source[MC_MARCH_RAYS];      /* 0 no sample here, 1 the sums, 2 global memory */
-    /* What the dvr pass makes of each ray's state where it keeps it by a select
-     * (MC_DVR_KEEP_BY_SELECT, mc_march_keep_dvr). */
+#if MC_DVR_KEEP_BY_SELECT
+    /* What the dvr pass makes of each ray's state, kept by mc_march_keep_dvr. */
     float acc[4][MC_MARCH_RAYS], aux[4][MC_MARCH_RAYS];
     int active[MC_MARCH_RAYS];
+#endif
 } McMarchSamples;
 
 /* Stage, one ray of the first pass over rays (straight-line code, vectorised across rays): ray
@@ -913,15 +929,6 @@ MC_FN int mc_march_sample(__constant McFrame* frame,
     return owned;
 }
 
-/* How the dvr pass keeps what it computes (mc_render_march_axis). Without a gradient, each ray's
- * shading and compositing is computed under no condition and kept by a select in a second loop
- * (mc_march_keep_dvr), so that the stores to the rays' state are whole vectors: under the
- * condition they were masked stores, which some CPUs (AMD's Zen) run as dozens of
- * micro-operations each. With a gradient PoCL does not vectorise the pass (its remarks say so),
- * and shading every lane cost more than it saved: there it runs under the condition and stores
- * into the rays' state directly (docs/BENCHMARKS.md). */
-#define MC_DVR_KEEP_BY_SELECT (MC_GRADIENT == MC_GRADIENT_NONE)
-
 /* Stage, one ray of the dvr pass (vectorised across rays where it can be): the shading and
  * compositing of ray q's sample from the sums, from its state in lanes into acc, aux and
  * active. The taps are not read (value stands in): the sums gave the rest. */
@@ -946,17 +953,6 @@ MC_FN void mc_march_dvr(__constant McFrame* frame,
                               {in->givenG[0][q], in->givenG[1][q], in->givenG[2][q]}};
     mc_sample_shade(frame, tf, &in->value[q], &given, &in->value[q], view, axis, rgbs);
     mc_dvr_composite(frame, rgbs, in->depth[q], lanes->len[q], acc, aux, active);
-}
-
-/* Ray q's state in lanes set to acc, aux and active. */
-MC_FN void mc_march_state_set(
-    McMarchRays* lanes, int q, const float* acc, const float* aux, int active) {
-    MC_UNROLL
-    for (int c = 0; c < 4; ++c) {
-        lanes->acc[c][q] = acc[c];
-        lanes->aux[c][q] = aux[c];
-    }
-    lanes->active[q] = active;
 }
 
 #if MC_DVR_KEEP_BY_SELECT

@@ -198,6 +198,11 @@ typedef struct McRay {
     float view[3]; /* unit world-space direction towards the eye (shading only) */
 } McRay;
 
+/* The direction of a ray's march along its axis, from 1 / d[axis]. */
+MC_FN int mc_ray_step(float invDa) {
+    return invDa > 0.0f ? 1 : -1;
+}
+
 /* Sets up the ray of pixel (px, py) for the box [lo, hi) a brick owns: inactive when the pixel is
  * outside the image, the ray misses the brick or is already opaque, or (lockstep and march)
  * when it does not run in the group's direction `step` (the host routes such tiles to the
@@ -213,20 +218,14 @@ MC_FN void mc_ray_begin(__constant const McFrame* f,
                         const float* lo,
                         const float* hi,
                         McRay* r) {
-    r->active = 0;
-    r->k0 = 0;
-    r->k1 = -1;
-    r->pixel = 0;
     r->prevHere = 0;
     r->reads = 0;
-    r->acc[0] = r->acc[1] = r->acc[2] = r->acc[3] = 0.0f;
-    r->aux[0] = r->aux[1] = r->aux[2] = r->aux[3] = 0.0f;
     const int inside = px < f->width && py < f->height;
     mc_frame_ray(f, inside ? px : 0, inside ? py : 0, r->o, r->d);
     r->axis = axis;
     const float da = mc_axis_f(r->d, axis);
     r->invDa = 1.0f / da;
-    r->step = r->invDa > 0.0f ? 1 : -1;
+    r->step = mc_ray_step(r->invDa);
     r->len =
         f->dz * sqrt(r->d[0] * r->d[0] + r->d[1] * r->d[1] + r->d[2] * r->d[2]) * fabs(r->invDa);
 #if MC_GRADIENT != MC_GRADIENT_NONE
