@@ -1,5 +1,6 @@
 # mc_base: the bottom of the include graph: the portability layer shared with the OpenCL
-# program (headers only) and the error types every library throws. It links nothing of ours.
+# program (headers only), the error types every library throws and the clock of the timings.
+# It links nothing of ours.
 add_library(mc_base STATIC
     errors.cpp)
 add_library(vdbmarch::base ALIAS mc_base)

@@ -1,5 +1,6 @@
 // vdbmarch render: options -> render::RenderSettings -> render::Renderer::render (each frame of
 // a turntable on one renderer) -> io::writeImage.
+#include "base/clock.h"
 #include "base/errors.h"
 #include "brick/brick.h"
 #include "cli/commands.h"
@@ -21,7 +22,6 @@
 
 #include <boost/program_options.hpp>
 
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -34,10 +34,6 @@ namespace po = boost::program_options;
 namespace vdbmarch::cli {
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double secondsSince(Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
-}
 
 // A dark grey (sRGB 89 of 255): white smoke and dark, dense volumes both show on it, where
 // straight alpha showed white smoke as nothing on a white page.

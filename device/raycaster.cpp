@@ -1,9 +1,9 @@
 #include "device/raycaster.h"
 
+#include "base/clock.h"
 #include "base/errors.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cstdlib>
 #include <string>
 
@@ -31,10 +31,6 @@ Path parsePath(const std::string& name) {
 }
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double secondsSince(Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
-}
 
 [[noreturn]] void rethrow(const cl::Error& e, const char* what, std::size_t bytes = 0) {
     if (e.err() == CL_MEM_OBJECT_ALLOCATION_FAILURE || e.err() == CL_OUT_OF_RESOURCES ||

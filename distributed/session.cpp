@@ -1,12 +1,12 @@
 #include "distributed/session.h"
 
+#include "base/clock.h"
 #include "base/errors.h"
 #include "device/context.h"
 #include "distributed/composite.h"
 #include "distributed/kd_tree.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -25,7 +25,6 @@
 namespace vdbmarch::distributed {
 
 namespace {
-using Clock = std::chrono::steady_clock;
 
 int envInt(const char* name) {
     const char* v = std::getenv(name);
@@ -276,7 +275,7 @@ io::Image Session::render(render::Renderer& renderer,
     MPI_Op_free(&over);
     MPI_Type_free(&pixel);
     MPI_Comm_free(&ordered);
-    mComposite.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    mComposite.seconds = secondsSince(start);
     mComposite.bytesSent = mRank == 0 ? 0 : buffer.size() * sizeof(float);
 
     if (mRank != 0)

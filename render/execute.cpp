@@ -1,5 +1,6 @@
 #include "render/execute.h"
 
+#include "base/clock.h"
 #include "base/errors.h"
 
 #include <algorithm>
@@ -12,10 +13,6 @@
 namespace vdbmarch::render {
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double secondsSince(Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
-}
 
 bool sameLayout(const brick::BrickLayout& a, const brick::BrickLayout& b) {
     return a.size == b.size && a.lo == b.lo && a.hi == b.hi && a.origin == b.origin;

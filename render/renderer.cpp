@@ -1,23 +1,16 @@
 #include "render/renderer.h"
 
+#include "base/clock.h"
 #include "render/execute.h"
 #include "render/reference_renderer.h"
 #include "render/schedule.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sys/resource.h>
 
 namespace vdbmarch::render {
-
-namespace {
-using Clock = std::chrono::steady_clock;
-double secondsSince(Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
-}
-}  // namespace
 
 io::Image renderReferenceFrame(const openvdb::FloatGrid& grid, const RenderSettings& s) {
     const FramePlan plan = planFrame(grid, s);

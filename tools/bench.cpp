@@ -2,6 +2,7 @@
 
 #include "base/errors.h"
 #include "tools/figure_text.h"
+#include "tools/summary.h"
 
 #include <algorithm>
 #include <cmath>
@@ -14,12 +15,6 @@
 namespace vdbmarch::tools {
 
 namespace {
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 double psnrOf(double mse) {
     return mse > 0.0 ? 10.0 * std::log10(1.0 / mse) : std::numeric_limits<double>::infinity();
@@ -73,10 +68,6 @@ void heat(double e, float* rgb) {
     rgb[0] = static_cast<float>(std::min(e, 1.0));
     rgb[1] = static_cast<float>(std::clamp(e - 1.0, 0.0, 1.0));
     rgb[2] = static_cast<float>(std::clamp(e - 2.0, 0.0, 1.0));
-}
-
-std::string plural(long long n, const char* one, const char* many) {
-    return std::to_string(n) + " " + (n == 1 ? one : many);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include "base/errors.h"
 #include "render/camera.h"
 #include "render/frame.h"
+#include "tools/summary.h"
 
 #include <algorithm>
 #include <cmath>
@@ -25,12 +26,6 @@ constexpr double kPi = 3.14159265358979323846;
 openvdb::Vec3d rotateAboutY(const openvdb::Vec3d& v, double radians) {
     const double c = std::cos(radians), s = std::sin(radians);
     return openvdb::Vec3d(c * v.x() + s * v.z(), v.y(), -s * v.x() + c * v.z());
-}
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 const char* outcomeName(TuneOutcome o) {
@@ -80,10 +75,6 @@ std::vector<TuneConfig> sweepConfigs(const TuneOptions& o) {
                 for (int brick : o.bricks)
                     configs.push_back(TuneConfig{brick, tile, step, p});
     return configs;
-}
-
-std::string plural(long long n, const char* one, const char* many) {
-    return std::to_string(n) + " " + (n == 1 ? one : many);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "viewer/server.h"
 
+#include "base/clock.h"
 #include "base/errors.h"
 #include "device/context.h"
 #include "device/program.h"
@@ -38,13 +39,8 @@ namespace vdbmarch::viewer {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 using json = nlohmann::json;
 namespace fs = std::filesystem;
-
-double secondsSince(Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
-}
 
 // The background of `vdbmarch render`'s PNG previews, so that a saved .png is what the page
 // showed.
