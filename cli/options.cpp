@@ -195,14 +195,4 @@ bool programCacheAlways() {
     return v && std::string(v) == "always";
 }
 
-std::string programCacheFolder() {
-    const char* xdg = std::getenv("XDG_CACHE_HOME");
-    if (xdg && *xdg)
-        return std::string(xdg) + "/vdbmarch/programs";
-    const char* home = std::getenv("HOME");
-    if (home && *home)
-        return std::string(home) + "/.cache/vdbmarch/programs";
-    return "";
-}
-
 }  // namespace vdbmarch::cli

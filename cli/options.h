@@ -54,9 +54,6 @@ void storeConfigFile(const std::string& path,
 /// $HOME/.cache/vdbmarch/tuned-paths.tsv; empty when none of them is set.
 std::string tunedPathsFile();
 
-/// The folder of the program binary cache (device::ProgramCache): $XDG_CACHE_HOME/vdbmarch/
-/// programs, else $HOME/.cache/vdbmarch/programs; empty when neither is set.
-std::string programCacheFolder();
 /// $VDBMARCH_PROGRAM_CACHE is "always": use the program cache also where the driver caches
 /// programs itself (device::driverCachesPrograms; for tests and measurements).
 bool programCacheAlways();

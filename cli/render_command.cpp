@@ -9,6 +9,7 @@
 #include "cli/progress_bar.h"
 #include "cli/scene_options.h"
 #include "device/context.h"
+#include "device/program.h"
 #include "distributed/session.h"
 #include "filters/filter.h"
 #include "io/atomic_file.h"
@@ -284,8 +285,9 @@ int runRender(int argc, char** argv) {
         if (session.writes())
             std::cerr << "vdbmarch render: warning: " << warning << "\n";
     }
-    device::ProgramCache programs(context, vm.count("no-program-cache") ? "" : programCacheFolder(),
-                                  programCacheAlways());
+    device::ProgramCache programs(
+        context, vm.count("no-program-cache") ? "" : device::userProgramCacheFolder(),
+        programCacheAlways());
     render::Renderer renderer(context, programs);
     for (int i = 0; i < frames; ++i) {
         const auto frameStart = Clock::now();

@@ -145,6 +145,16 @@ std::optional<std::string> readFile(const std::string& path) {
 }
 }  // namespace
 
+std::string userProgramCacheFolder() {
+    const char* xdg = std::getenv("XDG_CACHE_HOME");
+    if (xdg && *xdg)
+        return std::string(xdg) + "/vdbmarch/programs";
+    const char* home = std::getenv("HOME");
+    if (home && *home)
+        return std::string(home) + "/.cache/vdbmarch/programs";
+    return "";
+}
+
 bool driverCachesPrograms(const DeviceInfo& info) {
     return info.platform.find("Portable Computing Language") != std::string::npos;
 }

@@ -55,6 +55,10 @@ const char* programSourceName(ProgramSource source);
 /// every kernel of a program when asked for its binary (minutes for this program on 2 cores).
 bool driverCachesPrograms(const DeviceInfo& info);
 
+/// The user's folder for the program binary cache: $XDG_CACHE_HOME/vdbmarch/programs, else
+/// $HOME/.cache/vdbmarch/programs; empty when neither is set.
+std::string userProgramCacheFolder();
+
 /// What identifies a built program: the device (name and version), its driver and platform
 /// versions, the build options and the source text. Any change to one of them is another
 /// program.

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -16,6 +17,20 @@ std::string quote(const std::string& s) {
     return "'" + s + "'";
 }
 
+// PoCL's own kernel cache where this process's environment puts it: the runs below move
+// XDG_CACHE_HOME to a fresh folder for vdbmarch's cache, which would move PoCL's too and make
+// each run compile every kernel again. What they test, vdbmarch's cache, does not depend on it.
+std::string poclCacheEnv() {
+    const char* given = std::getenv("POCL_CACHE_DIR");
+    const char* xdg = std::getenv("XDG_CACHE_HOME");
+    const char* home = std::getenv("HOME");
+    const std::string dir = given && *given ? given
+                            : xdg && *xdg   ? std::string(xdg) + "/pocl/kcache"
+                            : home && *home ? std::string(home) + "/.cache/pocl/kcache"
+                                            : "";
+    return dir.empty() ? "" : " POCL_CACHE_DIR=" + quote(dir);
+}
+
 nlohmann::json renderStats(const test::TempDir& dir,
                            const std::string& extra,
                            const std::string& always = "always") {
@@ -24,7 +39,7 @@ nlohmann::json renderStats(const test::TempDir& dir,
         test::runVdbmarch("render --scene sphere --res 24x16 -q -o " + quote(dir.file("out.exr")) +
                               " --stats-json " + quote(json) + " " + extra,
                           "VDBMARCH_TUNED_PATHS= VDBMARCH_PROGRAM_CACHE=" + always +
-                              " XDG_CACHE_HOME=" + quote(dir.file("cache")));
+                              " XDG_CACHE_HOME=" + quote(dir.file("cache")) + poclCacheEnv());
     EXPECT_EQ(test::deviceFailure(r), "");
     EXPECT_EQ(r.exitCode, 0) << r.output;
     std::ifstream in(json);

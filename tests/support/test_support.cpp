@@ -74,8 +74,13 @@ std::unique_ptr<device::Context> openclContextWithLocalMemory(bool onChip) {
 }
 
 device::ProgramCache* programCache() {
+    // With the user's cache folder (ctest points XDG_CACHE_HOME into the build folder): each test
+    // runs in a process of its own, and where the driver keeps no built programs itself (Intel's
+    // runtime) the tests that build the same program share one build. PoCL keeps its own.
     static std::unique_ptr<device::ProgramCache> cache =
-        openclContext() ? std::make_unique<device::ProgramCache>(*openclContext()) : nullptr;
+        openclContext() ? std::make_unique<device::ProgramCache>(*openclContext(),
+                                                                 device::userProgramCacheFolder())
+                        : nullptr;
     return cache.get();
 }
 

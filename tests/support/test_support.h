@@ -24,6 +24,8 @@ inline constexpr int kSeveralBricks = 32;
 /// The first OpenCL device (or the one named by $MC_TEST_DEVICE), shared by all tests of a
 /// process; nullptr when there is none.
 device::Context* openclContext();
+/// The programs of openclContext(), built once a process and kept in the user's program cache
+/// folder (device::userProgramCacheFolder) where the driver keeps none itself.
 device::ProgramCache* programCache();
 /// Why openclContext() is nullptr (the device layer's message), or "" when there is a device.
 const std::string& openclContextError();
