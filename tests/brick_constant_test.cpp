@@ -4,6 +4,7 @@
 #include "brick/brick.h"
 #include "io/vdb_reader.h"
 #include "samples/synthetic.h"
+#include "tests/support/grids.h"
 
 #include <gtest/gtest.h>
 
@@ -19,7 +20,7 @@ namespace {
 // (set voxel by voxel, so not pruned to a tile), a noisy region, a NaN tile and a -0 leaf.
 openvdb::FloatGrid::Ptr tiledGrid() {
     io::initialize();
-    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr grid = test::makeGrid<openvdb::FloatGrid>(0.0f);
     grid->fill(openvdb::CoordBBox(openvdb::Coord(4), openvdb::Coord(155)), 0.6f, true);
     grid->fill(openvdb::CoordBBox(openvdb::Coord(16), openvdb::Coord(63)), 0.0f, true);
     auto acc = grid->getAccessor();

@@ -2,6 +2,7 @@
 #include "brick/brick.h"
 
 #include "io/vdb_reader.h"
+#include "tests/support/grids.h"
 
 #include <gtest/gtest.h>
 #include <openvdb/openvdb.h>
@@ -18,7 +19,7 @@ namespace {
 // voxels and a non-zero background.
 openvdb::FloatGrid::Ptr mixedGrid() {
     vdbmarch::io::initialize();
-    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.25f);
+    openvdb::FloatGrid::Ptr g = vdbmarch::test::makeGrid<openvdb::FloatGrid>(0.25f);
     auto acc = g->getAccessor();
     std::mt19937 rng(5);
     std::uniform_int_distribution<int> c(-70, 60);
@@ -192,7 +193,7 @@ TEST(Bricks, CellRangesSpanTheTapsOfEachCell) {
 // The cells a brick samples are the bounding box of the accepted cells, within what it owns.
 TEST(Bricks, OwnedCellsWhereBoundsTheAcceptedCells) {
     vdbmarch::io::initialize();
-    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr g = vdbmarch::test::makeGrid<openvdb::FloatGrid>(0.0f);
     // Active over [-3, 40] along each axis: with lo = 1, hi = 2, the region is [-5, 41].
     g->tree().fill(openvdb::CoordBBox(openvdb::Coord(-3), openvdb::Coord(40)), 1.0f, true);
     const BrickLayout layout = vdbmarch::brick::anchoredLayout(*g, 32, 1, 2);
@@ -220,7 +221,7 @@ TEST(Bricks, OwnedCellsWhereBoundsTheAcceptedCells) {
 
 TEST(Bricks, EmptyGridHasNoBricks) {
     vdbmarch::io::initialize();
-    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr g = vdbmarch::test::makeGrid<openvdb::FloatGrid>(0.0f);
     const auto set = vdbmarch::brick::coverActiveTopology(*g, BrickLayout{32, 1, 2});
     EXPECT_TRUE(set.keys.empty());
     EXPECT_TRUE(set.sampledCells.empty());
@@ -228,7 +229,7 @@ TEST(Bricks, EmptyGridHasNoBricks) {
 
 TEST(Bricks, BadSizesAreRefused) {
     vdbmarch::io::initialize();
-    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr g = vdbmarch::test::makeGrid<openvdb::FloatGrid>(0.0f);
     for (int b : {0, 4, 12, 1024, -8}) {
         EXPECT_THROW(vdbmarch::brick::coverActiveTopology(*g, BrickLayout{b, 1, 2}),
                      std::runtime_error)

@@ -5,6 +5,7 @@
 #include "io/image.h"
 #include "io/vdb_reader.h"
 #include "samples/synthetic.h"
+#include "tests/support/grids.h"
 #include "tests/support/test_support.h"
 
 #include <gtest/gtest.h>
@@ -197,7 +198,7 @@ TEST(CliFeatures, RotateWithoutTranslateFramesAVolumeWhoseOriginIsInside) {
     // A column of smoke standing on the origin, as a fire is stored: index x and z from -10 to
     // 10, y from 0 to 40, unit voxels.
     const std::string path = tmp.file("fire.vdb");
-    openvdb::FloatGrid::Ptr fire = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr fire = test::makeGrid<openvdb::FloatGrid>(0.0f);
     fire->setName("density");
     fire->tree().fill(openvdb::CoordBBox(openvdb::Coord(-10, 0, -10), openvdb::Coord(10, 40, 10)),
                       1.0f, true);

@@ -3,6 +3,7 @@
 // file, an existing output untouched); good runs write readable images and statistics.
 #include "io/image.h"
 #include "io/vdb_reader.h"
+#include "tests/support/grids.h"
 #include "tests/support/test_support.h"
 
 #include <gtest/gtest.h>
@@ -69,13 +70,13 @@ std::string quote(const std::string& s) {
 void writeVectorVdb(const std::string& path, bool withDensity) {
     io::initialize();
     openvdb::GridPtrVec grids;
-    openvdb::Vec3SGrid::Ptr v = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    openvdb::Vec3SGrid::Ptr v = test::makeGrid<openvdb::Vec3SGrid>(openvdb::Vec3s(0.0f));
     v->setName("velocity");
     v->tree().setValue(openvdb::Coord(1, 2, 3), openvdb::Vec3s(1.0f, 0.0f, 0.0f));
     v->tree().setValue(openvdb::Coord(4, 5, 6), openvdb::Vec3s(0.0f, 1.0f, 0.0f));
     grids.push_back(v);
     if (withDensity) {
-        openvdb::FloatGrid::Ptr d = openvdb::FloatGrid::create(0.0f);
+        openvdb::FloatGrid::Ptr d = test::makeGrid<openvdb::FloatGrid>(0.0f);
         d->setName("density");
         d->tree().setValue(openvdb::Coord(1, 2, 3), 1.0f);
         grids.push_back(d);

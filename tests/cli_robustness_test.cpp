@@ -6,6 +6,7 @@
 #include "io/image.h"
 #include "io/vdb_reader.h"
 #include "samples/synthetic.h"
+#include "tests/support/grids.h"
 #include "tests/support/test_support.h"
 
 #include <gtest/gtest.h>
@@ -81,7 +82,7 @@ std::vector<std::string> sourceFiles(const test::TempDir& dir) {
     p.write({sphere});
     out.push_back(plain);
     // OpenVDB writes fog volumes and level sets without zip; a grid of no class gets it.
-    openvdb::FloatGrid::Ptr unclassed = sphere->deepCopy();
+    openvdb::FloatGrid::Ptr unclassed = test::copyGrid(*sphere);
     unclassed->setGridClass(openvdb::GRID_UNKNOWN);
     const std::string zipped = dir.file("sphere_zip.vdb");
     openvdb::io::File z(zipped);
@@ -241,7 +242,7 @@ TEST(CliRobustness, UncompressedFileWithAFlippedHeaderBit) {
 TEST(CliRobustness, WrongGridTypesAndFilesWithoutGrids) {
     test::TempDir dir;
     io::initialize();
-    openvdb::Vec3SGrid::Ptr vel = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    openvdb::Vec3SGrid::Ptr vel = test::makeGrid<openvdb::Vec3SGrid>(openvdb::Vec3s(0.0f));
     vel->setName("vel");
     vel->tree().setValue(openvdb::Coord(1), openvdb::Vec3s(1.0f));
     const std::string vecPath = dir.file("vel.vdb");
@@ -250,7 +251,7 @@ TEST(CliRobustness, WrongGridTypesAndFilesWithoutGrids) {
     openvdb::io::File(nonePath).write(openvdb::GridCPtrVec{});
     openvdb::FloatGrid::Ptr sphere = samples::makeFogSphere(4.0, 1.0);
     sphere->setName("density");
-    openvdb::Int32Grid::Ptr ids = openvdb::Int32Grid::create(0);
+    openvdb::Int32Grid::Ptr ids = test::makeGrid<openvdb::Int32Grid>(0);
     ids->setName("ids");
     const std::string mixedPath = dir.file("mixed.vdb");
     openvdb::io::File(mixedPath).write({ids, sphere});

@@ -3,13 +3,13 @@
 #include "base/errors.h"
 #include "io/vdb_precheck.h"
 #include "io/vdb_reader.h"
+#include "tests/support/grids.h"
 #include "tests/support/test_support.h"
 
 #include <gtest/gtest.h>
 #include <openvdb/io/File.h>
 #include <openvdb/io/Stream.h>
 #include <openvdb/tools/LevelSetSphere.h>
-#include <openvdb/tools/Statistics.h>
 
 #include <atomic>
 #include <cstring>
@@ -89,7 +89,7 @@ std::string inputErrorOf(F&& f) {
 
 /// A small float grid with known contents: three voxels in three leaves and one 8^3 tile.
 openvdb::FloatGrid::Ptr knownFloatGrid(const std::string& name, float scale) {
-    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr g = vdbmarch::test::makeGrid<openvdb::FloatGrid>(0.0f);
     g->setName(name);
     g->setGridClass(openvdb::GRID_FOG_VOLUME);
     g->tree().setValue(openvdb::Coord(1, 2, 3), 0.25f * scale);
@@ -102,7 +102,8 @@ openvdb::FloatGrid::Ptr knownFloatGrid(const std::string& name, float scale) {
 /// vel (vec3s), smoke (float), density (float): name order and file order differ.
 std::string writeMixedFile(const TempFolder& tmp) {
     io::initialize();
-    openvdb::Vec3SGrid::Ptr vel = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    openvdb::Vec3SGrid::Ptr vel =
+        vdbmarch::test::makeGrid<openvdb::Vec3SGrid>(openvdb::Vec3s(0.0f));
     vel->setName("vel");
     vel->tree().setValue(openvdb::Coord(0, 0, 0), openvdb::Vec3s(1.0f, 2.0f, 3.0f));
     openvdb::FloatGrid::Ptr smoke = knownFloatGrid("smoke", 1.0f);
@@ -260,9 +261,10 @@ TEST(VdbReader, VectorGridGivesTheTypeMessage) {
 TEST(VdbReader, FileWithoutFloatGridSaysSo) {
     TempFolder tmp;
     io::initialize();
-    openvdb::Vec3SGrid::Ptr vel = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    openvdb::Vec3SGrid::Ptr vel =
+        vdbmarch::test::makeGrid<openvdb::Vec3SGrid>(openvdb::Vec3s(0.0f));
     vel->setName("vel");
-    openvdb::Int32Grid::Ptr ids = openvdb::Int32Grid::create(0);
+    openvdb::Int32Grid::Ptr ids = vdbmarch::test::makeGrid<openvdb::Int32Grid>(0);
     ids->setName("ids");
     const std::string path = tmp.file("nofloat.vdb");
     openvdb::io::File(path).write({vel, ids});
@@ -350,7 +352,7 @@ TEST(VdbReader, RealBloscCtHead) {
     openvdb::FloatGrid::Ptr g = io::readFloatGrid(path, "");
     ASSERT_TRUE(g);
     EXPECT_EQ(g->activeVoxelCount(), s.activeVoxels);
-    const openvdb::math::MinMax<float> mm = openvdb::tools::minMax(g->tree());
+    const openvdb::math::MinMax<float> mm = vdbmarch::test::minMax(g->tree());
     EXPECT_NEAR(mm.min(), 0.150, 0.001);  // README: 0.150 .. 0.988
     EXPECT_NEAR(mm.max(), 0.988, 0.001);
 }
@@ -363,7 +365,7 @@ TEST(VdbReader, RealHalfFloatHoudiniSmoke) {
     // README: 111x222x112, 1.05 M active voxels, values 1.0e-5 .. 5.715, 0.476 cubic.
     EXPECT_EQ(g->evalActiveVoxelBoundingBox().dim(), openvdb::Coord(111, 222, 112));
     EXPECT_NEAR(static_cast<double>(g->activeVoxelCount()), 1.05e6, 0.01e6);
-    const openvdb::math::MinMax<float> mm = openvdb::tools::minMax(g->tree());
+    const openvdb::math::MinMax<float> mm = vdbmarch::test::minMax(g->tree());
     EXPECT_NEAR(mm.max(), 5.715, 0.005);
     EXPECT_NEAR(mm.min(), 1.0e-5, 0.1e-5);
     EXPECT_NEAR(g->voxelSize().x(), 0.476, 0.001);
@@ -387,7 +389,7 @@ TEST(VdbReader, RealBlenderSmokeKeepsNonCubicVoxels) {
     ASSERT_TRUE(g);
     EXPECT_EQ(g->voxelSize(), s.voxelSize);
     EXPECT_FALSE(g->hasUniformVoxels());
-    const openvdb::math::MinMax<float> mm = openvdb::tools::minMax(g->tree());
+    const openvdb::math::MinMax<float> mm = vdbmarch::test::minMax(g->tree());
     EXPECT_NEAR(mm.max(), 1.0, 1e-4);
 }
 
@@ -437,29 +439,30 @@ std::vector<WrittenCase> openVdbWrittenCases() {
     openvdb::FloatGrid::Ptr ls = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(
         6.0f, openvdb::Vec3f(1, 2, 3), 0.5f);
     ls->setName("ls");
-    openvdb::FloatGrid::Ptr lsHalf = ls->deepCopy();
+    openvdb::FloatGrid::Ptr lsHalf = vdbmarch::test::copyGrid(*ls);
     lsHalf->setName("ls_half");
     lsHalf->setSaveFloatAsHalf(true);
     openvdb::FloatGrid::Ptr known = knownFloatGrid("known", 1.0f);
-    openvdb::FloatGrid::Ptr tiles = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr tiles = vdbmarch::test::makeGrid<openvdb::FloatGrid>(0.0f);
     tiles->setName("tiles");
     tiles->tree().addTile(3, openvdb::Coord(0), 1.0f, true);
     tiles->tree().addTile(2, openvdb::Coord(8192, 0, 0), 0.5f, true);
-    openvdb::FloatGrid::Ptr empty = openvdb::FloatGrid::create(2.0f);
+    openvdb::FloatGrid::Ptr empty = vdbmarch::test::makeGrid<openvdb::FloatGrid>(2.0f);
     empty->setName("empty");
     openvdb::FloatGrid::Ptr instance = openvdb::gridPtrCast<openvdb::FloatGrid>(known->copyGrid());
     instance->setName("instance");
-    openvdb::Vec3SGrid::Ptr vel = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
+    openvdb::Vec3SGrid::Ptr vel =
+        vdbmarch::test::makeGrid<openvdb::Vec3SGrid>(openvdb::Vec3s(0.0f));
     vel->setName("vel");
     vel->tree().setValue(openvdb::Coord(3, -4, 5), openvdb::Vec3s(1, 2, 3));
     vel->tree().setValue(openvdb::Coord(300, 4, 5), openvdb::Vec3s(4, 5, 6));
-    openvdb::Vec3SGrid::Ptr velHalf = vel->deepCopy();
+    openvdb::Vec3SGrid::Ptr velHalf = vdbmarch::test::copyGrid(*vel);
     velHalf->setName("vel_half");
     velHalf->setSaveFloatAsHalf(true);
     openvdb::DoubleGrid::Ptr dbl = openvdb::DoubleGrid::create(-1.0);
     dbl->setName("double");
     dbl->tree().setValue(openvdb::Coord(-7, 8, 9), 3.5);
-    openvdb::Int32Grid::Ptr ints = openvdb::Int32Grid::create(7);
+    openvdb::Int32Grid::Ptr ints = vdbmarch::test::makeGrid<openvdb::Int32Grid>(7);
     ints->setName("ints");
     ints->tree().setValue(openvdb::Coord(1, 1, 1), 9);
     ints->tree().setValueOff(openvdb::Coord(2, 1, 1), 11);

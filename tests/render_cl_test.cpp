@@ -4,6 +4,7 @@
 #include "io/vdb_reader.h"
 #include "render/renderer.h"
 #include "samples/synthetic.h"
+#include "tests/support/grids.h"
 #include "tests/support/test_support.h"
 
 #include <gtest/gtest.h>
@@ -42,7 +43,7 @@ render::RenderSettings smallSettings() {
 // A smooth blob inside [lo, lo + n)^3, away from the lattice origin.
 openvdb::FloatGrid::Ptr blobGrid(int lo, int n) {
     io::initialize();
-    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr g = test::makeGrid<openvdb::FloatGrid>(0.0f);
     auto acc = g->getAccessor();
     const double c = lo + 0.5 * n, r = 0.45 * n;
     for (int z = lo; z < lo + n; ++z)
@@ -159,7 +160,7 @@ TEST(DeviceRender, BrickedEqualsUnbrickedBitForBit) {
 TEST(DeviceRender, EyeARoundingErrorBelowABrickFaceDoesNotChangeTheImage) {
     MC_REQUIRE_OPENCL();
     io::initialize();
-    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr grid = test::makeGrid<openvdb::FloatGrid>(0.0f);
     grid->setTransform(openvdb::math::Transform::createLinearTransform(0.3));
     auto acc = grid->getAccessor();
     for (int z = -64; z < 64; ++z)
@@ -207,7 +208,7 @@ TEST(DeviceRender, SampledRegionDoesNotDependOnTheBricksWhenTheBackgroundIsNotTr
     // A fully active box off the brick lattice (inside one 256^3 brick, the unbricked render):
     // every brick owning part of the region exists.
     io::initialize();
-    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(0.3f);  // absorbs
+    openvdb::FloatGrid::Ptr grid = test::makeGrid<openvdb::FloatGrid>(0.3f);  // absorbs
     grid->setName("box");
     auto acc = grid->getAccessor();
     for (int z = 105; z < 134; ++z)
@@ -243,7 +244,7 @@ TEST(DeviceRender, TransparentBricksAreSkippedWithoutChangingTheImage) {
     MC_REQUIRE_OPENCL();
     io::initialize();
     // Two boxes: values 0.2 (left) and 0.8 (right), far enough apart to be in other bricks.
-    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr g = test::makeGrid<openvdb::FloatGrid>(0.0f);
     g->tree().fill(openvdb::CoordBBox(openvdb::Coord(-60, -10, -10), openvdb::Coord(-20, 10, 10)),
                    0.2f, true);
     g->tree().fill(openvdb::CoordBBox(openvdb::Coord(20, -10, -10), openvdb::Coord(60, 10, 10)),
@@ -278,7 +279,7 @@ TEST(DeviceRender, TransparentCellsOfABrickAreSkippedWithoutChangingTheImage) {
     MC_REQUIRE_OPENCL();
     io::initialize();
     // A 48^3 box of 0.2 (transparent) holding a smaller, varying one of 0.7 to 0.9 near a corner.
-    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr g = test::makeGrid<openvdb::FloatGrid>(0.0f);
     g->tree().fill(openvdb::CoordBBox(openvdb::Coord(-24), openvdb::Coord(23)), 0.2f, true);
     auto acc = g->getAccessor();
     for (int z = 5; z < 17; ++z)
@@ -330,7 +331,7 @@ TEST(DeviceRender, HomogeneousSlabTransmittanceIsExponential) {
     io::initialize();
     // Density 1 on x, y in [-40, 40), z in [0, L): seen head-on along -z.
     const int L = 20;
-    openvdb::FloatGrid::Ptr slab = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr slab = test::makeGrid<openvdb::FloatGrid>(0.0f);
     slab->tree().fill(
         openvdb::CoordBBox(openvdb::Coord(-40, -40, 0), openvdb::Coord(39, 39, L - 1)), 1.0f, true);
     for (double sigma : {0.01, 0.05, 0.2}) {
@@ -366,7 +367,7 @@ TEST(DeviceRender, ManyTinyStepsKeepTheTransmittance) {
     // A 96-voxel slab of density 1 seen head-on, sigma 0.02 per voxel: optical depth 1.92,
     // sampled with steps of 1e-3 voxel (96,000 samples a ray, 3,000 per 32-voxel brick).
     const int L = 96;
-    openvdb::FloatGrid::Ptr slab = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr slab = test::makeGrid<openvdb::FloatGrid>(0.0f);
     slab->tree().fill(openvdb::CoordBBox(openvdb::Coord(-8, -8, 0), openvdb::Coord(7, 7, L - 1)),
                       1.0f, true);
     render::RenderSettings s;

@@ -4,6 +4,7 @@
 #include "io/grid_source.h"
 #include "io/vdb_reader.h"
 #include "render/renderer.h"
+#include "tests/support/grids.h"
 #include "tests/support/test_support.h"
 
 #include <gtest/gtest.h>
@@ -18,7 +19,7 @@ namespace {
 // (set voxel by voxel) and a noisy region, all inside [4, 155]^3.
 openvdb::FloatGrid::Ptr tiledGrid() {
     io::initialize();
-    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr grid = test::makeGrid<openvdb::FloatGrid>(0.0f);
     grid->fill(openvdb::CoordBBox(openvdb::Coord(4), openvdb::Coord(155)), 0.6f, true);
     grid->fill(openvdb::CoordBBox(openvdb::Coord(16), openvdb::Coord(63)), 0.0f, true);
     auto acc = grid->getAccessor();

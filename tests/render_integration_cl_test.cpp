@@ -5,6 +5,7 @@
 #include "io/vdb_reader.h"
 #include "render/renderer.h"
 #include "samples/synthetic.h"
+#include "tests/support/grids.h"
 #include "tests/support/test_support.h"
 
 #include <gtest/gtest.h>
@@ -127,7 +128,7 @@ TEST(RenderIntegration, RealHoudiniSmokeHalfFloatsAboveOne) {
     MC_REQUIRE_REAL_FILE(path, "smoke_houdini_gaffer.vdb");
     const openvdb::FloatGrid::Ptr grid = readReal(path);
     // The file is stored as half floats and its density goes above 1.
-    const openvdb::math::MinMax<float> mm = openvdb::tools::minMax(grid->tree());
+    const openvdb::math::MinMax<float> mm = test::minMax(grid->tree());
     ASSERT_GT(mm.max(), 1.0f);
     render::RenderSettings s = baseSettings();
     expectDeviceMatchesReference(*grid, s, "Houdini smoke");
@@ -198,7 +199,7 @@ Ellipsoid makeRotatedEllipsoid() {
     io::initialize();
     Ellipsoid e;
     e.radius = 16;
-    e.grid = openvdb::FloatGrid::create(0.0f);
+    e.grid = test::makeGrid<openvdb::FloatGrid>(0.0f);
     auto acc = e.grid->getAccessor();
     const int r = e.radius;
     for (int z = -r; z <= r; ++z)

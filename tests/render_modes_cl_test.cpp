@@ -6,6 +6,7 @@
 #include "io/vdb_reader.h"
 #include "render/renderer.h"
 #include "samples/synthetic.h"
+#include "tests/support/grids.h"
 #include "tests/support/test_support.h"
 
 #include <gtest/gtest.h>
@@ -252,7 +253,7 @@ TEST(RenderModes, MipAndIsoDoNotDependOnTheCutoff) {
 TEST(RenderModes, DepthOfASlabIsItsDistance) {
     MC_REQUIRE_OPENCL();
     io::initialize();
-    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr grid = test::makeGrid<openvdb::FloatGrid>(0.0f);
     const int zLo = -6, zHi = 5;
     grid->tree().fill(
         openvdb::CoordBBox(openvdb::Coord(-20, -20, zLo), openvdb::Coord(20, 20, zHi)), 1.0f, true);

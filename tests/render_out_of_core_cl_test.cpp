@@ -5,6 +5,7 @@
 #include "io/vdb_reader.h"
 #include "render/renderer.h"
 #include "samples/synthetic.h"
+#include "tests/support/grids.h"
 #include "tests/support/test_support.h"
 
 #include <gtest/gtest.h>
@@ -177,7 +178,7 @@ TEST(OutOfCore, AFrameThatKeepsNoBricksFreesThePoolAndTheNextRefillsIt) {
 TEST(OutOfCore, AnOpaqueWallHidesTheBricksBehindIt) {
     MC_REQUIRE_OPENCL();
     io::initialize();
-    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr g = test::makeGrid<openvdb::FloatGrid>(0.0f);
     // The wall (nearer the camera) covers the view; the block behind it is 2x2x2 bricks.
     g->tree().fill(openvdb::CoordBBox(openvdb::Coord(-48, -48, 40), openvdb::Coord(47, 47, 55)),
                    1.0f, true);
@@ -214,7 +215,7 @@ TEST(OutOfCore, AnOpaqueWallHidesTheBricksBehindIt) {
 TEST(OutOfCore, ResidentBricksStillLeaveOutTheirTransparentCells) {
     MC_REQUIRE_OPENCL();
     io::initialize();
-    openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr grid = test::makeGrid<openvdb::FloatGrid>(0.0f);
     grid->tree().fill(openvdb::CoordBBox(openvdb::Coord(-24), openvdb::Coord(23)), 0.2f, true);
     grid->tree().fill(openvdb::CoordBBox(openvdb::Coord(2, -20, 5), openvdb::Coord(13, -9, 16)),
                       0.8f, true);

@@ -1,9 +1,9 @@
 // Synthetic grids: values against the analytic functions, transforms, determinism, topology.
 #include "base/errors.h"
 #include "samples/synthetic.h"
+#include "tests/support/grids.h"
 
 #include <gtest/gtest.h>
-#include <openvdb/tools/Statistics.h>
 
 #include <cmath>
 #include <set>
@@ -153,7 +153,7 @@ TEST(NoiseCloud, DeterministicPerSeedAndWithinUnitRange) {
         ASSERT_LE(v, 1.0f) << ijk;
         ASSERT_TRUE(CoordBBox(Coord(0), Coord(n - 1)).isInside(ijk)) << ijk;
     }
-    const openvdb::math::MinMax<float> mm = openvdb::tools::minMax(a->tree());
+    const openvdb::math::MinMax<float> mm = vdbmarch::test::minMax(a->tree());
     EXPECT_GT(mm.max(), 0.5f);  // not a flat haze
     EXPECT_EQ(a->background(), 0.0f);
     EXPECT_EQ(a->getName(), "density");

@@ -5,6 +5,7 @@
 #include "io/vdb_reader.h"
 #include "render/renderer.h"
 #include "samples/synthetic.h"
+#include "tests/support/grids.h"
 #include "tests/support/test_support.h"
 
 #include <gtest/gtest.h>
@@ -34,7 +35,7 @@ io::Image renderDevice(const openvdb::FloatGrid& grid,
 
 openvdb::FloatGrid::Ptr boxGrid(const CoordBBox& box, float value = 1.0f) {
     io::initialize();
-    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr g = test::makeGrid<openvdb::FloatGrid>(0.0f);
     g->tree().fill(box, value, true);
     return g;
 }
@@ -77,7 +78,7 @@ TEST(StabilityGeometry, VolumeTranslatedBy2To30RendersTheSame) {
     MC_REQUIRE_OPENCL();
     const openvdb::FloatGrid::Ptr near0 = samples::makeNoiseCloud(24, 5);
     const Coord shift(1 << 30, -(1 << 30), (1 << 30) - 8 * 3);
-    openvdb::FloatGrid::Ptr far = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr far = test::makeGrid<openvdb::FloatGrid>(0.0f);
     {
         auto acc = far->getAccessor();
         for (auto it = near0->cbeginValueOn(); it; ++it)
@@ -217,7 +218,7 @@ TEST(StabilityGeometry, ImagesOf1x1And16384x16) {
     expectMatchesReference(*cloud, s, "16384x16");
     // A single pixel whose ray crosses the voxel (5, -3, 7) of a one-voxel grid head-on: the
     // trilinear hat gives samples 0, 1, 0 on planes 6, 7, 8, so tau = sigma.
-    openvdb::FloatGrid::Ptr one = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr one = test::makeGrid<openvdb::FloatGrid>(0.0f);
     one->getAccessor().setValue(Coord(5, -3, 7), 1.0f);
     render::RenderSettings p = base();
     p.camera.width = p.camera.height = 1;
@@ -242,7 +243,7 @@ TEST(StabilityGeometry, ImagesOf1x1And16384x16) {
 TEST(StabilityGeometry, EmptyAndTilesOnlyGrids) {
     MC_REQUIRE_OPENCL();
     io::initialize();
-    const openvdb::FloatGrid::Ptr empty = openvdb::FloatGrid::create(0.0f);
+    const openvdb::FloatGrid::Ptr empty = test::makeGrid<openvdb::FloatGrid>(0.0f);
     render::RenderSettings s = base();
     render::RenderStats st;
     const io::Image img = renderDevice(*empty, s, &st);

@@ -9,6 +9,7 @@
 #include "io/vdb_reader.h"
 #include "render/renderer.h"
 #include "samples/synthetic.h"
+#include "tests/support/grids.h"
 #include "tests/support/test_support.h"
 
 #include <gtest/gtest.h>
@@ -41,7 +42,7 @@ io::Image renderDevice(const openvdb::FloatGrid& grid,
 constexpr int kSlabL = 20;
 openvdb::FloatGrid::Ptr slabGrid() {
     io::initialize();
-    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr g = test::makeGrid<openvdb::FloatGrid>(0.0f);
     g->tree().fill(
         openvdb::CoordBBox(openvdb::Coord(-12, -12, 0), openvdb::Coord(11, 11, kSlabL - 1)), 1.0f,
         true);
@@ -146,7 +147,7 @@ TEST(StabilityRender, CatmullRomOvershootAtAnEdgeStaysInTheTransferDomain) {
     // below 0 outside). The transfer function spans exactly [0, 1]: transparent except an
     // opaque green top end, so the overshoot must look up that end entry. (The background must
     // classify as transparent: bricks and the reference sample different stretches of it.)
-    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr g = test::makeGrid<openvdb::FloatGrid>(0.0f);
     g->tree().fill(openvdb::CoordBBox(openvdb::Coord(-6), openvdb::Coord(5)), 1.0f, true);
     test::TempDir dir;
     const std::string tfPath = dir.file("top.txt");
@@ -182,7 +183,7 @@ TEST(StabilityRender, CatmullRomOvershootAtAnEdgeStaysInTheTransferDomain) {
 // A blob with special values planted inside it.
 openvdb::FloatGrid::Ptr blobWith(float special, int count) {
     io::initialize();
-    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr g = test::makeGrid<openvdb::FloatGrid>(0.0f);
     auto acc = g->getAccessor();
     for (int z = -7; z < 7; ++z)
         for (int y = -7; y < 7; ++y)

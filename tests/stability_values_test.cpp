@@ -10,6 +10,7 @@
 #include "io/vdb_reader.h"
 #include "render/renderer.h"
 #include "render/transfer_function.h"
+#include "tests/support/grids.h"
 
 #include <gtest/gtest.h>
 #include <openvdb/openvdb.h>
@@ -50,7 +51,7 @@ TEST(VoxelPolicy, MapsEveryKindOfValue) {
 
 TEST(VoxelPolicy, BrickExtractionAppliesIt) {
     io::initialize();
-    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.5f);
+    openvdb::FloatGrid::Ptr g = test::makeGrid<openvdb::FloatGrid>(0.5f);
     auto acc = g->getAccessor();
     const openvdb::Coord c[5] = {{1, 2, 3}, {4, 4, 4}, {5, 1, 0}, {2, 6, 7}, {7, 7, 7}};
     const float v[5] = {kNaN, kInf, -kInf, kDenormal, 1e38f};
@@ -74,7 +75,7 @@ TEST(VoxelPolicy, BrickExtractionAppliesIt) {
     EXPECT_EQ(r.max, filters::kVoxelLimit);
 
     // A brick of ordinary values is not marked.
-    openvdb::FloatGrid::Ptr plain = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr plain = test::makeGrid<openvdb::FloatGrid>(0.0f);
     plain->getAccessor().setValue(openvdb::Coord(3), 1.0f);
     const brick::BrickRange p = brick::extractBrick(*plain, layout, openvdb::Coord(0), dst.data());
     EXPECT_FALSE(p.nonFinite);
@@ -236,7 +237,7 @@ TEST(StepLimits, ZeroNegativeAndTinyAreRefusedLargeIsAcceptedWithAWarning) {
 
 TEST(TransferRange, NonFiniteVoxelsDoNotStretchThePresetRange) {
     io::initialize();
-    openvdb::FloatGrid::Ptr g = openvdb::FloatGrid::create(0.0f);
+    openvdb::FloatGrid::Ptr g = test::makeGrid<openvdb::FloatGrid>(0.0f);
     auto acc = g->getAccessor();
     acc.setValue(openvdb::Coord(0), 2.0f);
     acc.setValue(openvdb::Coord(1), kInf);

@@ -3,6 +3,7 @@
 // grid and reproduces the EXR byte for byte. Talks HTTP to a `vdbmarch view` process.
 #include "io/image.h"
 #include "samples/synthetic.h"
+#include "tests/support/grids.h"
 #include "tests/support/test_support.h"
 
 #include <gtest/gtest.h>
@@ -74,7 +75,7 @@ TEST(ViewerGrids, EachGridOfTheFileHasItsViewAndItsCommand) {
     openvdb::FloatGrid::Ptr cloud = samples::makeNoiseCloud(48, 3);
     cloud->setName("cloud");
     cloud->setTransform(openvdb::math::Transform::createLinearTransform(0.5));
-    openvdb::Vec3SGrid::Ptr velocity = openvdb::Vec3SGrid::create();
+    openvdb::Vec3SGrid::Ptr velocity = test::makeGrid<openvdb::Vec3SGrid>();
     velocity->setName("velocity");
     const std::string file = dir.file("two grids.vdb");
     openvdb::io::File(file).write({velocity, sphere, cloud});
