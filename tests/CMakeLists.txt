@@ -50,6 +50,18 @@ endfunction()
 # test, the libraries, keeps the build type's flags (README, CI's time).
 set(MC_TEST_OPTIMIZE $<$<CONFIG:Release>:-O1>)
 target_compile_options(mc_test_support PRIVATE ${MC_TEST_OPTIMIZE})
+# Its grids_*.cpp instantiate one OpenVDB grid type each (support/grids.h) for the grids the
+# tests build by hand: never merged into one unit (scripts/sanitize.sh builds with unity on),
+# so that they compile side by side, and under ASan and UBSan compiled without the sanitizers.
+# That code is OpenVDB's Grid and Tree classes, not ours; instrumented, each type took more
+# than a minute to compile, the slowest sources of that build (README, CI's time). Under TSan
+# they stay instrumented: their parallel tree algorithms synchronise through TBB, which TSan
+# must see (scripts/tsan.sh).
+set_target_properties(mc_test_support PROPERTIES UNITY_BUILD OFF)
+if(MC_SANITIZE AND NOT "thread" IN_LIST MC_SANITIZE)
+    file(GLOB MC_TEST_GRIDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/grids_*.cpp)
+    set_source_files_properties(${MC_TEST_GRIDS} PROPERTIES COMPILE_OPTIONS -fno-sanitize=all)
+endif()
 
 # The host-side tests that CI runs under the sanitizers beside the CLI tests (label
 # "unit-sanitize", which `-L unit` selects too; .ci/run): those that take untrusted input (the

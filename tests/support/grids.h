@@ -3,15 +3,16 @@
 // them), with the parallel tree algorithms they call: a test source that writes
 // `openvdb::FloatGrid::create()` itself spends most of its compile time there, under the
 // sanitizers above all (README, CI's time). Here each grid type is instantiated once, a source
-// each so that they compile side by side.
+// each so that they compile side by side; a sanitizer build compiles them without the
+// sanitizers (tests/CMakeLists.txt).
 #pragma once
 
 #include <openvdb/openvdb.h>
 
 namespace vdbmarch::test {
 
-/// An empty grid, as GridT::create(background) makes it: for FloatGrid, Vec3SGrid and
-/// Int32Grid.
+/// An empty grid, as GridT::create(background) makes it: for FloatGrid, Vec3SGrid, Int32Grid,
+/// DoubleGrid, BoolGrid and MaskGrid.
 template <typename GridT>
 typename GridT::Ptr makeGrid(const typename GridT::ValueType& background);
 template <>
@@ -20,6 +21,12 @@ template <>
 openvdb::Vec3SGrid::Ptr makeGrid<openvdb::Vec3SGrid>(const openvdb::Vec3s& background);
 template <>
 openvdb::Int32Grid::Ptr makeGrid<openvdb::Int32Grid>(const openvdb::Int32& background);
+template <>
+openvdb::DoubleGrid::Ptr makeGrid<openvdb::DoubleGrid>(const double& background);
+template <>
+openvdb::BoolGrid::Ptr makeGrid<openvdb::BoolGrid>(const bool& background);
+template <>
+openvdb::MaskGrid::Ptr makeGrid<openvdb::MaskGrid>(const bool& background);
 
 template <typename GridT>
 typename GridT::Ptr makeGrid() {
