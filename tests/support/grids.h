@@ -3,7 +3,7 @@
 // them), with the parallel tree algorithms they call: a test source that writes
 // `openvdb::FloatGrid::create()` itself spends most of its compile time there, under the
 // sanitizers above all (README, CI's time). Here each grid type is instantiated once, a source
-// each so that they compile side by side; a sanitizer build compiles them without the
+// each so that they compile side by side; an ASan and UBSan build compiles them without the
 // sanitizers (tests/CMakeLists.txt).
 #pragma once
 
