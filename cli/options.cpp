@@ -1,6 +1,7 @@
 #include "cli/options.h"
 
 #include "base/errors.h"
+#include "base/user_cache.h"
 
 #include <cctype>
 #include <cmath>
@@ -181,13 +182,8 @@ void storeConfigFile(const std::string& path,
 std::string tunedPathsFile() {
     if (const char* file = std::getenv("VDBMARCH_TUNED_PATHS"))
         return file;
-    const char* xdg = std::getenv("XDG_CACHE_HOME");
-    if (xdg && *xdg)
-        return std::string(xdg) + "/vdbmarch/tuned-paths.tsv";
-    const char* home = std::getenv("HOME");
-    if (home && *home)
-        return std::string(home) + "/.cache/vdbmarch/tuned-paths.tsv";
-    return "";
+    const std::string folder = userCacheFolder();
+    return folder.empty() ? "" : folder + "/tuned-paths.tsv";
 }
 
 bool programCacheAlways() {

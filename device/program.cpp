@@ -1,6 +1,7 @@
 #include "device/program.h"
 
 #include "base/errors.h"
+#include "base/user_cache.h"
 #include "io/atomic_file.h"
 
 #include <algorithm>
@@ -146,13 +147,8 @@ std::optional<std::string> readFile(const std::string& path) {
 }  // namespace
 
 std::string userProgramCacheFolder() {
-    const char* xdg = std::getenv("XDG_CACHE_HOME");
-    if (xdg && *xdg)
-        return std::string(xdg) + "/vdbmarch/programs";
-    const char* home = std::getenv("HOME");
-    if (home && *home)
-        return std::string(home) + "/.cache/vdbmarch/programs";
-    return "";
+    const std::string folder = userCacheFolder();
+    return folder.empty() ? "" : folder + "/programs";
 }
 
 bool driverCachesPrograms(const DeviceInfo& info) {
