@@ -1,5 +1,6 @@
 # mc_base: the bottom of the include graph: the portability layer shared with the OpenCL
-# program (headers only), the error types every library throws and the clock of the timings.
+# program (headers only), the error types every library throws, the clock of the timings and
+# the user's cache folder.
 # It links nothing of ours.
 add_library(mc_base STATIC
     errors.cpp)
