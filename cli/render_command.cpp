@@ -25,6 +25,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -256,6 +257,11 @@ int runRender(int argc, char** argv) {
         }
     });
 
+    // The device is found while the file is read: neither needs the other.
+    std::future<std::unique_ptr<device::Context>> pendingContext =
+        std::async(std::launch::async, [&session, selector = scene.device()] {
+            return std::make_unique<device::Context>(session.deviceSelector(selector));
+        });
     render::OuterTimes outer;
     const auto openStart = Clock::now();
     // Under a host budget a file is opened with delayed loading: voxels are read as needed.
@@ -277,9 +283,7 @@ int runRender(int argc, char** argv) {
         cameras = render::orbitCameras(s.camera, source.grid(), frames, orbit);
 
     std::unique_ptr<device::Context> contextOwner;
-    session.collective([&] {
-        contextOwner = std::make_unique<device::Context>(session.deviceSelector(scene.device()));
-    });
+    session.collective([&] { contextOwner = pendingContext.get(); });
     device::Context& context = *contextOwner;
     for (const std::string& warning : render::deviceWarnings(s, context.info())) {
         if (session.writes())

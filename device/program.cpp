@@ -274,6 +274,7 @@ void ProgramCache::store(const std::string& path,
 }
 
 cl::Program& ProgramCache::get(const std::string& options, ProgramFile file) {
+    const std::lock_guard<std::mutex> lock(mMutex);
     auto it = mPrograms.find({file, options});
     if (it != mPrograms.end()) {
         mLastSource = ProgramSource::Memory;

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <functional>
 #include <map>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <utility>
@@ -91,6 +92,8 @@ class ProgramCache {
     explicit ProgramCache(Context& context,
                           std::string cacheFolder = "",
                           bool evenWhereDriverCaches = false);
+    /// Safe to call from several threads (Raycaster::setProgram builds on a thread of its own).
+    /// The statistics below are for a time when no call is in flight.
     cl::Program& get(const std::string& options, ProgramFile file = ProgramFile::Raycast);
     /// Seconds spent in clBuildProgram so far (from source or from a binary).
     double buildSeconds() const { return mBuildSeconds; }
@@ -105,6 +108,7 @@ class ProgramCache {
     void store(const std::string& path, const std::string& identity, cl::Program& program);
 
     Context& mContext;
+    std::mutex mMutex;  // guards the programs and the statistics
     std::string mCacheFolder;
     std::map<std::pair<ProgramFile, std::string>, cl::Program> mPrograms;
     double mBuildSeconds = 0.0;

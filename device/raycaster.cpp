@@ -87,14 +87,26 @@ void Raycaster::setProgram(const std::string& options,
                            int marchSlices,
                            int marchRaysPerItem,
                            MarchCopies copies) {
+    // One build in flight at a time. A build that no launch awaited (its frame failed before
+    // launching) is replaced, and what it threw with it.
+    if (mPendingProgram.valid())
+        mPendingProgram.wait();
     mMarchSlices = marchSlices;
     mMarchRays = marchRaysPerItem;
     const bool rows = copies == MarchCopies::Rows;
-    cl::Program& program = mPrograms.get(
+    std::string full =
         options + " -D MC_MARCH_RAYS=" + std::to_string(marchRaysPerItem) +
         " -D MC_ROW_COPIES=" + (rows ? "1" : "0") +
         (rows ? " -D MC_ACROSS_WIDTH=" + std::to_string(acrossRaysWidth(mContext.info())) : "") +
-        " -D MC_OUTLINE_COLD=" + (outlineColdPaths(mContext.info()) ? "1" : "0"));
+        " -D MC_OUTLINE_COLD=" + (outlineColdPaths(mContext.info()) ? "1" : "0");
+    mPendingProgram = std::async(std::launch::async,
+                                 [this, full = std::move(full)] { return &mPrograms.get(full); });
+}
+
+void Raycaster::awaitProgram() {
+    if (!mPendingProgram.valid())
+        return;
+    cl::Program& program = *mPendingProgram.get();
     try {
         mKernels[static_cast<int>(Path::Direct)] = cl::Kernel(program, "mc_render_direct");
         mKernels[static_cast<int>(Path::Lockstep)] = cl::Kernel(program, "mc_render_lockstep");
@@ -269,6 +281,7 @@ void Raycaster::setBrickDescs(const std::vector<McBrick>& descs) {
 }
 
 void Raycaster::enqueueStoppedTiles() {
+    awaitProgram();
     try {
         mStoppedKernel.setArg(0, mAccum);
         mStoppedKernel.setArg(1, mFrameBuffer);
@@ -310,6 +323,7 @@ void Raycaster::launch(Path path, const std::vector<McWork>& work, int wFast, in
     const std::size_t tileRays = static_cast<std::size_t>(mFrame.tile) * mFrame.tile;
     const auto raysPerItem = static_cast<std::size_t>(path == Path::March ? mMarchRays : 1);
     const std::size_t groupSize = (tileRays + raysPerItem - 1) / raysPerItem;
+    awaitProgram();
     cl::Kernel& kernel = mKernels[static_cast<int>(path)];
     try {
         dropFinished();

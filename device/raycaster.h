@@ -7,6 +7,7 @@
 #include "device/program.h"
 
 #include <cstdint>
+#include <future>
 #include <memory>
 #include <string>
 #include <utility>
@@ -82,11 +83,17 @@ class Raycaster {
     /// Selects the program of a filter configuration (`options`: its -D defines;
     /// `marchSlices`: FilterConfig::marchSlices, which sizes the march kernel's __local
     /// memory; `marchRaysPerItem`: marchRaysPerItem(), which sizes its work-groups;
-    /// `copies`: how march groups share out their copies); builds it on first use.
+    /// `copies`: how march groups share out their copies). Returns at once: the program is
+    /// obtained (built on first use) on another thread, so that the frame's bricks are
+    /// scheduled and extracted while the device compiles. The first launch waits for it.
     void setProgram(const std::string& options,
                     int marchSlices,
                     int marchRaysPerItem,
                     MarchCopies copies);
+    /// Waits for the program of the last setProgram and makes its kernels; rethrows what its
+    /// build threw (NoDeviceError with the build log). Launches call it; a frame that launched
+    /// nothing calls it too, to report the build.
+    void awaitProgram();
 
     /// Starts a frame: uploads the frame constants and the TF table (4 floats an entry) and
     /// clears width * height accumulators.
@@ -157,7 +164,8 @@ class Raycaster {
 
     Context& mContext;
     ProgramCache& mPrograms;
-    cl::Kernel mKernels[3];  // indexed by Path
+    std::future<cl::Program*> mPendingProgram;  // of the last setProgram, until awaited
+    cl::Kernel mKernels[3];                     // indexed by Path
     cl::Kernel mStoppedKernel;
     int mMarchRays = 1;    ///< rays a work-item of the march kernel marches
     int mMarchSlices = 0;  ///< slices of wFast x wSlow floats in a march group's __local memory

@@ -173,18 +173,22 @@ io::Image Renderer::render(io::GridSource& source,
         tileRouting(path, info, s.localMemoryLimit, plan.filters, s.tile, layout),
         s.constantBricks};
 
-    // Execute on the device.
+    // Execute on the device. The program is obtained on another thread while the pool is made
+    // and the first bricks are extracted: the first launch waits for it. (Started only now,
+    // once the settings and budgets have passed their checks: a rejected frame does not wait
+    // for a build.)
     device::Raycaster& raycaster = st.raycaster;
-    st.residency.prepare(source, layout, device.poolSlots, raycaster);
-    raycaster.setControlBudget(device.workReserveBytes);
     const double buildBefore = mPrograms.buildSeconds();
     raycaster.setProgram(plan.filters.programOptions(), plan.filters.marchSlices(),
                          stats.marchRaysPerItem, copies);
-    stats.buildSeconds = mPrograms.buildSeconds() - buildBefore;
-    stats.programCache = device::programSourceName(mPrograms.lastSource());
+    st.residency.prepare(source, layout, device.poolSlots, raycaster);
+    raycaster.setControlBudget(device.workReserveBytes);
     raycaster.beginFrame(frame, plan.tf.table);
     executeFrame(schedule, source, st.residency, raycaster, stats, brickSeconds, progress,
                  frameStart);
+    raycaster.awaitProgram();
+    stats.buildSeconds = mPrograms.buildSeconds() - buildBefore;
+    stats.programCache = device::programSourceName(mPrograms.lastSource());
     std::vector<float> aux;
     // Released before the read-back, not after: the device frees it once the kernels are done.
     if (!s.keepBricks)

@@ -75,3 +75,26 @@ TEST(CliProgramCache, PoclUsesItsOwnCacheByDefault) {
             : "miss";
     EXPECT_EQ(j.value("program_cache", ""), want) << device;
 }
+
+// The program is built on a thread of its own while the first bricks are extracted
+// (Raycaster::setProgram): a build that fails still ends the render with exit code 3 and the
+// device compiler's log, and writes no image.
+TEST(CliProgramCache, AFailedBuildExitsWithItsLogAndWritesNothing) {
+    test::TempDir dir;
+    const std::string tree = dir.file("tree");
+    fs::create_directories(tree);
+    for (const char* folder : {"base", "device", "filters"}) {
+        fs::copy(std::string(MC_SOURCE_DIR) + "/" + folder, tree + "/" + folder,
+                 fs::copy_options::recursive);
+    }
+    std::ofstream(tree + "/device/kernels/raycast.cl", std::ios::app)
+        << "\n#error broken on purpose\n";
+    const std::string out = dir.file("out.exr");
+    const test::CommandResult r = test::runVdbmarch(
+        "render --scene sphere --res 24x16 -q --no-program-cache -o " + quote(out),
+        "VDBMARCH_TUNED_PATHS= MC_KERNEL_DIR=" + quote(tree));
+    EXPECT_EQ(r.exitCode, 3) << r.output;
+    EXPECT_NE(r.output.find("OpenCL program build failed"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("broken on purpose"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(out));
+}
