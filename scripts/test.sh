@@ -35,7 +35,7 @@ run_pass() {
     local status=0
     # shellcheck disable=SC2086
     $runner ctest --test-dir "$BUILD_DIR" --output-on-failure --no-tests=error -j "$(nproc)" \
-        --output-junit "$junit" "$@" ${CTEST_ARGS:-} || status=$?
+        --output-junit "$junit" ${CTEST_ARGS:-} "$@" || status=$?
     ./scripts/check_tests.py results "$junit" || status=1
     echo "test: $name: $([ $status -eq 0 ] && echo passed || echo FAILED)"
     return $status
@@ -80,6 +80,19 @@ else
         [ -z "$intel_only" ] || intel_name="$intel_name or '$intel_only' (MC_INTEL_ONLY)"
     elif [ -n "$intel_only" ]; then
         intel_name="$intel_name, MC_INTEL_ONLY's among them"
+    fi
+    if [ ${#intel_subset[@]} -gt 0 ] && [[ " ${CTEST_ARGS:-} " == *" -R "* ]]; then
+        # ctest keeps only the last -R: the tests both select, by name.
+        # shellcheck disable=SC2086
+        names=$(ctest --test-dir "$BUILD_DIR" -N ${CTEST_ARGS} -L 'opencl|cli' |
+            sed -n 's/^ *Test *#[0-9]*: //p' | { grep -E -- "${intel_subset[1]}" || true; } |
+            sed 's/[][\.*^$+?(){}|]/\\&/g' | paste -sd '|' -)
+        if [ -z "$names" ]; then
+            echo "test: CTEST_ARGS='$CTEST_ARGS' and the Intel pass's '${intel_subset[1]}'" \
+                "select no test together" >&2
+            exit 2
+        fi
+        intel_subset=(-R "^($names)\$")
     fi
     run_pass "Intel CPU OpenCL runtime, $intel_name" "$build/test-results-intel.xml" \
         ./scripts/intel_opencl.sh -L 'opencl|cli' "${intel_subset[@]}" || status=1
