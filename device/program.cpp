@@ -273,6 +273,36 @@ void ProgramCache::store(const std::string& path,
     }
 }
 
+namespace {
+// Options added to every build from $VDBMARCH_EXTRA_BUILD_OPTIONS, such as a driver's own
+// (NVIDIA's -cl-nv-verbose, which puts its ptxas figures in the build log; scripts/gpu_bench.sh).
+// They are part of the program's identity, so a cached program built without them is not taken.
+std::string extraBuildOptions() {
+    const char* extra = std::getenv("VDBMARCH_EXTRA_BUILD_OPTIONS");
+    return extra && *extra ? std::string(" ") + extra : std::string();
+}
+
+std::string buildLog(cl::Program& program, const cl::Device& device) {
+    try {
+        return program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(device);
+    } catch (const cl::Error&) {
+        return "(no build log)";
+    }
+}
+
+// $VDBMARCH_BUILD_LOG: a file each build from source appends its options and its log to.
+void appendBuildLog(const std::string& options, cl::Program& program, const cl::Device& device) {
+    const char* file = std::getenv("VDBMARCH_BUILD_LOG");
+    if (!file || !*file)
+        return;
+    std::ofstream out(file, std::ios::app);
+    out << "options: " << options << "\n" << buildLog(program, device) << "\n";
+    out.close();
+    if (!out)
+        MC_THROW(IoError, "VDBMARCH_BUILD_LOG '", file, "': cannot append the build log");
+}
+}  // namespace
+
 cl::Program& ProgramCache::get(const std::string& options, ProgramFile file) {
     const std::lock_guard<std::mutex> lock(mMutex);
     auto it = mPrograms.find({file, options});
@@ -282,7 +312,7 @@ cl::Program& ProgramCache::get(const std::string& options, ProgramFile file) {
     }
 
     const std::string source = programSource(file);
-    const std::string fullOptions = options + " -cl-std=CL1.2";
+    const std::string fullOptions = options + " -cl-std=CL1.2" + extraBuildOptions();
     std::string identity, entryPath;
     if (!mCacheFolder.empty()) {
         identity = programIdentity(mContext.info(), fullOptions, source);
@@ -298,17 +328,13 @@ cl::Program& ProgramCache::get(const std::string& options, ProgramFile file) {
     try {
         program.build({mContext.device()}, fullOptions.c_str());
     } catch (const cl::Error& e) {
-        std::string log;
-        try {
-            log = program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(mContext.device());
-        } catch (const cl::Error&) {
-            log = "(no build log)";
-        }
         MC_THROW(NoDeviceError, "OpenCL program build failed on '", mContext.info().name,
-                 "' with options '", fullOptions, "': ", errorName(e.err()), "\nbuild log:\n", log);
+                 "' with options '", fullOptions, "': ", errorName(e.err()), "\nbuild log:\n",
+                 buildLog(program, mContext.device()));
     }
     mBuildSeconds +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    appendBuildLog(fullOptions, program, mContext.device());
     if (mCacheFolder.empty()) {
         mLastSource = mDriverCaches ? ProgramSource::Driver : ProgramSource::Off;
     } else {

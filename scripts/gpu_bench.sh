@@ -20,7 +20,8 @@
 # libnvidia-opencl.so* in), DATA_DIR (the real data; default ../shared/data/real), DEADLINE_S,
 # REPS (repetitions, default 5; 1 with --quick), RES (default 1920x1080; 480x270 with --quick).
 # Writes: summary.md (machine, device, each step's status and time), devices.txt, build.log,
-# paths_ct.md, paths_ml256.md, vs_vdb_render/ (its results.md and images), *.log.
+# nv_resources.md and nv_build/ (NVIDIA's own ptxas lines per filter), paths_ct.md,
+# paths_ml256.md, vs_vdb_render/ (its results.md and images), *.log.
 set -uo pipefail
 
 quick=0
@@ -141,6 +142,27 @@ device_line=$(grep -m1 '(gpu,' "$out/devices.txt" || grep -m1 '^  \[' "$out/devi
 note "| device | ${device_line:-none found} | |"
 [[ -n $device_line ]] || exit 1
 device=$(echo "$device_line" | sed -n 's/^ *\[\([0-9]*\)\].*/\1/p')
+
+# NVIDIA's own compiler: registers, stack and spills per kernel of each filter's program, as
+# its ptxas reports them (-cl-nv-verbose, cl_nv_compiler_options), beside the figures of
+# scripts/gpu_resources.sh (clang and libclc, no GPU). One tiny frame a filter, no program
+# cache, each build log kept (VDBMARCH_BUILD_LOG).
+if grep -q 'cl_nv_compiler_options' "$out/devices.txt" || [[ $device_line == *NVIDIA* ]]; then
+    mkdir -p "$out/nv_build"
+    # shellcheck disable=SC2016 # expanded by the inner shell, from its arguments
+    nv='for f in ${1//,/ }; do
+            VDBMARCH_EXTRA_BUILD_OPTIONS=-cl-nv-verbose VDBMARCH_BUILD_LOG="$2/$f.log" \
+                VDBMARCH_TUNED_PATHS="" "$3" render --filter "$f" --res 16x16 -q \
+                --no-program-cache --device "$4" -o "$2/$f.exr" || exit 1
+            echo "## $f"
+            grep -E "ptxas info|bytes stack frame|Used [0-9]+ registers" "$2/$f.log" ||
+                echo "(no ptxas lines in the build log)"
+        done'
+    step "NVIDIA ptxas resources" "$out/nv_resources.md" bash -c "$nv" nv "$FILTERS" \
+        "$out/nv_build" "$exe" "$device"
+else
+    note "| NVIDIA ptxas resources | not run: not an NVIDIA device | |"
+fi
 
 data=${DATA_DIR:-$ROOT/../shared/data/real}
 if [[ ! -d $data ]]; then

@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 using namespace vdbmarch;
@@ -97,4 +98,40 @@ TEST(CliProgramCache, AFailedBuildExitsWithItsLogAndWritesNothing) {
     EXPECT_NE(r.output.find("OpenCL program build failed"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("broken on purpose"), std::string::npos) << r.output;
     EXPECT_FALSE(fs::exists(out));
+}
+
+// $VDBMARCH_EXTRA_BUILD_OPTIONS joins every build's options (a driver's own, as
+// scripts/gpu_bench.sh passes NVIDIA's -cl-nv-verbose), and $VDBMARCH_BUILD_LOG receives each
+// build's options and log: an option the driver rejects fails the render with its message, and
+// a log that cannot be written fails it too, before any image.
+TEST(CliProgramCache, ExtraBuildOptionsAndTheBuildLogFromTheEnvironment) {
+    test::TempDir dir;
+    const std::string log = dir.file("build.log");
+    const std::string render =
+        "render --scene sphere --res 24x16 -q --no-program-cache -o " + quote(dir.file("a.exr"));
+    const test::CommandResult ok =
+        test::runVdbmarch(render, "VDBMARCH_TUNED_PATHS= VDBMARCH_BUILD_LOG=" + quote(log) +
+                                      " VDBMARCH_EXTRA_BUILD_OPTIONS='-D MC_UNUSED_EXTRA=1'");
+    ASSERT_EQ(test::deviceFailure(ok), "");
+    EXPECT_EQ(ok.exitCode, 0) << ok.output;
+    std::ifstream in(log);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(text.rfind("options: ", 0), 0u) << text;
+    EXPECT_NE(text.find("-cl-std=CL1.2 -D MC_UNUSED_EXTRA=1"), std::string::npos) << text;
+
+    const std::string rejected = dir.file("b.exr");
+    const test::CommandResult bad = test::runVdbmarch(
+        "render --scene sphere --res 24x16 -q --no-program-cache -o " + quote(rejected),
+        "VDBMARCH_TUNED_PATHS= VDBMARCH_EXTRA_BUILD_OPTIONS=-cl-no-such-option");
+    EXPECT_EQ(bad.exitCode, 3) << bad.output;
+    EXPECT_NE(bad.output.find("-cl-no-such-option"), std::string::npos) << bad.output;
+    EXPECT_FALSE(fs::exists(rejected));
+
+    const std::string unlogged = dir.file("c.exr");
+    const test::CommandResult noLog = test::runVdbmarch(
+        "render --scene sphere --res 24x16 -q --no-program-cache -o " + quote(unlogged),
+        "VDBMARCH_TUNED_PATHS= VDBMARCH_BUILD_LOG=" + quote(dir.file("missing/build.log")));
+    EXPECT_NE(noLog.exitCode, 0) << noLog.output;
+    EXPECT_NE(noLog.output.find("cannot append the build log"), std::string::npos) << noLog.output;
+    EXPECT_FALSE(fs::exists(unlogged));
 }
