@@ -121,6 +121,8 @@ std::vector<Found> findDevices() {
             i.computeUnits = d.getInfo<CL_DEVICE_MAX_COMPUTE_UNITS>();
             i.nativeFloatWidth = d.getInfo<CL_DEVICE_NATIVE_VECTOR_WIDTH_FLOAT>();
             i.maxWorkGroupSize = d.getInfo<CL_DEVICE_MAX_WORK_GROUP_SIZE>();
+            i.nvidiaCompilerOptions = d.getInfo<CL_DEVICE_EXTENSIONS>().find(
+                                          "cl_nv_compiler_options") != std::string::npos;
             applyTestLocalMemory(i);
             // The C strings OpenCL returns may carry a trailing NUL.
             for (std::string* s :

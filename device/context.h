@@ -25,6 +25,7 @@ struct DeviceInfo {
     std::uint64_t maxAllocBytes = 0;
     std::uint32_t computeUnits = 0;
     std::uint32_t nativeFloatWidth = 1;  ///< CL_DEVICE_NATIVE_VECTOR_WIDTH_FLOAT
+    bool nvidiaCompilerOptions = false;  ///< lists cl_nv_compiler_options (-cl-nv-*)
     std::size_t maxWorkGroupSize = 0;
 };
 

@@ -83,22 +83,50 @@ const char* marchCopiesName(MarchCopies copies) {
     return copies == MarchCopies::Rows ? "rows" : "elements";
 }
 
+int registerCap(int programCap) {
+    const char* given = std::getenv("VDBMARCH_REGISTER_CAP");
+    if (!given || !*given)
+        return programCap;
+    const std::string value = given;
+    if (value.size() > 3 || value.find_first_not_of("0123456789") != std::string::npos ||
+        std::stoi(value) > 255) {
+        throw InputError(
+            "VDBMARCH_REGISTER_CAP must be a register count from 0 (no cap) to 255, "
+            "not '" +
+            value + "'");
+    }
+    return std::stoi(value);
+}
+
+std::string programBuildOptions(const std::string& options,
+                                int marchRaysPerItem,
+                                MarchCopies copies,
+                                int cap,
+                                const DeviceInfo& info) {
+    const bool rows = copies == MarchCopies::Rows;
+    std::string full =
+        options + " -D MC_MARCH_RAYS=" + std::to_string(marchRaysPerItem) +
+        " -D MC_ROW_COPIES=" + (rows ? "1" : "0") +
+        (rows ? " -D MC_ACROSS_WIDTH=" + std::to_string(acrossRaysWidth(info)) : "") +
+        " -D MC_OUTLINE_COLD=" + (outlineColdPaths(info) ? "1" : "0");
+    if (info.nvidiaCompilerOptions && !rows && cap > 0)
+        full += " -cl-nv-maxrregcount=" + std::to_string(cap);
+    return full;
+}
+
 void Raycaster::setProgram(const std::string& options,
                            int marchSlices,
                            int marchRaysPerItem,
-                           MarchCopies copies) {
+                           MarchCopies copies,
+                           int programRegisterCap) {
     // One build in flight at a time. A build that no launch awaited (its frame failed before
     // launching) is replaced, and what it threw with it.
     if (mPendingProgram.valid())
         mPendingProgram.wait();
     mMarchSlices = marchSlices;
     mMarchRays = marchRaysPerItem;
-    const bool rows = copies == MarchCopies::Rows;
-    std::string full =
-        options + " -D MC_MARCH_RAYS=" + std::to_string(marchRaysPerItem) +
-        " -D MC_ROW_COPIES=" + (rows ? "1" : "0") +
-        (rows ? " -D MC_ACROSS_WIDTH=" + std::to_string(acrossRaysWidth(mContext.info())) : "") +
-        " -D MC_OUTLINE_COLD=" + (outlineColdPaths(mContext.info()) ? "1" : "0");
+    std::string full = programBuildOptions(options, marchRaysPerItem, copies,
+                                           registerCap(programRegisterCap), mContext.info());
     mPendingProgram = std::async(std::launch::async,
                                  [this, full = std::move(full)] { return &mPrograms.get(full); });
 }

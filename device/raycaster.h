@@ -57,6 +57,22 @@ int marchRaysPerItem(MarchCopies copies);
 /// (two on AVX2 at 16), which was slower (docs/BENCHMARKS.md).
 int acrossRaysWidth(const DeviceInfo& info);
 
+/// The register cap a program is built with: `programCap` (FilterConfig::gpuRegisterCap), or
+/// $VDBMARCH_REGISTER_CAP where set, a count from 0 (none) to 255, so that a GPU can time the
+/// program with and without it (scripts/gpu_bench.sh). Throws InputError on another value.
+int registerCap(int programCap);
+
+/// The options a program is built with: a filter program's -D `options` and those of the march
+/// layout (MC_MARCH_RAYS, MC_ROW_COPIES, MC_ACROSS_WIDTH, MC_OUTLINE_COLD), plus, on a device
+/// that takes NVIDIA's compiler options, `cap` (registerCap(), 0 for none) as
+/// -cl-nv-maxrregcount, with copies by elements only: the cap was measured for that
+/// layout, one ray a march work-item, where 64 rays a work-item would spill under them.
+std::string programBuildOptions(const std::string& options,
+                                int marchRaysPerItem,
+                                MarchCopies copies,
+                                int cap,
+                                const DeviceInfo& info);
+
 const char* pathName(Path path);
 /// Throws InputError unless name is direct, lockstep or march.
 Path parsePath(const std::string& name);
@@ -83,13 +99,15 @@ class Raycaster {
     /// Selects the program of a filter configuration (`options`: its -D defines;
     /// `marchSlices`: FilterConfig::marchSlices, which sizes the march kernel's __local
     /// memory; `marchRaysPerItem`: marchRaysPerItem(), which sizes its work-groups;
-    /// `copies`: how march groups share out their copies). Returns at once: the program is
-    /// obtained (built on first use) on another thread, so that the frame's bricks are
+    /// `copies`: how march groups share out their copies; `programRegisterCap`:
+    /// FilterConfig::gpuRegisterCap, registerCap and programBuildOptions). Returns at once: the
+    /// program is obtained (built on first use) on another thread, so that the frame's bricks are
     /// scheduled and extracted while the device compiles. The first launch waits for it.
     void setProgram(const std::string& options,
                     int marchSlices,
                     int marchRaysPerItem,
-                    MarchCopies copies);
+                    MarchCopies copies,
+                    int programRegisterCap);
     /// Waits for the program of the last setProgram and makes its kernels; rethrows what its
     /// build threw (NoDeviceError with the build log). Launches call it; a frame that launched
     /// nothing calls it too, to report the build.

@@ -149,6 +149,10 @@ std::string FilterConfig::programOptions() const {
            " -D MC_PLANE_SUMS=" + std::to_string(planeSums() ? 1 : 0);
 }
 
+int FilterConfig::gpuRegisterCap() const {
+    return planeSums() && value == MC_VALUE_TRILINEAR ? 96 : 0;
+}
+
 FilterConfig configureFilters(FilterKind filter, Shading shading, bool ao, int aoRadius) {
     const FilterInfo& info = filterInfo(filter);
     FilterConfig c;

@@ -81,6 +81,16 @@ struct FilterConfig {
     }
     /// -D options of the OpenCL program.
     std::string programOptions() const;
+    /// The most registers a work-item of this program may take on a GPU whose compiler takes
+    /// a cap (NVIDIA's -cl-nv-maxrregcount, device::programBuildOptions); 0: the compiler's
+    /// choice. Only trilinear alone (with plane sums) has one: uncapped, ptxas gives its march
+    /// more registers than it needs, which lowers the warps an SM holds, and under the cap no
+    /// kernel of the program spills (clang and ptxas; scripts/gpu_resources.sh applies the
+    /// same cap). The four-tap filters spill under a cap of 96 and a cap between raises their
+    /// direct and lockstep kernels to it; the programs with a gradient, occlusion or the
+    /// bilateral value spill under any cap that would help (docs/BENCHMARKS.md, "GPU
+    /// resources").
+    int gpuRegisterCap() const;
 };
 
 /// The components of a render: the filter's own (a gradient filter shades with its gradient,

@@ -180,7 +180,7 @@ io::Image Renderer::render(io::GridSource& source,
     device::Raycaster& raycaster = st.raycaster;
     const double buildBefore = mPrograms.buildSeconds();
     raycaster.setProgram(plan.filters.programOptions(), plan.filters.marchSlices(),
-                         stats.marchRaysPerItem, copies);
+                         stats.marchRaysPerItem, copies, plan.filters.gpuRegisterCap());
     st.residency.prepare(source, layout, device.poolSlots, raycaster);
     raycaster.setControlBudget(device.workReserveBytes);
     raycaster.beginFrame(frame, plan.tf.table);

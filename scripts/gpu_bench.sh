@@ -20,7 +20,8 @@
 # libnvidia-opencl.so* in), DATA_DIR (the real data; default ../shared/data/real), DEADLINE_S,
 # REPS (repetitions, default 5; 1 with --quick), RES (default 1920x1080; 480x270 with --quick).
 # Writes: summary.md (machine, device, each step's status and time), devices.txt, build.log,
-# nv_resources.md and nv_build/ (NVIDIA's own ptxas lines per filter), paths_ct.md,
+# nv_resources.md and nv_build/ (NVIDIA's own ptxas lines per filter, and trilinear's without
+# its register cap), paths_ct.md, paths_ct_nocap.md (NVIDIA: trilinear without the cap),
 # paths_ml256.md, vs_vdb_render/ (its results.md and images), *.log.
 set -uo pipefail
 
@@ -147,7 +148,11 @@ device=$(echo "$device_line" | sed -n 's/^ *\[\([0-9]*\)\].*/\1/p')
 # its ptxas reports them (-cl-nv-verbose, cl_nv_compiler_options), beside the figures of
 # scripts/gpu_resources.sh (clang and libclc, no GPU). One tiny frame a filter, no program
 # cache, each build log kept (VDBMARCH_BUILD_LOG).
+nvidia=0
 if grep -q 'cl_nv_compiler_options' "$out/devices.txt" || [[ $device_line == *NVIDIA* ]]; then
+    nvidia=1
+fi
+if [[ $nvidia == 1 ]]; then
     mkdir -p "$out/nv_build"
     # shellcheck disable=SC2016 # expanded by the inner shell, from its arguments
     nv='for f in ${1//,/ }; do
@@ -157,7 +162,14 @@ if grep -q 'cl_nv_compiler_options' "$out/devices.txt" || [[ $device_line == *NV
             echo "## $f"
             grep -E "ptxas info|bytes stack frame|Used [0-9]+ registers" "$2/$f.log" ||
                 echo "(no ptxas lines in the build log)"
-        done'
+        done
+        VDBMARCH_REGISTER_CAP=0 VDBMARCH_EXTRA_BUILD_OPTIONS=-cl-nv-verbose \
+            VDBMARCH_BUILD_LOG="$2/trilinear_nocap.log" VDBMARCH_TUNED_PATHS="" "$3" render \
+            --filter trilinear --res 16x16 -q --no-program-cache --device "$4" \
+            -o "$2/trilinear_nocap.exr" || exit 1
+        echo "## trilinear without its register cap (VDBMARCH_REGISTER_CAP=0)"
+        grep -E "ptxas info|bytes stack frame|Used [0-9]+ registers" "$2/trilinear_nocap.log" ||
+            echo "(no ptxas lines in the build log)"'
     step "NVIDIA ptxas resources" "$out/nv_resources.md" bash -c "$nv" nv "$FILTERS" \
         "$out/nv_build" "$exe" "$device"
 else
@@ -181,6 +193,15 @@ if [[ -f $ct ]]; then
     step "paths: CT head $RES" "$out/paths_ct.md" scripts/bench_paths.py --grid "$ct" --res "$RES" \
         --filters "$FILTERS" --repeat "$REPS" --device "$device" -- --translate 0,0,420 \
         --lookat 0,0,0 --density-scale 0.02
+    # Trilinear is built with a register cap on NVIDIA's compiler (FilterConfig::gpuRegisterCap),
+    # chosen from clang's code without a GPU: the same paths without it, to compare with its
+    # row above.
+    if [[ $nvidia == 1 ]]; then
+        step "paths: CT head $RES, trilinear without its register cap" "$out/paths_ct_nocap.md" \
+            env VDBMARCH_REGISTER_CAP=0 scripts/bench_paths.py --grid "$ct" --res "$RES" \
+            --filters trilinear --repeat "$REPS" --device "$device" -- --translate 0,0,420 \
+            --lookat 0,0,0 --density-scale 0.02
+    fi
 else
     note "| paths: CT head | not run: $ct missing | |"
 fi

@@ -12,7 +12,8 @@
 # Environment: VARIANTS (another variant list, e.g. a few of its lines), CLANG (default
 # clang-15: libclc-15's bitcode is LLVM 15's, which older clangs cannot read), LIBCLC (libclc's
 # nvptx64--nvidiacl.bc), PTXAS (default the CUDA toolkit's), PTX_ARCH (the target clang
-# generates for, default sm_80), ARCH (the GPU ptxas assembles for, default sm_90, an H100).
+# generates for, default sm_80), ARCH (the GPU ptxas assembles for, default sm_90, an H100),
+# CAPS (0: assemble without the register caps the renderer gives NVIDIA's compiler).
 # Needs no GPU and no OpenCL device; scripts/setup.sh installs clang-15 and libclc-15, the CUDA
 # toolkit is NVIDIA's.
 set -euo pipefail
@@ -88,6 +89,15 @@ label() {
     echo "$name r$r"
 }
 
+# The register cap the renderer gives NVIDIA's compiler for a variant (-cl-nv-maxrregcount,
+# FilterConfig::gpuRegisterCap), as ptxas's option: 96 for trilinear alone (its plane-sums
+# program), nothing for the others.
+register_cap() {
+    case "$1" in
+        *"MC_VALUE_FILTER=0 "*"MC_PLANE_SUMS=1"*) echo "-maxrregcount=96" ;;
+    esac
+}
+
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
@@ -102,7 +112,10 @@ measure() {
     "$CLANG" -x cl -cl-std=CL1.2 -target nvptx64-nvidia-nvcl -march="$PTX_ARCH" -S \
         -Xclang -mlink-builtin-bitcode -Xclang "$LIBCLC" -Wno-linker-warnings \
         "${opts[@]}" -I "$root" "$source_cl" -o "$tmp/$i.ptx" 2>"$tmp/$i.log" || return 1
-    "$PTXAS" -arch="$ARCH" -v "$tmp/$i.ptx" -o "$tmp/$i.cubin" 2>>"$tmp/$i.log" || return 1
+    local -a cap=()
+    [ "${CAPS:-1}" = 0 ] || read -r -a cap <<<"$(register_cap "${lines[$i]}")"
+    "$PTXAS" -arch="$ARCH" -v "${cap[@]}" "$tmp/$i.ptx" -o "$tmp/$i.cubin" 2>>"$tmp/$i.log" ||
+        return 1
     awk '
         /Compiling entry function/ { k = $0; sub(/.*function .\047?/, "", k); sub(/\047.*/, "", k);
                                      kernel = k; order[++n] = k }
@@ -152,6 +165,11 @@ ptxas_version=$("$PTXAS" --version | grep -m 1 release || "$PTXAS" --version | t
     echo "Program variants of ${variants#"$root"/} a GPU builds (MC_ROW_COPIES=0), compiled"
     echo "by $clang_version for $PTX_ARCH with $libclc_version and assembled by ptxas"
     echo "($ptxas_version) for $ARCH. rN: rays a march work-item marches (MC_MARCH_RAYS)."
+    if [ "${CAPS:-1}" = 0 ]; then
+        echo "No register caps."
+    else
+        echo "capN: assembled with -maxrregcount=N, the renderer's -cl-nv-maxrregcount."
+    fi
     echo "Shared memory: the static \`__local\` variables; the march ring is a kernel argument,"
     echo "sized at launch, which ptxas does not see."
     echo
@@ -160,6 +178,7 @@ ptxas_version=$("$PTXAS" --version | grep -m 1 release || "$PTXAS" --version | t
     echo "|---|---|---|---|---|---|"
     for i in "${!lines[@]}"; do
         name=$(label "${lines[$i]}")
+        [ "${CAPS:-1}" = 0 ] || name="$name$(register_cap "${lines[$i]}" | sed 's/-maxrregcount=/ cap/')"
         while IFS=$'\t' read -r k regs stack st ld smem; do
             echo "| $name | $k | $regs | $stack | $st / $ld | $smem |"
         done <"$tmp/$i.rows"

@@ -1,10 +1,14 @@
-// The local memory that the march's parts take, and how many rays a march work-item marches.
+// The local memory that the march's parts take, how many rays a march work-item marches, and
+// the register cap of a GPU build.
 // What `--path auto` picks without a stored measurement is checked end to end, through the
 // statistics of renders: CliRender.AutoPathMarchesEveryFilterByTheDeviceRule and
 // KernelPaths.AutoSendsWideMarchTilesToDirectWhereLocalMemoryIsRam.
+#include "base/errors.h"
 #include "render/renderer.h"
 
 #include <gtest/gtest.h>
+
+#include <cstdlib>
 
 using namespace vdbmarch;
 using filters::FilterKind;
@@ -58,6 +62,53 @@ TEST(AutoPath, LoopsOverRaysAreAsWideAsTheDevicesVectors) {
     EXPECT_EQ(widthFor(8), 8);    // AVX2
     EXPECT_EQ(widthFor(16), 16);  // AVX-512
     EXPECT_EQ(widthFor(32), 16);
+}
+
+TEST(AutoPath, OnlyTrilinearAloneHasARegisterCap) {
+    const auto cap = [](FilterKind kind, Shading shading, bool ao) {
+        return filters::configureFilters(kind, shading, ao, 1).gpuRegisterCap();
+    };
+    EXPECT_EQ(cap(FilterKind::Trilinear, Shading::None, false), 96);
+    EXPECT_EQ(cap(FilterKind::CatmullRom, Shading::None, false), 0);
+    EXPECT_EQ(cap(FilterKind::BSpline, Shading::None, false), 0);
+    EXPECT_EQ(cap(FilterKind::Trilinear, Shading::Phong, false), 0);
+    EXPECT_EQ(cap(FilterKind::CatmullRom, Shading::None, true), 0);
+    EXPECT_EQ(cap(FilterKind::Gradient, Shading::Auto, false), 0);
+    EXPECT_EQ(cap(FilterKind::Bilateral, Shading::None, false), 0);
+}
+
+TEST(AutoPath, TheRegisterCapReachesOnlyNvidiasCompilerWithCopiesByElements) {
+    device::DeviceInfo nvidia;
+    nvidia.type = "gpu";
+    nvidia.nvidiaCompilerOptions = true;
+    device::DeviceInfo other = nvidia;
+    other.nvidiaCompilerOptions = false;
+    using device::MarchCopies;
+    const std::string base = "-D MC_VALUE_FILTER=0";
+    EXPECT_EQ(device::programBuildOptions(base, 1, MarchCopies::Elements, 96, nvidia),
+              base + " -D MC_MARCH_RAYS=1 -D MC_ROW_COPIES=0 -D MC_OUTLINE_COLD=0" +
+                  " -cl-nv-maxrregcount=96");
+    EXPECT_EQ(device::programBuildOptions(base, 1, MarchCopies::Elements, 96, other),
+              base + " -D MC_MARCH_RAYS=1 -D MC_ROW_COPIES=0 -D MC_OUTLINE_COLD=0");
+    EXPECT_EQ(device::programBuildOptions(base, 1, MarchCopies::Elements, 0, nvidia),
+              base + " -D MC_MARCH_RAYS=1 -D MC_ROW_COPIES=0 -D MC_OUTLINE_COLD=0");
+    EXPECT_EQ(
+        device::programBuildOptions(base, 64, MarchCopies::Rows, 96, nvidia).find("maxrregcount"),
+        std::string::npos);
+}
+
+TEST(AutoPath, TheEnvironmentOverridesTheRegisterCap) {
+    ASSERT_EQ(::unsetenv("VDBMARCH_REGISTER_CAP"), 0);
+    EXPECT_EQ(device::registerCap(96), 96);
+    ASSERT_EQ(::setenv("VDBMARCH_REGISTER_CAP", "0", 1), 0);
+    EXPECT_EQ(device::registerCap(96), 0);
+    ASSERT_EQ(::setenv("VDBMARCH_REGISTER_CAP", "128", 1), 0);
+    EXPECT_EQ(device::registerCap(0), 128);
+    for (const char* bad : {"-1", "256", "96x", "1000", " 96"}) {
+        ASSERT_EQ(::setenv("VDBMARCH_REGISTER_CAP", bad, 1), 0);
+        EXPECT_THROW(device::registerCap(96), InputError) << bad;
+    }
+    ASSERT_EQ(::unsetenv("VDBMARCH_REGISTER_CAP"), 0);
 }
 
 }  // namespace
