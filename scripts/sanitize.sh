@@ -33,7 +33,13 @@ start=$SECONDS
 cmake --build "$BUILD_DIR" -j "$(nproc)" --target "${targets[@]}"
 echo "sanitize: built in $((SECONDS - start)) s"
 ./scripts/test_targets.py check "$BUILD_DIR" "${ctest_args[@]}"
-export ASAN_OPTIONS=detect_leaks=0 UBSAN_OPTIONS=print_stacktrace=1
+# use_sigaltstack=0: the program is built, and the device found, on threads of their own
+# (device::Raycaster::setProgram, vdbmarch render), where the driver's compiler (LLVM, in PoCL)
+# replaces the thread's alternate signal stack with one it allocates with malloc; when the thread
+# ends, ASan unmaps the stack it takes for its own, fails on that heap block and aborts the
+# process. Without its own alternate stack ASan leaves it alone (it reports a stack overflow less
+# well, nothing else).
+export ASAN_OPTIONS=detect_leaks=0:use_sigaltstack=0 UBSAN_OPTIONS=print_stacktrace=1
 # PoCL's kernel cache of the Release build's tests, when it has one (in CI the PoCL pass has just
 # filled it): the kernels are the same programs, and the tests here would otherwise compile them
 # all again in a cache of their own ($ASAN_BUILD_DIR/tests/xdg-cache).
