@@ -205,11 +205,19 @@ MC_FN void mc_plane_sums(__local const float* restrict src,
 #endif
 }
 
-/* A sample's sum over its m x m window of a plane's sums (`row`: the window's first, rows wFast
- * apart), weights wu along the fast axis and wv along the slow: the outer two loops of
- * mc_separable_sum, in their order. */
-MC_FN float mc_window_sum(
-    __local const float* row, int wFast, const int m, const float* wu, const float* wv) {
+/* A sample's sum over its m x m window of a plane's sums (the window's first tap at base[first],
+ * rows wFast apart), weights wu along the fast axis and wv along the slow: the outer two loops
+ * of mc_separable_sum, in their order. Each tap is read as (base + its offset)[first]: where the
+ * loop over rays is vectorised, base and the offsets are the same in every lane and first is
+ * each ray's, so a tap's loads are a gather with one base address and 32-bit indices; with the
+ * offsets added to each ray's own address, they were gathers of 64-bit addresses, two a vector
+ * on AVX-512 (docs/BENCHMARKS.md). */
+MC_FN float mc_window_sum(__local const float* base,
+                          int first,
+                          int wFast,
+                          const int m,
+                          const float* wu,
+                          const float* wv) {
     float sum = 0.0f;
     /* Loops bounded by MC_FILTER_N (>= m), as in mc_plane_sums. */
     MC_UNROLL
@@ -219,7 +227,7 @@ MC_FN float mc_window_sum(
             MC_UNROLL
             for (int iu = 0; iu < MC_FILTER_N; ++iu) {
                 if (iu < m)
-                    plane = mc_fma(wu[iu], row[iv * wFast + iu], plane);
+                    plane = mc_fma(wu[iu], (base + iv * wFast + iu)[first], plane);
             }
             sum = mc_fma(wv[iv], plane, sum);
         }
@@ -872,16 +880,19 @@ MC_FN int mc_march_sample(__constant McFrame* frame,
     const int uf = cellFast - winFast, us = cellSlow - winSlow;
     inWindow =
         (uf >= 0) & (uf + MC_FILTER_N <= extFast) & (us >= 0) & (us + MC_FILTER_N <= extSlow);
-    /* A ray outside reads the window's first taps (the window is at least N x N), so that
-     * every lane's loads stay in bounds; what it reads is not used. */
-    const int row0 = inWindow ? us * wFast + uf : 0;
+    /* A ray outside reads taps clamped into the window (at least N x N), so that every lane's
+     * loads stay in bounds; what it reads is not used. Clamped rather than selected: a select
+     * here became a masked widening of the index, and the gathers of the window's taps then
+     * took 64-bit addresses (mc_window_sum). */
+    const int row0 =
+        max(0, min(us, extSlow - MC_FILTER_N)) * wFast + max(0, min(uf, extFast - MC_FILTER_N));
 #endif
 #if MC_VALUE_SUMS
     float wu[MC_VALUE_N], wv[MC_VALUE_N];
     mc_plane_weights(fracFast, wu);
     mc_plane_weights(fracSlow, wv);
     const int vo = MC_FILTER_LO - MC_VALUE_LO;
-    out->value[q] = mc_window_sum(m->sums + row0 + vo * wFast + vo, wFast, MC_VALUE_N, wu, wv);
+    out->value[q] = mc_window_sum(m->sums + vo * wFast + vo, row0, wFast, MC_VALUE_N, wu, wv);
 #else
     out->value[q] = mc_filtered_value(shared, m, cell, frac, cellFast, cellSlow, fracFast, fracSlow,
                                       blockLo, dim, axis, fastAxis, slowAxis, &inWindow);
@@ -892,7 +903,7 @@ MC_FN int mc_march_sample(__constant McFrame* frame,
     mc_ao_weights(fracSlow, MC_AO_RADIUS, av);
     const int ao = MC_FILTER_LO - MC_AO_RADIUS;
     out->givenAo[q] =
-        mc_ao_factor(mc_window_sum(m->aoSums + row0 + ao * wFast + ao, wFast, MC_AO_N, au, av),
+        mc_ao_factor(mc_window_sum(m->aoSums + ao * wFast + ao, row0, wFast, MC_AO_N, au, av),
                      MC_AO_RADIUS, frame->shading.aoStrength);
 #else
     out->givenAo[q] = 1.0f;
@@ -904,11 +915,11 @@ MC_FN int mc_march_sample(__constant McFrame* frame,
     mc_gradient_weights(MC_GRADIENT, fracFast, du, su);
     mc_gradient_weights(MC_GRADIENT, fracSlow, dv, sv);
     const int go = MC_FILTER_LO - MC_GRAD_LO;
-    __local const float* dRow = m->gradSums + row0 + go * wFast + go;
+    __local const float* dRow = m->gradSums + go * wFast + go;
     __local const float* sRow = dRow + m->sliceSize;
-    const float gAxis = mc_window_sum(dRow, wFast, MC_GRAD_N, su, sv);
-    const float gFast = mc_window_sum(sRow, wFast, MC_GRAD_N, du, sv);
-    const float gSlow = mc_window_sum(sRow, wFast, MC_GRAD_N, su, dv);
+    const float gAxis = mc_window_sum(dRow, row0, wFast, MC_GRAD_N, su, sv);
+    const float gFast = mc_window_sum(sRow, row0, wFast, MC_GRAD_N, du, sv);
+    const float gSlow = mc_window_sum(sRow, row0, wFast, MC_GRAD_N, su, dv);
     out->givenG[0][q] = axis == 0 ? gAxis : gFast;
     out->givenG[1][q] = axis == 1 ? gAxis : (axis == 0 ? gFast : gSlow);
     out->givenG[2][q] = axis == 2 ? gAxis : gSlow;
@@ -957,15 +968,20 @@ MC_FN void mc_march_dvr(__constant McFrame* frame,
 
 #if MC_DVR_KEEP_BY_SELECT
 /* Stage, one ray (vectorised across rays): ray q keeps the state the dvr pass left in `in`
- * where its sample came from the sums. */
+ * where its sample came from the sums. Both values are loaded before the select: a select of
+ * two loads was compiled as one load from a selected address, a gather a field and vector of
+ * rays where two vector loads and a blend do (docs/BENCHMARKS.md). */
 MC_FN void mc_march_keep_dvr(const McMarchSamples* in, int q, McMarchRays* lanes) {
     const int keep = in->source[q] == 1;
     MC_UNROLL
     for (int c = 0; c < 4; ++c) {
-        lanes->acc[c][q] = keep ? in->acc[c][q] : lanes->acc[c][q];
-        lanes->aux[c][q] = keep ? in->aux[c][q] : lanes->aux[c][q];
+        const float acc = in->acc[c][q], accWas = lanes->acc[c][q];
+        const float aux = in->aux[c][q], auxWas = lanes->aux[c][q];
+        lanes->acc[c][q] = keep ? acc : accWas;
+        lanes->aux[c][q] = keep ? aux : auxWas;
     }
-    lanes->active[q] = keep ? in->active[q] : lanes->active[q];
+    const int active = in->active[q], activeWas = lanes->active[q];
+    lanes->active[q] = keep ? active : activeWas;
 }
 #endif
 
