@@ -48,12 +48,13 @@ __kernel void mc_stopped_tiles(__global const float4* restrict accum,
     const int tile = frame->tile;
     const int x0 = (t % tilesX) * tile, y0 = (t / tilesX) * tile;
     const int x1 = min(x0 + tile, frame->width), y1 = min(y0 + tile, frame->height);
-    uchar all = 1;
     for (int y = y0; y < y1; ++y) {
         for (int x = x0; x < x1; ++x) {
-            if (!(accum[2 * (y * frame->width + x)].w > frame->tauMax))
-                all = 0;
+            if (!(accum[2 * (y * frame->width + x)].w > frame->tauMax)) {
+                stopped[t] = 0; /* one ray still marching is enough: most tiles end here */
+                return;
+            }
         }
     }
-    stopped[t] = all;
+    stopped[t] = 1;
 }
