@@ -66,7 +66,7 @@ int registerCap(int programCap);
 /// layout (MC_MARCH_RAYS, MC_ROW_COPIES, MC_ACROSS_WIDTH, MC_OUTLINE_COLD), plus, on a device
 /// that takes NVIDIA's compiler options, `cap` (registerCap(), 0 for none) as
 /// -cl-nv-maxrregcount, with copies by elements only: the cap was measured for that
-/// layout, one ray a march work-item, where 64 rays a work-item would spill under them.
+/// layout, one ray a march work-item, where 64 rays a work-item would spill under it.
 std::string programBuildOptions(const std::string& options,
                                 int marchRaysPerItem,
                                 MarchCopies copies,
