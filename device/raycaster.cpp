@@ -4,8 +4,10 @@
 #include "base/errors.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cstdlib>
 #include <string>
+#include <string_view>
 
 namespace vdbmarch::device {
 
@@ -87,15 +89,14 @@ int registerCap(int programCap) {
     const char* given = std::getenv("VDBMARCH_REGISTER_CAP");
     if (!given || !*given)
         return programCap;
-    const std::string value = given;
-    if (value.size() > 3 || value.find_first_not_of("0123456789") != std::string::npos ||
-        std::stoi(value) > 255) {
-        throw InputError(
-            "VDBMARCH_REGISTER_CAP must be a register count from 0 (no cap) to 255, "
-            "not '" +
-            value + "'");
+    const std::string_view value = given;
+    int cap = -1;
+    const auto [end, error] = std::from_chars(value.data(), value.data() + value.size(), cap);
+    if (error != std::errc() || end != value.data() + value.size() || cap < 0 || cap > 255) {
+        MC_THROW(InputError, "VDBMARCH_REGISTER_CAP must be a register count from 0 (no cap) to ",
+                 "255, not '", value, "'");
     }
-    return std::stoi(value);
+    return cap;
 }
 
 std::string programBuildOptions(const std::string& options,

@@ -155,21 +155,23 @@ fi
 if [[ $nvidia == 1 ]]; then
     mkdir -p "$out/nv_build"
     # shellcheck disable=SC2016 # expanded by the inner shell, from its arguments
-    nv='for f in ${1//,/ }; do
-            VDBMARCH_EXTRA_BUILD_OPTIONS=-cl-nv-verbose VDBMARCH_BUILD_LOG="$2/$f.log" \
-                VDBMARCH_TUNED_PATHS="" "$3" render --filter "$f" --res 16x16 -q \
-                --no-program-cache --device "$4" -o "$2/$f.exr" || exit 1
-            echo "## $f"
-            grep -E "ptxas info|bytes stack frame|Used [0-9]+ registers" "$2/$f.log" ||
+    # One build: NAME FILTER [VAR=VALUE...], its log in nv_build/NAME.log.
+    nv='build() {
+            local name=$1 filter=$2
+            shift 2
+            env "$@" VDBMARCH_EXTRA_BUILD_OPTIONS=-cl-nv-verbose VDBMARCH_BUILD_LOG="$dir/$name.log" \
+                VDBMARCH_TUNED_PATHS="" "$exe" render --filter "$filter" --res 16x16 -q \
+                --no-program-cache --device "$device" -o "$dir/$name.exr" || exit 1
+            grep -E "ptxas info|bytes stack frame|Used [0-9]+ registers" "$dir/$name.log" ||
                 echo "(no ptxas lines in the build log)"
+        }
+        filters=$1 dir=$2 exe=$3 device=$4
+        for f in ${filters//,/ }; do
+            echo "## $f"
+            build "$f" "$f"
         done
-        VDBMARCH_REGISTER_CAP=0 VDBMARCH_EXTRA_BUILD_OPTIONS=-cl-nv-verbose \
-            VDBMARCH_BUILD_LOG="$2/trilinear_nocap.log" VDBMARCH_TUNED_PATHS="" "$3" render \
-            --filter trilinear --res 16x16 -q --no-program-cache --device "$4" \
-            -o "$2/trilinear_nocap.exr" || exit 1
         echo "## trilinear without its register cap (VDBMARCH_REGISTER_CAP=0)"
-        grep -E "ptxas info|bytes stack frame|Used [0-9]+ registers" "$2/trilinear_nocap.log" ||
-            echo "(no ptxas lines in the build log)"'
+        build trilinear_nocap trilinear VDBMARCH_REGISTER_CAP=0'
     step "NVIDIA ptxas resources" "$out/nv_resources.md" bash -c "$nv" nv "$FILTERS" \
         "$out/nv_build" "$exe" "$device"
 else

@@ -78,6 +78,8 @@ TEST(AutoPath, OnlyTrilinearAloneHasARegisterCap) {
 }
 
 TEST(AutoPath, TheRegisterCapReachesOnlyNvidiasCompilerWithCopiesByElements) {
+    // MC_OUTLINE_COLD follows the device type here, not a value forced for a comparison.
+    ASSERT_EQ(::unsetenv("VDBMARCH_OUTLINE_COLD"), 0);
     device::DeviceInfo nvidia;
     nvidia.type = "gpu";
     nvidia.nvidiaCompilerOptions = true;
