@@ -31,4 +31,5 @@ add_library(mc_device STATIC context.cpp program.cpp raycaster.cpp ${MC_RAYCAST_
 add_library(vdbmarch::device ALIAS mc_device)
 target_include_directories(mc_device PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(mc_device PUBLIC CL_TARGET_OPENCL_VERSION=120)
-target_link_libraries(mc_device PUBLIC mc_io mc_filters OpenCL::OpenCL PRIVATE mc_warnings mc_sanitizers)
+target_link_libraries(mc_device PUBLIC mc_io mc_filters OpenCL::OpenCL
+                                PRIVATE TBB::tbb mc_warnings mc_sanitizers)

@@ -73,20 +73,32 @@ struct Found {
 };
 
 // Test-only: $MC_TEST_LOCAL_MEMORY=on-chip (or =global) makes every device report its local
-// memory as on chip (CL_LOCAL) or as global memory, so that tests run a GPU's choices (the
-// march copy layout and rays per work-item, auto's tile routing) on a CPU device. The device
-// itself is unchanged. For the tests only; no option of vdbmarch sets it.
-void applyTestLocalMemory(DeviceInfo& info) {
+// memory as on chip (CL_LOCAL) or as global memory, and $MC_TEST_HOST_MEMORY=separate (or
+// =unified) its memory as apart from the host's or not (CL_DEVICE_HOST_UNIFIED_MEMORY), so that
+// tests run a GPU's choices (the march copy layout and rays per work-item, auto's tile routing,
+// the read-back of the accumulators) on a CPU device. The device itself is unchanged. For the
+// tests only; no option of vdbmarch sets them.
+void applyTestMemory(DeviceInfo& info) {
     const char* fake = std::getenv("MC_TEST_LOCAL_MEMORY");
-    if (!fake || !*fake)
-        return;
-    if (std::strcmp(fake, "on-chip") == 0)
-        info.localMemoryOnChip = true;
-    else if (std::strcmp(fake, "global") == 0)
-        info.localMemoryOnChip = false;
-    else
-        MC_THROW(NoDeviceError, "MC_TEST_LOCAL_MEMORY='", fake,
-                 "' is neither 'on-chip' nor 'global' (a test-only setting)");
+    if (fake && *fake) {
+        if (std::strcmp(fake, "on-chip") == 0)
+            info.localMemoryOnChip = true;
+        else if (std::strcmp(fake, "global") == 0)
+            info.localMemoryOnChip = false;
+        else
+            MC_THROW(NoDeviceError, "MC_TEST_LOCAL_MEMORY='", fake,
+                     "' is neither 'on-chip' nor 'global' (a test-only setting)");
+    }
+    fake = std::getenv("MC_TEST_HOST_MEMORY");
+    if (fake && *fake) {
+        if (std::strcmp(fake, "separate") == 0)
+            info.hostUnifiedMemory = false;
+        else if (std::strcmp(fake, "unified") == 0)
+            info.hostUnifiedMemory = true;
+        else
+            MC_THROW(NoDeviceError, "MC_TEST_HOST_MEMORY='", fake,
+                     "' is neither 'separate' nor 'unified' (a test-only setting)");
+    }
 }
 
 std::vector<Found> findDevices() {
@@ -123,7 +135,7 @@ std::vector<Found> findDevices() {
             i.maxWorkGroupSize = d.getInfo<CL_DEVICE_MAX_WORK_GROUP_SIZE>();
             i.nvidiaCompilerOptions = d.getInfo<CL_DEVICE_EXTENSIONS>().find(
                                           "cl_nv_compiler_options") != std::string::npos;
-            applyTestLocalMemory(i);
+            applyTestMemory(i);
             // The C strings OpenCL returns may carry a trailing NUL.
             for (std::string* s :
                  {&i.platform, &i.name, &i.version, &i.driverVersion, &i.platformVersion}) {

@@ -3,6 +3,8 @@
 #include "base/clock.h"
 #include "base/errors.h"
 
+#include <tbb/parallel_invoke.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cstdlib>
@@ -404,6 +406,59 @@ void Raycaster::addEventTime(cl::Event& e, double& seconds) {
     seconds += static_cast<double>(t1 - t0) * 1e-9;
 }
 
+// Where device memory is host memory the buffer is mapped, not copied, and its two halves are
+// split off on two threads at once: most of the cost is the first touch of each new vector's
+// pages, which one thread would pay for both.
+void Raycaster::readAccumulatorsMapped(std::size_t pixels,
+                                       std::vector<float>& out,
+                                       std::vector<float>* aux) {
+    cl::CommandQueue& queue = mContext.queue();
+    const std::size_t bytes = pixels * 8 * sizeof(float);
+    auto* mapped =
+        static_cast<float*>(queue.enqueueMapBuffer(mAccum, CL_TRUE, CL_MAP_READ, 0, bytes));
+    const auto half = [&](std::vector<float>& to, std::size_t offset) {
+        to.resize(pixels * 4);
+        for (std::size_t i = 0; i < pixels; ++i)
+            std::copy_n(mapped + 8 * i + offset, 4, &to[4 * i]);
+    };
+    try {
+        tbb::parallel_invoke([&] { half(out, 0); },
+                             [&] {
+                                 if (aux)
+                                     half(*aux, 4);
+                             });
+    } catch (...) {
+        queue.enqueueUnmapMemObject(mAccum, mapped);
+        throw;
+    }
+    cl::Event unmapped;
+    queue.enqueueUnmapMemObject(mAccum, mapped, nullptr, &unmapped);
+    unmapped.wait();
+}
+
+// Elsewhere in pieces, so that the host never holds a second copy of the whole accumulator
+// buffer beside the two halves it is split into.
+void Raycaster::readAccumulatorsInPieces(std::size_t pixels,
+                                         std::vector<float>& out,
+                                         std::vector<float>* aux) {
+    out.assign(pixels * 4, 0.0f);
+    if (aux)
+        aux->assign(pixels * 4, 0.0f);
+    std::vector<float> piece(std::min(pixels, kReadbackPixels) * 8);
+    for (std::size_t first = 0; first < pixels; first += kReadbackPixels) {
+        const std::size_t n = std::min(kReadbackPixels, pixels - first);
+        mContext.queue().enqueueReadBuffer(mAccum, CL_TRUE, first * 8 * sizeof(float),
+                                           n * 8 * sizeof(float), piece.data());
+        for (std::size_t i = 0; i < n; ++i) {
+            std::copy_n(&piece[8 * i], 4, &out[4 * (first + i)]);
+            if (aux)
+                std::copy_n(&piece[8 * i + 4], 4, &(*aux)[4 * (first + i)]);
+        }
+    }
+}
+
+// The halves are returned as the kernels left them: dvr's compensation (aux[0]) is below the
+// last bit of tau (acc[3]), and folding it in would change nothing visible.
 std::vector<float> Raycaster::finish(std::vector<float>* aux) {
     const std::size_t pixels = static_cast<std::size_t>(mFrame.width) * mFrame.height;
     std::vector<float> out;
@@ -411,26 +466,12 @@ std::vector<float> Raycaster::finish(std::vector<float>* aux) {
         mContext.queue().finish();
         for (cl::Event& e : mKernelEvents)
             addEventTime(e, mStats.kernelSeconds);
-        // Allocated once the kernels are done: a pool released before finish() is free by now.
-        out.assign(pixels * 4, 0.0f);
-        if (aux)
-            aux->assign(pixels * 4, 0.0f);
         const auto start = Clock::now();
-        // In pieces, so that the host never holds a second copy of the whole accumulator
-        // buffer beside the two halves it is split into.
-        std::vector<float> piece(std::min(pixels, kReadbackPixels) * 8);
-        for (std::size_t first = 0; first < pixels; first += kReadbackPixels) {
-            const std::size_t n = std::min(kReadbackPixels, pixels - first);
-            mContext.queue().enqueueReadBuffer(mAccum, CL_TRUE, first * 8 * sizeof(float),
-                                               n * 8 * sizeof(float), piece.data());
-            for (std::size_t i = 0; i < n; ++i) {
-                // The compensation is below tau's last bit: folding it in changes nothing
-                // visible.
-                std::copy_n(&piece[8 * i], 4, &out[4 * (first + i)]);
-                if (aux)
-                    std::copy_n(&piece[8 * i + 4], 4, &(*aux)[4 * (first + i)]);
-            }
-        }
+        // Allocated once the kernels are done: a pool released before finish() is free by now.
+        if (mContext.info().hostUnifiedMemory)
+            readAccumulatorsMapped(pixels, out, aux);
+        else
+            readAccumulatorsInPieces(pixels, out, aux);
         std::vector<cl_uint> counters(2 * MC_COUNTER_SLOTS);
         mContext.queue().enqueueReadBuffer(mCounters, CL_TRUE, 0, counters.size() * sizeof(cl_uint),
                                            counters.data());

@@ -177,6 +177,13 @@ class Raycaster {
     static constexpr std::size_t kReadbackPixels = std::size_t{1} << 17;
 
     void addEventTime(cl::Event& e, double& seconds);
+    // finish()'s read-back of the accumulators into their two halves (acc, aux).
+    void readAccumulatorsMapped(std::size_t pixels,
+                                std::vector<float>& out,
+                                std::vector<float>* aux);
+    void readAccumulatorsInPieces(std::size_t pixels,
+                                  std::vector<float>& out,
+                                  std::vector<float>* aux);
     void dropFinished();
     std::uint64_t controlBytesInFlight() const;
 

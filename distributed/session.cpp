@@ -285,7 +285,8 @@ io::Image Session::render(render::Renderer& renderer,
         std::copy_n(&buffer[kPixelFloats * i], 4, &acc[4 * i]);
         std::copy_n(&buffer[kPixelFloats * i + 4], 4, &aux[4 * i]);
     }
-    io::Image composited = render::imageFromAccumulators(acc, aux, width, height, modePlan);
+    io::Image composited =
+        render::imageFromAccumulators(std::move(acc), aux, width, height, modePlan);
     composited.attributes = std::move(image.attributes);
     composited.attributes["vdbmarch:ranks"] = std::to_string(mSize);
     return composited;

@@ -2,6 +2,10 @@
 
 #include "base/errors.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -131,7 +135,10 @@ void setDeviceMode(McFrame& frame, const ModePlan& plan) {
     frame.mipAlphaScale = static_cast<float>(plan.mipAlphaScale);
 }
 
-io::Image imageFromAccumulators(const std::vector<float>& acc,
+// Converted in place, in parallel: on one thread, with a new RGBA vector, this was a serial
+// stretch between the last kernel and the write, the first touch of the new pages and dvr's
+// expm1 most of it (docs/BENCHMARKS.md).
+io::Image imageFromAccumulators(std::vector<float> acc,
                                 const std::vector<float>& aux,
                                 int width,
                                 int height,
@@ -140,27 +147,29 @@ io::Image imageFromAccumulators(const std::vector<float>& acc,
     image.width = width;
     image.height = height;
     const std::size_t n = static_cast<std::size_t>(width) * height;
-    image.rgba.resize(4 * n);
+    MC_CHECK(acc.size() == 4 * n);
+    image.rgba = std::move(acc);
     image.depth.assign(n, std::numeric_limits<float>::infinity());
     const bool hasAux = aux.size() == 4 * n;
-    for (std::size_t i = 0; i < n; ++i) {
-        const float* a = &acc[4 * i];
-        float* out = &image.rgba[4 * i];
+    const auto convert = [&](std::size_t i) {
+        float* out = &image.rgba[4 * i];  // the pixel's accumulator, then its RGBA
         if (plan.mode == RenderMode::Dvr) {
-            std::copy_n(a, 3, out);
-            out[3] = static_cast<float>(-std::expm1(-static_cast<double>(a[3])));
-        } else if (plan.mode == RenderMode::Iso && a[3] == 0.0f) {
+            out[3] = static_cast<float>(-std::expm1(-static_cast<double>(out[3])));
+        } else if (plan.mode == RenderMode::Iso && out[3] == 0.0f) {
             // No hit: before it the colour slots hold the previous sample's gradient.
-            out[0] = out[1] = out[2] = out[3] = 0.0f;
-        } else {
-            std::copy_n(a, 4, out);
+            out[0] = out[1] = out[2] = 0.0f;
         }
         // iso: only hits have a depth; mip: only a maximum that shows (alpha > 0), so that
         // samples of the background do not give one.
         const bool shows = plan.mode == RenderMode::Dvr || out[3] > 0.0f;
         if (hasAux && aux[4 * i + 2] != 0.0f && shows)
             image.depth[i] = aux[4 * i + 1];
-    }
+    };
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t i = r.begin(); i != r.end(); ++i)
+                              convert(i);
+                      });
     return image;
 }
 

@@ -78,8 +78,9 @@ void setDeviceMode(McFrame& frame, const ModePlan& plan);
 
 /// The image of a finished frame from the two accumulators of each pixel (4 floats each, in
 /// pixel order; device/frame_shared.h): premultiplied RGBA and the depth channel (depth along
-/// the view axis in world units; +infinity where a ray found no depth).
-io::Image imageFromAccumulators(const std::vector<float>& acc,
+/// the view axis in world units; +infinity where a ray found no depth). The image's RGBA takes
+/// over the storage of `acc` (pass it moved where it is not needed after).
+io::Image imageFromAccumulators(std::vector<float> acc,
                                 const std::vector<float>& aux,
                                 int width,
                                 int height,

@@ -61,13 +61,13 @@ void finishStats(RenderStats& stats,
                           stats.readSeconds + stats.buildSeconds - stats.renderSeconds);
 }
 
-io::Image frameImage(const std::vector<float>& accum,
+io::Image frameImage(std::vector<float> accum,
                      const std::vector<float>& aux,
                      const FramePlan& plan,
                      const RenderSettings& s,
                      const RenderStats& stats) {
-    io::Image image =
-        imageFromAccumulators(accum, aux, plan.geometry.width, plan.geometry.height, plan.mode);
+    io::Image image = imageFromAccumulators(std::move(accum), aux, plan.geometry.width,
+                                            plan.geometry.height, plan.mode);
     addModeAttributes(image, plan.mode);
     image.attributes["vdbmarch:filter"] = stats.filter;
     image.attributes["vdbmarch:path"] = stats.path;
@@ -196,11 +196,11 @@ io::Image Renderer::render(io::GridSource& source,
     std::vector<float> accum = raycaster.finish(&aux);
     stats.brickSeconds = brickSeconds;
     finishStats(stats, raycaster, source, frameStart);
+    if (!accumulators)  // the image takes over the accumulators' storage
+        return frameImage(std::move(accum), aux, plan, s, stats);
     io::Image image = frameImage(accum, aux, plan, s, stats);
-    if (accumulators) {
-        accumulators->acc = std::move(accum);
-        accumulators->aux = std::move(aux);
-    }
+    accumulators->acc = std::move(accum);
+    accumulators->aux = std::move(aux);
     return image;
 }
 

@@ -1,8 +1,10 @@
 // The choices only a GPU makes today, forced on the CPU device: a device whose local memory is on
 // chip (CL_LOCAL, reported through the test-only $MC_TEST_LOCAL_MEMORY, never assumed) shares
 // out march copies by elements, marches 1 ray a work-item, and auto's device rule sends no wide
-// tile to direct. For all seven filters and the three modes, its images equal the CPU's default
-// ones and direct's bit for bit.
+// tile to direct; one whose memory is apart from the host's (a discrete GPU's,
+// $MC_TEST_HOST_MEMORY) reads the accumulators back in pieces where the CPU's are mapped. For
+// all seven filters and the three modes, its images equal the CPU's default ones and direct's
+// bit for bit.
 #include "filters/filter.h"
 #include "render/renderer.h"
 #include "samples/synthetic.h"
@@ -29,7 +31,7 @@ void expectIdentical(const io::Image& a, const io::Image& b, const std::string& 
     EXPECT_EQ(test::depthBitsDiffering(a, b), 0u) << what << ": depth differs at that many pixels";
 }
 
-TEST(GpuPaths, TheTestHookReportsLocalMemoryOnChipOrNot) {
+TEST(GpuPaths, TheTestHooksReportLocalAndHostMemoryAsAsked) {
     MC_REQUIRE_OPENCL();
     const device::DeviceInfo& real = test::openclContext()->info();
     const std::unique_ptr<device::Context> onChip = test::openclContextWithLocalMemory(true);
@@ -42,15 +44,25 @@ TEST(GpuPaths, TheTestHookReportsLocalMemoryOnChipOrNot) {
         EXPECT_EQ(i->platform, real.platform);
         EXPECT_EQ(i->localMemoryBytes, real.localMemoryBytes);
     }
-    // The setting was for the construction only: a context opened now reports the device.
+    // Memory apart from the host's, or the host's, where asked; as the device reports otherwise.
+    const std::unique_ptr<device::Context> separate =
+        test::openclContextWithLocalMemory(true, false);
+    const std::unique_ptr<device::Context> unified = test::openclContextWithLocalMemory(true, true);
+    EXPECT_FALSE(separate->info().hostUnifiedMemory);
+    EXPECT_TRUE(unified->info().hostUnifiedMemory);
+    EXPECT_EQ(onChip->info().hostUnifiedMemory, real.hostUnifiedMemory);
+    EXPECT_TRUE(separate->info().localMemoryOnChip);
+    // The settings were for the construction only: a context opened now reports the device.
     EXPECT_EQ(std::getenv("MC_TEST_LOCAL_MEMORY"), nullptr);
+    EXPECT_EQ(std::getenv("MC_TEST_HOST_MEMORY"), nullptr);
     EXPECT_EQ(device::Context(std::getenv("MC_TEST_DEVICE") ? std::getenv("MC_TEST_DEVICE") : "")
                   .info()
                   .localMemoryOnChip,
               real.localMemoryOnChip);
-    // The CPU devices of the tests keep local memory in global memory: otherwise this file
-    // would not test anything a GPU alone does.
+    // The CPU devices of the tests keep local memory in global memory, and their memory is the
+    // host's: otherwise this file would not test anything a GPU alone does.
     EXPECT_FALSE(real.localMemoryOnChip) << real.name << " reports local memory on chip";
+    EXPECT_TRUE(real.hostUnifiedMemory) << real.name << " reports memory apart from the host's";
 }
 
 // Every mode of one filter (one test a filter, each building two programs: ctest runs them side
@@ -59,7 +71,8 @@ void checkEveryMode(filters::FilterKind kind) {
     const filters::FilterInfo& f = filters::filterInfo(kind);
     device::Context& cpu = *test::openclContext();
     ASSERT_FALSE(cpu.info().localMemoryOnChip);
-    const std::unique_ptr<device::Context> gpu = test::openclContextWithLocalMemory(true);
+    ASSERT_TRUE(cpu.info().hostUnifiedMemory);
+    const std::unique_ptr<device::Context> gpu = test::openclContextWithLocalMemory(true, false);
     device::ProgramCache gpuPrograms(*gpu);
     const openvdb::FloatGrid::Ptr grid = samples::makeMarschnerLobb(64);
     struct View {

@@ -66,9 +66,14 @@ ScopedEnv::~ScopedEnv() {
         ::unsetenv(mName);
 }
 
-std::unique_ptr<device::Context> openclContextWithLocalMemory(bool onChip) {
-    // The variable is read by the constructor.
-    const ScopedEnv setting("MC_TEST_LOCAL_MEMORY", onChip ? "on-chip" : "global");
+std::unique_ptr<device::Context> openclContextWithLocalMemory(bool onChip,
+                                                              std::optional<bool> hostUnified) {
+    // The variables are read by the constructor.
+    const ScopedEnv local("MC_TEST_LOCAL_MEMORY", onChip ? "on-chip" : "global");
+    const char* hostMemory = nullptr;  // unset: as the device reports
+    if (hostUnified)
+        hostMemory = *hostUnified ? "unified" : "separate";
+    const ScopedEnv host("MC_TEST_HOST_MEMORY", hostMemory);
     const char* want = std::getenv("MC_TEST_DEVICE");
     return std::make_unique<device::Context>(want ? want : "");
 }

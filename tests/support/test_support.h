@@ -31,11 +31,14 @@ device::ProgramCache* programCache();
 const std::string& openclContextError();
 
 /// A second context on the device of openclContext() whose info() reports local memory on chip
-/// (CL_LOCAL, a GPU's) when `onChip`, or in global memory otherwise, through the test-only
-/// $MC_TEST_LOCAL_MEMORY of device/context.cpp (set for the construction only): a CPU device
-/// then takes a GPU's choices (march copies, rays per work-item, auto's routing). Throws
-/// NoDeviceError when there is no device.
-std::unique_ptr<device::Context> openclContextWithLocalMemory(bool onChip);
+/// (CL_LOCAL, a GPU's) when `onChip`, or in global memory otherwise, and, where `hostUnified`
+/// is given, its memory as the host's (CL_DEVICE_HOST_UNIFIED_MEMORY) or apart from it (a
+/// discrete GPU's), through the test-only $MC_TEST_LOCAL_MEMORY and $MC_TEST_HOST_MEMORY of
+/// device/context.cpp (set for the construction only): a CPU device then takes a GPU's choices
+/// (march copies, rays per work-item, auto's routing, the read-back). Throws NoDeviceError when
+/// there is no device.
+std::unique_ptr<device::Context> openclContextWithLocalMemory(
+    bool onChip, std::optional<bool> hostUnified = std::nullopt);
 
 /// Use at the top of a device test: fails it (never skips it) when no OpenCL device is usable.
 #define MC_REQUIRE_OPENCL()                                                           \
