@@ -172,9 +172,10 @@ void Raycaster::beginFrame(const McFrame& frame, const std::vector<float>& tfTab
         mCounters = cl::Buffer(ctx, CL_MEM_READ_WRITE, 2 * MC_COUNTER_SLOTS * sizeof(cl_uint));
         mContext.queue().enqueueFillBuffer(mCounters, cl_uint(0), 0,
                                            2 * MC_COUNTER_SLOTS * sizeof(cl_uint));
-        mStopped =
-            cl::Buffer(ctx, CL_MEM_WRITE_ONLY,
-                       std::max<std::size_t>(static_cast<std::size_t>(mTilesX) * mTilesY, 1));
+        const std::size_t tiles =
+            std::max<std::size_t>(static_cast<std::size_t>(mTilesX) * mTilesY, 1);
+        mStopped = cl::Buffer(ctx, CL_MEM_READ_WRITE, tiles);
+        mContext.queue().enqueueFillBuffer(mStopped, cl_uchar(0), 0, tiles);
     } catch (const cl::Error& e) {
         rethrow(e, "allocating the frame buffers", pixels * 32);
     }

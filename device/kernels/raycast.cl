@@ -43,8 +43,8 @@ __kernel void mc_stopped_tiles(__global const float4* restrict accum,
                                int tilesY,
                                __global uchar* restrict stopped) {
     const int t = (int)get_global_id(0);
-    if (t >= tilesX * tilesY)
-        return;
+    if (t >= tilesX * tilesY || stopped[t])
+        return; /* stopped after an earlier layer: it stays so, as a ray's tau only grows */
     const int tile = frame->tile;
     const int x0 = (t % tilesX) * tile, y0 = (t / tilesX) * tile;
     const int x1 = min(x0 + tile, frame->width), y1 = min(y0 + tile, frame->height);
