@@ -5,10 +5,10 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 namespace vdbmarch::render {
 
@@ -135,9 +135,8 @@ void setDeviceMode(McFrame& frame, const ModePlan& plan) {
     frame.mipAlphaScale = static_cast<float>(plan.mipAlphaScale);
 }
 
-// Converted in place, in parallel: on one thread, with a new RGBA vector, this was a serial
-// stretch between the last kernel and the write, the first touch of the new pages and dvr's
-// expm1 most of it (docs/BENCHMARKS.md).
+// In place and in parallel: a new RGBA vector's first touch and dvr's expm1, on one thread,
+// left the other core idle between the last kernel and the write (docs/BENCHMARKS.md).
 io::Image imageFromAccumulators(std::vector<float> acc,
                                 const std::vector<float>& aux,
                                 int width,
