@@ -72,6 +72,21 @@ struct Found {
     cl::Device device;
 };
 
+// A test-only setting of applyTestMemory: $name=yes sets `field`, =no clears it, unset or empty
+// leaves it as the device reports.
+void applyTestSetting(const char* name, const char* yes, const char* no, bool& field) {
+    const char* value = std::getenv(name);
+    if (!value || !*value)
+        return;
+    if (std::strcmp(value, yes) == 0)
+        field = true;
+    else if (std::strcmp(value, no) == 0)
+        field = false;
+    else
+        MC_THROW(NoDeviceError, name, "='", value, "' is neither '", yes, "' nor '", no,
+                 "' (a test-only setting)");
+}
+
 // Test-only: $MC_TEST_LOCAL_MEMORY=on-chip (or =global) makes every device report its local
 // memory as on chip (CL_LOCAL) or as global memory, and $MC_TEST_HOST_MEMORY=separate (or
 // =unified) its memory as apart from the host's or not (CL_DEVICE_HOST_UNIFIED_MEMORY), so that
@@ -79,26 +94,8 @@ struct Found {
 // the read-back of the accumulators) on a CPU device. The device itself is unchanged. For the
 // tests only; no option of vdbmarch sets them.
 void applyTestMemory(DeviceInfo& info) {
-    const char* fake = std::getenv("MC_TEST_LOCAL_MEMORY");
-    if (fake && *fake) {
-        if (std::strcmp(fake, "on-chip") == 0)
-            info.localMemoryOnChip = true;
-        else if (std::strcmp(fake, "global") == 0)
-            info.localMemoryOnChip = false;
-        else
-            MC_THROW(NoDeviceError, "MC_TEST_LOCAL_MEMORY='", fake,
-                     "' is neither 'on-chip' nor 'global' (a test-only setting)");
-    }
-    fake = std::getenv("MC_TEST_HOST_MEMORY");
-    if (fake && *fake) {
-        if (std::strcmp(fake, "separate") == 0)
-            info.hostUnifiedMemory = false;
-        else if (std::strcmp(fake, "unified") == 0)
-            info.hostUnifiedMemory = true;
-        else
-            MC_THROW(NoDeviceError, "MC_TEST_HOST_MEMORY='", fake,
-                     "' is neither 'separate' nor 'unified' (a test-only setting)");
-    }
+    applyTestSetting("MC_TEST_LOCAL_MEMORY", "on-chip", "global", info.localMemoryOnChip);
+    applyTestSetting("MC_TEST_HOST_MEMORY", "unified", "separate", info.hostUnifiedMemory);
 }
 
 std::vector<Found> findDevices() {

@@ -5,6 +5,7 @@
 // $MC_TEST_HOST_MEMORY) reads the accumulators back in pieces where the CPU's are mapped. For
 // all seven filters and the three modes, its images equal the CPU's default ones and direct's
 // bit for bit.
+#include "base/errors.h"
 #include "filters/filter.h"
 #include "render/renderer.h"
 #include "samples/synthetic.h"
@@ -52,6 +53,19 @@ TEST(GpuPaths, TheTestHooksReportLocalAndHostMemoryAsAsked) {
     EXPECT_TRUE(unified->info().hostUnifiedMemory);
     EXPECT_EQ(onChip->info().hostUnifiedMemory, real.hostUnifiedMemory);
     EXPECT_TRUE(separate->info().localMemoryOnChip);
+    // A value that is neither is refused, naming the variable.
+    for (const char* name : {"MC_TEST_LOCAL_MEMORY", "MC_TEST_HOST_MEMORY"}) {
+        const test::ScopedEnv bad(name, "sometimes");
+        try {
+            device::Context context(std::getenv("MC_TEST_DEVICE") ? std::getenv("MC_TEST_DEVICE")
+                                                                  : "");
+            ADD_FAILURE() << name << "=sometimes was accepted";
+        } catch (const NoDeviceError& e) {
+            EXPECT_NE(std::string(e.what()).find(std::string(name) + "='sometimes'"),
+                      std::string::npos)
+                << e.what();
+        }
+    }
     // The settings were for the construction only: a context opened now reports the device.
     EXPECT_EQ(std::getenv("MC_TEST_LOCAL_MEMORY"), nullptr);
     EXPECT_EQ(std::getenv("MC_TEST_HOST_MEMORY"), nullptr);
