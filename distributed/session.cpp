@@ -6,6 +6,9 @@
 #include "distributed/composite.h"
 #include "distributed/kd_tree.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -58,6 +61,17 @@ std::ostream& nullStream() {
 }
 
 #if MC_HAVE_MPI
+// body(i) for every pixel i < pixels, on the machine's cores: the frame's accumulators are
+// copied between their two layouts on the way into and out of the reduction.
+template <typename Body>
+void eachPixel(std::size_t pixels, const Body& body) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pixels, 4096),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t i = r.begin(); i != r.end(); ++i)
+                              body(i);
+                      });
+}
+
 // The rule of the frame being composited: MPI's user operations take no argument of their own.
 CompositeRule gRule;
 
@@ -246,10 +260,10 @@ io::Image Session::render(render::Renderer& renderer,
     partial.acc.resize(4 * pixels, 0.0f);
     partial.aux.resize(4 * pixels, 0.0f);
     std::vector<float> buffer(pixels * kPixelFloats);
-    for (std::size_t i = 0; i < pixels; ++i) {
+    eachPixel(pixels, [&](std::size_t i) {
         std::copy_n(&partial.acc[4 * i], 4, &buffer[kPixelFloats * i]);
         std::copy_n(&partial.aux[4 * i], 4, &buffer[kPixelFloats * i + 4]);
-    }
+    });
     partial = {};
 
     // A communicator ranked front to back: a non-commutative reduction combines its ranks'
@@ -281,10 +295,10 @@ io::Image Session::render(render::Renderer& renderer,
     if (mRank != 0)
         return io::Image{};
     std::vector<float> acc(4 * pixels), aux(4 * pixels);
-    for (std::size_t i = 0; i < pixels; ++i) {
+    eachPixel(pixels, [&](std::size_t i) {
         std::copy_n(&buffer[kPixelFloats * i], 4, &acc[4 * i]);
         std::copy_n(&buffer[kPixelFloats * i + 4], 4, &aux[4 * i]);
-    }
+    });
     io::Image composited =
         render::imageFromAccumulators(std::move(acc), aux, width, height, modePlan);
     composited.attributes = std::move(image.attributes);

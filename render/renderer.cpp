@@ -61,13 +61,11 @@ void finishStats(RenderStats& stats,
                           stats.readSeconds + stats.buildSeconds - stats.renderSeconds);
 }
 
-io::Image frameImage(std::vector<float> accum,
-                     const std::vector<float>& aux,
-                     const FramePlan& plan,
-                     const RenderSettings& s,
-                     const RenderStats& stats) {
-    io::Image image = imageFromAccumulators(std::move(accum), aux, plan.geometry.width,
-                                            plan.geometry.height, plan.mode);
+// The frame's settings, in the image's header attributes.
+void addFrameAttributes(io::Image& image,
+                        const FramePlan& plan,
+                        const RenderSettings& s,
+                        const RenderStats& stats) {
     addModeAttributes(image, plan.mode);
     image.attributes["vdbmarch:filter"] = stats.filter;
     image.attributes["vdbmarch:path"] = stats.path;
@@ -75,7 +73,6 @@ io::Image frameImage(std::vector<float> accum,
     image.attributes["vdbmarch:brick"] = std::to_string(s.brickSize);
     image.attributes["vdbmarch:transfer"] = plan.tf.name;
     image.attributes["vdbmarch:camera"] = plan.camera.asOptions();
-    return image;
 }
 
 }  // namespace
@@ -196,11 +193,17 @@ io::Image Renderer::render(io::GridSource& source,
     std::vector<float> accum = raycaster.finish(&aux);
     stats.brickSeconds = brickSeconds;
     finishStats(stats, raycaster, source, frameStart);
-    if (!accumulators)  // the image takes over the accumulators' storage
-        return frameImage(std::move(accum), aux, plan, s, stats);
-    io::Image image = frameImage(accum, aux, plan, s, stats);
-    accumulators->acc = std::move(accum);
-    accumulators->aux = std::move(aux);
+    io::Image image;
+    if (accumulators) {
+        // The caller composites them into the image: this one carries the attributes alone.
+        accumulators->acc = std::move(accum);
+        accumulators->aux = std::move(aux);
+    } else {
+        // The image takes over the accumulators' storage.
+        image = imageFromAccumulators(std::move(accum), aux, plan.geometry.width,
+                                      plan.geometry.height, plan.mode);
+    }
+    addFrameAttributes(image, plan, s, stats);
     return image;
 }
 

@@ -56,7 +56,8 @@ class Renderer {
     /// Renders one frame of `source` (a delayed-loading source may drop its loaded voxels to
     /// stay within the host budget). Throws InputError for bad settings or budgets,
     /// DeviceError / NoDeviceError for device failures. With `accumulators`, the frame's
-    /// accumulators are moved there too.
+    /// accumulators are moved there instead, and the image returned has the frame's attributes
+    /// and no pixels (the caller composites them).
     io::Image render(io::GridSource& source,
                      const RenderSettings& settings,
                      RenderStats& stats,
