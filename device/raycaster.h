@@ -80,7 +80,7 @@ Path parsePath(const std::string& name);
 struct RaycastStats {
     double uploadSeconds = 0.0;  ///< host time enqueueing copies of bricks, tables, work lists
     double kernelSeconds = 0.0;  ///< sum of the kernels' device execution times
-    double readSeconds = 0.0;    ///< accumulators and tile flags back to the host
+    double readSeconds = 0.0;    ///< accumulators (into two new halves) and tile flags back
     std::uint64_t launches = 0;
     std::uint64_t workGroups = 0;
     std::uint64_t brickBytesUploaded = 0;    ///< voxels of bricks copied into the pool
