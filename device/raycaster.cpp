@@ -422,6 +422,8 @@ void Raycaster::readAccumulatorsMapped(std::size_t pixels,
         for (std::size_t i = 0; i < pixels; ++i)
             std::copy_n(mapped + 8 * i + offset, 4, &to[4 * i]);
     };
+    // Unmapped whatever the copies did; the queue is in order, so finish()'s blocking read of
+    // the counters comes after the unmap.
     try {
         tbb::parallel_invoke([&] { half(out, 0); },
                              [&] {
@@ -432,9 +434,7 @@ void Raycaster::readAccumulatorsMapped(std::size_t pixels,
         queue.enqueueUnmapMemObject(mAccum, mapped);
         throw;
     }
-    cl::Event unmapped;
-    queue.enqueueUnmapMemObject(mAccum, mapped, nullptr, &unmapped);
-    unmapped.wait();
+    queue.enqueueUnmapMemObject(mAccum, mapped);
 }
 
 // Elsewhere in pieces, so that the host never holds a second copy of the whole accumulator

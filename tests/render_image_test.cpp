@@ -112,13 +112,14 @@ TEST(FrameImage, DvrAlphaIsOneMinusExpOfTheOpticalDepth) {
         const float alpha = image.rgba[4 * i + 3];
         ASSERT_GE(alpha, 0.0f) << i;
         ASSERT_LE(alpha, 1.0f) << i;
-        // Within a float's rounding of the closed form (relative, as tau may be tiny).
+        // Within a float's rounding of the closed form: half an ulp, 2^-24 relative (relative,
+        // as tau may be tiny); the closed form's own error in double is far below that.
         worst = std::max(worst, std::abs(alpha - closed) / std::max(closed, 1e-30));
         if (tau == 0.0) {
             EXPECT_EQ(alpha, 0.0f) << i;
         }
     }
-    EXPECT_LE(worst, 1.0 * std::numeric_limits<float>::epsilon());
+    EXPECT_LE(worst, std::ldexp(1.0, -24) * (1.0 + 1e-9));
 }
 
 TEST(FrameImage, WithoutTheSecondAccumulatorNoPixelHasADepth) {
