@@ -2,7 +2,7 @@
  * (filters/ *_shared.h, device/frame_shared.h). It is the only file that knows which compiler is
  * reading. Shared headers use: MC_FN on functions, MC_GLOBAL / MC_CONST on pointers, mc_real for
  * the arithmetic type of filter math (float on the device; float or double in C++, chosen by
- * the includer), and the mc_* maths wrappers below. */
+ * the includer), MC_UNROLL and MC_UNROLL_BOUND on loops, and the mc_* maths wrappers below. */
 #ifndef MC_CL_COMPAT_H
 #define MC_CL_COMPAT_H
 
@@ -13,6 +13,11 @@
  * unroller leave them as calls and loops otherwise; docs/BENCHMARKS.md). */
 #define MC_FN static inline __attribute__((always_inline))
 #define MC_UNROLL _Pragma("unroll")
+/* The bound of an unrolled loop of n iterations, n at most max: on the device the constant max,
+ * the body guarded by i < n, so that the unroller sees a constant trip count even where n
+ * becomes a constant only late (clang left the sums' innermost loops of the gradient programs
+ * as loops over run-time indices, and their taps off chip: docs/BENCHMARKS.md); n in C++. */
+#define MC_UNROLL_BOUND(n, max) (max)
 #define MC_GLOBAL __global
 #define MC_CONST __constant
 typedef int mc_i32;
@@ -35,6 +40,7 @@ typedef float mc_real;
 #include <cstring>
 #define MC_FN inline
 #define MC_UNROLL
+#define MC_UNROLL_BOUND(n, max) (n)
 #define MC_GLOBAL
 #define MC_CONST
 typedef std::int32_t mc_i32;

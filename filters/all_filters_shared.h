@@ -8,6 +8,20 @@
 // clang-format off
 #include "base/cl_compat.h"
 #include "filters/filter_ids_shared.h"
+// clang-format on
+/* The layout of a sample's gathered taps (filters/separable_shared.h): in the sums' order in
+ * the device's programs whose sampling axis is known only at run time (no plane sums) and whose
+ * value filter is separable (all but bilateral, which reads the block by position), as
+ * device/kernels/ray.cl gathers them there; x fastest elsewhere and in C++. Defined before the
+ * filters' functions, which read it; filter_select_shared.h checks it against the table. */
+#ifndef MC_TAPS_SUM_ORDERED
+#if defined(MC_OPENCL) && defined(MC_VALUE_FILTER)
+#define MC_TAPS_SUM_ORDERED (!MC_PLANE_SUMS && MC_VALUE_FILTER != MC_VALUE_BILATERAL)
+#else
+#define MC_TAPS_SUM_ORDERED 0
+#endif
+#endif
+// clang-format off
 #include "filters/filter_table_shared.h"
 #include "filters/shading_params_shared.h"
 #include "filters/separable_shared.h"

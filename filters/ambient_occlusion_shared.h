@@ -31,7 +31,8 @@ MC_FN mc_real mc_ao_factor(mc_real weightedSigma, mc_i32 R, mc_real strength) {
     return mc_exp(-strength * (mc_real)R * weightedSigma);
 }
 
-/* taps: n^3 gathered block, the occlusion's first tap at block index o (separable_shared.h);
+/* taps: n^3 gathered block, the occlusion's first tap at block index o, laid out as sumOrdered
+ * says (separable_shared.h);
  * axis: the ray's sampling axis, which the sum runs along first, as the separable filters do
  * (separable_shared.h), so that the march path can form that sum once per plane of a tile. */
 MC_FN mc_real mc_ao_eval(const mc_real* taps,
@@ -46,7 +47,8 @@ MC_FN mc_real mc_ao_eval(const mc_real* taps,
                          mc_real tfScale,
                          mc_i32 tfSize,
                          mc_real strength,
-                         mc_i32 axis) {
+                         mc_i32 axis,
+                         mc_i32 sumOrdered) {
     mc_real wx[2 * MC_AO_MAX_RADIUS + 2], wy[2 * MC_AO_MAX_RADIUS + 2],
         wz[2 * MC_AO_MAX_RADIUS + 2];
     mc_ao_weights(fx, R, wx);
@@ -56,7 +58,7 @@ MC_FN mc_real mc_ao_eval(const mc_real* taps,
     /* The order of mc_separable_eval. */
     mc_i32 stride[3];
     mc_real wa[MC_SEPARABLE_MAX_TAPS], wu[MC_SEPARABLE_MAX_TAPS], wv[MC_SEPARABLE_MAX_TAPS];
-    mc_separable_order(n, axis, m, wx, wy, wz, stride, wa, wu, wv);
+    mc_separable_order(n, axis, sumOrdered, m, wx, wy, wz, stride, wa, wu, wv);
     const mc_i32 sa = stride[0], su = stride[1], sv = stride[2];
     const mc_i32 start = (o * n + o) * n + o;
     mc_real sum = MC_REAL(0.0);

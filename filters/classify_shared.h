@@ -3,8 +3,9 @@
  * and the C++ reference call this, so a sample means the same thing everywhere.
  *
  * taps: n^3 block whose cell base sits at block index `lo` on each axis (lo = the largest
- * support before the cell over the components in use); f: offset in the cell; view: unit
- * world-space direction towards the eye (used by shading only). Writes rgbs = (r, g, b, sigma).
+ * support before the cell over the components in use), laid out as MC_TAPS_SUM_ORDERED says
+ * (filters/all_filters_shared.h); f: offset in the cell; view: unit world-space direction
+ * towards the eye (used by shading only). Writes rgbs = (r, g, b, sigma).
  *
  * Shared between the OpenCL program and the C++ reference; see trilinear_shared.h. */
 
@@ -14,12 +15,13 @@
  * param: the filter's parameter (McShading.bilateralRangeK); axis: the ray's sampling axis,
  * which sets the order of the separable sums, 0 where there is none. On the device the filter
  * is a constant and the other rows fold away. */
-#define MC_SEPARABLE_VALUE(flo, fhi, weights)                                    \
-    mc_real wx[(flo) + (fhi) + 1], wy[(flo) + (fhi) + 1], wz[(flo) + (fhi) + 1]; \
-    weights(f[0], wx);                                                           \
-    weights(f[1], wy);                                                           \
-    weights(f[2], wz);                                                           \
-    return mc_separable_eval(taps, n, lo - (flo), (flo) + (fhi) + 1, wx, wy, wz, axis);
+#define MC_SEPARABLE_VALUE(flo, fhi, weights)                                          \
+    mc_real wx[(flo) + (fhi) + 1], wy[(flo) + (fhi) + 1], wz[(flo) + (fhi) + 1];       \
+    weights(f[0], wx);                                                                 \
+    weights(f[1], wy);                                                                 \
+    weights(f[2], wz);                                                                 \
+    return mc_separable_eval(taps, n, lo - (flo), (flo) + (fhi) + 1, wx, wy, wz, axis, \
+                             MC_TAPS_SUM_ORDERED);
 #define MC_ROW_VALUE_EVAL(kind, name, part, id, flo, fhi, sep, weights, eval, ...) \
     MC_IF_VALUE_##part(if (valueFilter == (id)) {                                  \
         MC_IF_SEPARABLE_##sep(MC_SEPARABLE_VALUE(flo, fhi, weights),               \
@@ -58,7 +60,8 @@ MC_FN void mc_gradient_select(const mc_real* taps,
                               const mc_real* f,
                               mc_i32 axis,
                               mc_real* g) {
-    mc_gradient_eval(gradient, taps, n, lo - mc_gradient_lo(gradient), f, axis, g);
+    mc_gradient_eval(gradient, taps, n, lo - mc_gradient_lo(gradient), f, axis, MC_TAPS_SUM_ORDERED,
+                     g);
 }
 
 /* The parts of a sample that the march path evaluates from its plane sums, once for the rays of
@@ -94,7 +97,8 @@ MC_FN void mc_classify_shade(const mc_real* taps,
     if (aoRadius > 0) {
         ao = fromSums ? fromSums->ao
                       : mc_ao_eval(taps, n, lo - aoRadius, aoRadius, f[0], f[1], f[2], table, tfLo,
-                                   tfScale, tfSize, (mc_real)shading->aoStrength, axis);
+                                   tfScale, tfSize, (mc_real)shading->aoStrength, axis,
+                                   MC_TAPS_SUM_ORDERED);
     }
     if (gradient != MC_GRADIENT_NONE) {
         mc_real g[3];

@@ -299,7 +299,7 @@ void sampleGradient(int gradient,
     double taps[kMaxTaps];
     gatherTaps<double>([&](int i, int j, int k) { return fetch(user, i, j, k); }, cell.b[0],
                        cell.b[1], cell.b[2], lo, n, taps);
-    f64::mc_gradient_eval(gradient, taps, n, 0, cell.f, 0, g);
+    f64::mc_gradient_eval(gradient, taps, n, 0, cell.f, 0, 0, g);
 }
 
 double sampleOcclusion(int radius,
@@ -316,7 +316,7 @@ double sampleOcclusion(int radius,
     gatherTaps<double>([&](int i, int j, int k) { return fetch(user, i, j, k); }, cell.b[0],
                        cell.b[1], cell.b[2], radius, n, taps);
     return f64::mc_ao_eval(taps, n, 0, radius, cell.f[0], cell.f[1], cell.f[2], tf.table, tf.lo,
-                           tf.scale, tf.size, strength, 0);
+                           tf.scale, tf.size, strength, 0, 0);
 }
 
 }  // namespace vdbmarch::filters

@@ -64,4 +64,7 @@ MC_FN void mc_plane_weights(mc_real f, mc_real* w) {
 #if !defined(MC_PLANE_SUMS)
 #error "MC_PLANE_SUMS comes from FilterConfig::programOptions"
 #endif
+#if MC_TAPS_SUM_ORDERED != (!MC_PLANE_SUMS && MC_VALUE_SEPARABLE)
+#error "MC_TAPS_SUM_ORDERED (filters/all_filters_shared.h) disagrees with the filter table"
+#endif
 #endif

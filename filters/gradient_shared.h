@@ -69,23 +69,24 @@ MC_FN void mc_gradient_weights(mc_i32 gradient, mc_real f, mc_real* dw, mc_real*
 }
 
 /* The index-space gradient g[3] of a sample from gathered taps (separable_shared.h; the
- * filter's first tap at block index o). Each component is a separable sum, along the ray's
- * sampling axis first: component a weights axis a with dw and the others with sw. Per plane of
- * a march tile the sums along the axis are then two, one with each weight set
- * (device/kernels/raycast.cl). */
+ * filter's first tap at block index o; sumOrdered, the block's layout). Each component is a
+ * separable sum, along the ray's sampling axis first: component a weights axis a with dw and the
+ * others with sw. Per plane of a march tile the sums along the axis are then two, one with each
+ * weight set (device/kernels/raycast.cl). */
 MC_FN void mc_gradient_eval(mc_i32 gradient,
                             const mc_real* taps,
                             mc_i32 n,
                             mc_i32 o,
                             const mc_real* f,
                             mc_i32 axis,
+                            mc_i32 sumOrdered,
                             mc_real* g) {
     mc_real dx[6], dy[6], dz[6], sx[6], sy[6], sz[6];
     const mc_i32 m = mc_gradient_taps(gradient);
     mc_gradient_weights(gradient, f[0], dx, sx);
     mc_gradient_weights(gradient, f[1], dy, sy);
     mc_gradient_weights(gradient, f[2], dz, sz);
-    g[0] = mc_separable_eval(taps, n, o, m, dx, sy, sz, axis);
-    g[1] = mc_separable_eval(taps, n, o, m, sx, dy, sz, axis);
-    g[2] = mc_separable_eval(taps, n, o, m, sx, sy, dz, axis);
+    g[0] = mc_separable_eval(taps, n, o, m, dx, sy, sz, axis, sumOrdered);
+    g[1] = mc_separable_eval(taps, n, o, m, sx, dy, sz, axis, sumOrdered);
+    g[2] = mc_separable_eval(taps, n, o, m, sx, sy, dz, axis, sumOrdered);
 }

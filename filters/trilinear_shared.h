@@ -15,12 +15,13 @@ MC_FN void mc_trilinear_weights(mc_real f, mc_real* w) {
     w[1] = f;
 }
 
-/* taps: n^3 gathered block, the filter's first tap at block index o (separable_shared.h). */
+/* taps: n^3 gathered block laid out x fastest, the filter's first tap at block index o
+ * (separable_shared.h). */
 MC_FN mc_real mc_trilinear_eval(
     const mc_real* taps, mc_i32 n, mc_i32 o, mc_real fx, mc_real fy, mc_real fz, mc_i32 axis) {
     mc_real wx[2], wy[2], wz[2];
     mc_trilinear_weights(fx, wx);
     mc_trilinear_weights(fy, wy);
     mc_trilinear_weights(fz, wz);
-    return mc_separable_eval(taps, n, o, 2, wx, wy, wz, axis);
+    return mc_separable_eval(taps, n, o, 2, wx, wy, wz, axis, 0);
 }

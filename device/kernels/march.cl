@@ -157,9 +157,14 @@ MC_FN void mc_plane_sums(__local const float* restrict src,
                          int groupSize,
                          __local float* restrict sums) {
     int slotBase[MC_FILTER_N]; /* ring address of window voxel (0, 0) of each slice */
-    for (int t = 0; t < count; ++t) {
-        const int slot = (jFirst + t) % MC_FILTER_N;
-        slotBase[t] = slot * sliceSize - origin[slot][0] - origin[slot][1] * wFast;
+    /* Loops over the slices bounded by MC_FILTER_N (>= count), so that slotBase and wa are read
+     * at constant indices (base/cl_compat.h, MC_UNROLL_BOUND). */
+    MC_UNROLL
+    for (int t = 0; t < MC_FILTER_N; ++t) {
+        if (t < count) {
+            const int slot = (jFirst + t) % MC_FILTER_N;
+            slotBase[t] = slot * sliceSize - origin[slot][0] - origin[slot][1] * wFast;
+        }
     }
 #if MC_ROW_COPIES
     /* The window's rows lie wFast apart in every slot and in the sums, so one run from its
@@ -192,8 +197,10 @@ MC_FN void mc_plane_sums(__local const float* restrict src,
         const int at = (org[1] + es) * wFast + org[0] + ef;
         float line = 0.0f;
         MC_UNROLL
-        for (int t = 0; t < count; ++t)
-            line = mc_fma(wa[t], src[slotBase[t] + at], line);
+        for (int t = 0; t < MC_FILTER_N; ++t) {
+            if (t < count)
+                line = mc_fma(wa[t], src[slotBase[t] + at], line);
+        }
         sums[es * wFast + ef] = line;
         ef += df;
         es += ds;

@@ -37,8 +37,11 @@ MC_FN void mc_cell(const float* p, float* cell, float* f) {
  * to O) in global memory. Block index of voxel v is v - (lo - LO), so the first tap,
  * cell - LO, sits at cell - lo. The loads run in the order the separable sums consume the taps
  * (the ray's sampling axis innermost, separable_shared.h), so that each is used right after
- * its load instead of all of them waiting in registers; the block layout does not change.
- * (Only in the small programs, where the axis is a constant.) */
+ * its load instead of all of them waiting in registers. Where the axis is a constant (the small
+ * programs) the block stays x fastest; where it is known only at run time the block is laid
+ * out in the sums' order (MC_TAPS_SUM_ORDERED), so that the sums read it at constant indices
+ * and the axis is in the loads' addresses alone; bilateral, which reads the block by position,
+ * keeps it x fastest and loads it so. */
 MC_FN void mc_gather_global(__global const float* restrict vox,
                             int dim,
                             const float* cell,
@@ -47,6 +50,20 @@ MC_FN void mc_gather_global(__global const float* restrict vox,
                             int axis) {
     const int ix = (int)cell[0] - lo[0], iy = (int)cell[1] - lo[1], iz = (int)cell[2] - lo[2];
     const int base = (iz * dim + iy) * dim + ix;
+#if MC_TAPS_SUM_ORDERED
+    const int ga = axis == 0 ? 1 : (axis == 1 ? dim : dim * dim);
+    const int gu = axis == 0 ? dim : 1;
+    const int gv = axis == 2 ? dim : dim * dim;
+    MC_UNROLL
+    for (int v = 0; v < MC_FILTER_N; ++v) {
+        MC_UNROLL
+        for (int u = 0; u < MC_FILTER_N; ++u) {
+            MC_UNROLL
+            for (int a = 0; a < MC_FILTER_N; ++a)
+                taps[(v * MC_FILTER_N + u) * MC_FILTER_N + a] = vox[base + a * ga + u * gu + v * gv];
+        }
+    }
+#else
 #if !MC_PLANE_SUMS
     axis = 0; /* a run-time axis would make the tap indices run-time too: keep x innermost */
 #endif
@@ -64,6 +81,7 @@ MC_FN void mc_gather_global(__global const float* restrict vox,
             }
         }
     }
+#endif
 }
 
 /* Classification and shading of one sample of value v from its taps
