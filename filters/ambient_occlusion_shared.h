@@ -16,6 +16,24 @@
  * Shared between the OpenCL program and the C++ reference; see trilinear_shared.h. */
 #define MC_AO_MAX_RADIUS 3
 
+/* The occlusion's sums are unrolled in a GPU's programs up to radius 2 (6 taps an axis) where
+ * the taps are in the sums' order (MC_TAPS_SUM_ORDERED), so that they are read at constant
+ * indices, which a GPU compiler keeps in registers where an index known only at run time kept
+ * them off chip. Radius 3's 512 taps do not fit, and unrolled they made the march spill more
+ * than the array held; with bilateral's block, read at strides known only at run time, the
+ * unrolled sums took more registers and stack, not less; and in a CPU device's programs
+ * (MC_OUTLINE_COLD, device/kernels/ray.cl), where the array stays in cache, they made the
+ * direct path slower (docs/BENCHMARKS.md). The sums are the same either way. */
+#ifndef MC_AO_UNROLL
+#if MC_TAPS_SUM_ORDERED && MC_AO_RADIUS <= 2 && !MC_OUTLINE_COLD
+#define MC_AO_UNROLL MC_UNROLL
+#define MC_AO_BOUND(m) MC_UNROLL_BOUND(m, 6)
+#else
+#define MC_AO_UNROLL
+#define MC_AO_BOUND(m) (m)
+#endif
+#endif
+
 MC_FN void mc_ao_weights(mc_real f, mc_i32 R, mc_real* w) {
     const mc_real h = (mc_real)(R + 1);
     const mc_real norm = MC_REAL(1.0) / (h * h);
@@ -62,17 +80,27 @@ MC_FN mc_real mc_ao_eval(const mc_real* taps,
     const mc_i32 sa = stride[0], su = stride[1], sv = stride[2];
     const mc_i32 start = (o * n + o) * n + o;
     mc_real sum = MC_REAL(0.0);
-    for (mc_i32 v = 0; v < m; ++v) {
-        mc_real plane = MC_REAL(0.0);
-        for (mc_i32 u = 0; u < m; ++u) {
-            mc_real line = MC_REAL(0.0);
-            for (mc_i32 a = 0; a < m; ++a) {
-                const mc_real x = taps[start + a * sa + u * su + v * sv];
-                line = mc_fma(wa[a], mc_tf_sigma(table, tfLo, tfScale, tfSize, x), line);
+    MC_AO_UNROLL
+    for (mc_i32 v = 0; v < MC_AO_BOUND(m); ++v) {
+        if (v < m) {
+            mc_real plane = MC_REAL(0.0);
+            MC_AO_UNROLL
+            for (mc_i32 u = 0; u < MC_AO_BOUND(m); ++u) {
+                if (u < m) {
+                    mc_real line = MC_REAL(0.0);
+                    MC_AO_UNROLL
+                    for (mc_i32 a = 0; a < MC_AO_BOUND(m); ++a) {
+                        if (a < m) {
+                            const mc_real x = taps[start + a * sa + u * su + v * sv];
+                            line =
+                                mc_fma(wa[a], mc_tf_sigma(table, tfLo, tfScale, tfSize, x), line);
+                        }
+                    }
+                    plane = mc_fma(wu[u], line, plane);
+                }
             }
-            plane = mc_fma(wu[u], line, plane);
+            sum = mc_fma(wv[v], plane, sum);
         }
-        sum = mc_fma(wv[v], plane, sum);
     }
     return mc_ao_factor(sum, R, strength);
 }
