@@ -6,7 +6,6 @@
 #include "distributed/composite.h"
 #include "distributed/kd_tree.h"
 
-#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -61,17 +60,6 @@ std::ostream& nullStream() {
 }
 
 #if MC_HAVE_MPI
-// body(i) for every pixel i < pixels, on the machine's cores: the frame's accumulators are
-// copied between their two layouts on the way into and out of the reduction.
-template <typename Body>
-void eachPixel(std::size_t pixels, const Body& body) {
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, pixels, 4096),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                          for (std::size_t i = r.begin(); i != r.end(); ++i)
-                              body(i);
-                      });
-}
-
 // The rule of the frame being composited: MPI's user operations take no argument of their own.
 CompositeRule gRule;
 
@@ -255,12 +243,12 @@ io::Image Session::render(render::Renderer& renderer,
     render::FrameAccumulators partial;
     collective([&] { image = renderer.render(source, s, stats, progress, &partial); });
 
-    // Pixels of 8 floats, acc then aux.
+    // Pixels of 8 floats, acc then aux, copied on the machine's cores (as on the way out).
     const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
     partial.acc.resize(4 * pixels, 0.0f);
     partial.aux.resize(4 * pixels, 0.0f);
     std::vector<float> buffer(pixels * kPixelFloats);
-    eachPixel(pixels, [&](std::size_t i) {
+    tbb::parallel_for(std::size_t{0}, pixels, [&](std::size_t i) {
         std::copy_n(&partial.acc[4 * i], 4, &buffer[kPixelFloats * i]);
         std::copy_n(&partial.aux[4 * i], 4, &buffer[kPixelFloats * i + 4]);
     });
@@ -295,7 +283,7 @@ io::Image Session::render(render::Renderer& renderer,
     if (mRank != 0)
         return io::Image{};
     std::vector<float> acc(4 * pixels), aux(4 * pixels);
-    eachPixel(pixels, [&](std::size_t i) {
+    tbb::parallel_for(std::size_t{0}, pixels, [&](std::size_t i) {
         std::copy_n(&buffer[kPixelFloats * i], 4, &acc[4 * i]);
         std::copy_n(&buffer[kPixelFloats * i + 4], 4, &aux[4 * i]);
     });

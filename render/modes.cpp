@@ -2,7 +2,6 @@
 
 #include "base/errors.h"
 
-#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <cmath>
@@ -164,11 +163,7 @@ io::Image imageFromAccumulators(std::vector<float> acc,
         if (hasAux && aux[4 * i + 2] != 0.0f && shows)
             image.depth[i] = aux[4 * i + 1];
     };
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 4096),
-                      [&](const tbb::blocked_range<std::size_t>& r) {
-                          for (std::size_t i = r.begin(); i != r.end(); ++i)
-                              convert(i);
-                      });
+    tbb::parallel_for(std::size_t{0}, n, convert);
     return image;
 }
 
