@@ -27,7 +27,7 @@
 #ifndef MC_AO_UNROLL
 #if MC_TAPS_SUM_ORDERED && MC_AO_RADIUS <= 2 && !MC_OUTLINE_COLD
 #define MC_AO_UNROLL MC_UNROLL
-#define MC_AO_BOUND(m) MC_UNROLL_BOUND(m, 6)
+#define MC_AO_BOUND(m) MC_UNROLL_BOUND(m, 2 * MC_AO_RADIUS + 2)
 #else
 #define MC_AO_UNROLL
 #define MC_AO_BOUND(m) (m)

@@ -57,6 +57,14 @@ MC_FN mc_real mc_separable_sum(const mc_real* taps,
     return sum;
 }
 
+/* The strides in an n^3 block laid out x fastest of the axis summed first for sampling axis
+ * `axis`, then of the lower-numbered other axis, then of the higher: stride[3]. */
+MC_FN void mc_sum_strides(mc_i32 n, mc_i32 axis, mc_i32* stride) {
+    stride[0] = axis == 0 ? 1 : (axis == 1 ? n : n * n);
+    stride[1] = axis == 0 ? n : 1;
+    stride[2] = axis == 2 ? n : n * n;
+}
+
 /* The order of the sums for sampling axis `axis` in an n^3 block: the strides of the axis summed
  * first, then of the lower-numbered other axis, then of the higher (stride[3]; 1, n and n^2 in
  * a block laid out in that order, sumOrdered), and the m weights of each, copied from those of
@@ -75,9 +83,10 @@ MC_FN void mc_separable_order(mc_i32 n,
                               mc_real* wa,
                               mc_real* wu,
                               mc_real* wv) {
-    stride[0] = sumOrdered ? 1 : (axis == 0 ? 1 : (axis == 1 ? n : n * n));
-    stride[1] = sumOrdered ? n : (axis == 0 ? n : 1);
-    stride[2] = sumOrdered ? n * n : (axis == 2 ? n : n * n);
+    mc_sum_strides(n, axis, stride);
+    stride[0] = sumOrdered ? 1 : stride[0];
+    stride[1] = sumOrdered ? n : stride[1];
+    stride[2] = sumOrdered ? n * n : stride[2];
     MC_UNROLL
     for (mc_i32 t = 0; t < MC_UNROLL_BOUND(m, MC_SEPARABLE_MAX_TAPS); ++t) {
         if (t < m) {

@@ -51,16 +51,15 @@ MC_FN void mc_gather_global(__global const float* restrict vox,
     const int ix = (int)cell[0] - lo[0], iy = (int)cell[1] - lo[1], iz = (int)cell[2] - lo[2];
     const int base = (iz * dim + iy) * dim + ix;
 #if MC_TAPS_SUM_ORDERED
-    const int ga = axis == 0 ? 1 : (axis == 1 ? dim : dim * dim);
-    const int gu = axis == 0 ? dim : 1;
-    const int gv = axis == 2 ? dim : dim * dim;
+    int g[3]; /* the brick's strides in the sums' order */
+    mc_sum_strides(dim, axis, g);
     MC_UNROLL
     for (int v = 0; v < MC_FILTER_N; ++v) {
         MC_UNROLL
         for (int u = 0; u < MC_FILTER_N; ++u) {
             MC_UNROLL
             for (int a = 0; a < MC_FILTER_N; ++a)
-                taps[(v * MC_FILTER_N + u) * MC_FILTER_N + a] = vox[base + a * ga + u * gu + v * gv];
+                taps[(v * MC_FILTER_N + u) * MC_FILTER_N + a] = vox[base + a * g[0] + u * g[1] + v * g[2]];
         }
     }
 #else
